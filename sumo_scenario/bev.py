@@ -1,0 +1,184 @@
+"""The bird's-eye semantic mask: static classes from the SUMO net, vehicles on top.
+
+The static classes (road, sidewalk, road line) are rasterised once per net from the lane
+polygons that ``sumolib`` reads, at a fine resolution; each step then only samples that
+map at the mask's cell centres (in the ego's frame) and draws the vehicles as oriented
+rectangles. Grey values are those the paper's agent saw (CARLA CityScapes palette
+through an RGB→grey conversion on BGR data).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from sumo_scenario.config import BevConfig
+
+UNLABELED, VEHICLE, ROAD, SIDEWALK, ROAD_LINE = 0, 42, 90, 118, 170
+#: Grey value → class name, for reports and tests.
+CLASS_NAMES = {UNLABELED: "unlabeled", VEHICLE: "vehicle", ROAD: "road",
+               SIDEWALK: "sidewalk", ROAD_LINE: "road line"}
+#: Ties in a supersampled cell go to the earlier class.
+PRIORITY = (VEHICLE, ROAD_LINE, ROAD, SIDEWALK, UNLABELED)
+
+
+class StaticMap:
+    """A fine raster of the net's static classes in SUMO's x/y coordinates."""
+
+    def __init__(self, net_file: Path, resolution: float = 0.1, line_width: float = 0.15):
+        import sumolib
+
+        net = sumolib.net.readNet(str(net_file), withInternal=False)
+        (xmin, ymin), (xmax, ymax) = net.getBBoxXY()
+        pad = 10.0
+        self.resolution = resolution
+        self.origin = np.array([xmin - pad, ymin - pad])
+        shape = (int(np.ceil((ymax - ymin + 2 * pad) / resolution)),
+                 int(np.ceil((xmax - xmin + 2 * pad) / resolution)))
+        self.grid = np.full(shape, UNLABELED, dtype=np.uint8)
+        lanes = [lane for edge in net.getEdges() for lane in edge.getLanes()]
+        sidewalks = [ln for ln in lanes if _is_sidewalk(ln)]
+        roads = [ln for ln in lanes if not _is_sidewalk(ln)]
+        for lane in sidewalks:
+            self._fill(lane.getShape(), lane.getWidth() / 2, SIDEWALK)
+        for lane in roads:
+            self._fill(lane.getShape(), lane.getWidth() / 2, ROAD)
+        if line_width > 0:
+            for lane in roads:
+                self._draw_lines(lane.getShape(), lane.getWidth() / 2, line_width)
+
+    def sample(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Grey values at world points [m]; outside the map is unlabeled."""
+        ix = np.floor((x - self.origin[0]) / self.resolution).astype(np.intp)
+        iy = np.floor((y - self.origin[1]) / self.resolution).astype(np.intp)
+        ny, nx = self.grid.shape
+        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        out = np.full(x.shape, UNLABELED, dtype=np.uint8)
+        out[inside] = self.grid[iy[inside], ix[inside]]
+        return out
+
+    def _cell_centres(self, lo: np.ndarray, hi: np.ndarray) -> tuple[slice, slice, np.ndarray]:
+        i0 = np.maximum(np.floor((lo - self.origin) / self.resolution).astype(int), 0)
+        i1 = np.minimum(np.ceil((hi - self.origin) / self.resolution).astype(int),
+                        np.array(self.grid.shape[::-1]))
+        xs = self.origin[0] + (np.arange(i0[0], i1[0]) + 0.5) * self.resolution
+        ys = self.origin[1] + (np.arange(i0[1], i1[1]) + 0.5) * self.resolution
+        pts = np.stack(np.meshgrid(xs, ys), axis=-1)
+        return slice(i0[1], i1[1]), slice(i0[0], i1[0]), pts
+
+    def _fill(self, shape: list, half_width: float, grey: int) -> None:
+        """Paint every cell within ``half_width`` [m] of the polyline ``shape``."""
+        points = np.asarray(shape, dtype=float)
+        for p0, p1 in zip(points[:-1], points[1:], strict=True):
+            lo, hi = np.minimum(p0, p1) - half_width, np.maximum(p0, p1) + half_width
+            rows, cols, pts = self._cell_centres(lo, hi)
+            if pts.size == 0:
+                continue
+            near = _segment_distance(pts, p0, p1) <= half_width
+            self.grid[rows, cols][near] = grey
+
+    def _draw_lines(self, shape: list, half_width: float, line_width: float) -> None:
+        """Draw the lane's borders that separate it from another road lane."""
+        points = np.asarray(shape, dtype=float)
+        for p0, p1 in zip(points[:-1], points[1:], strict=True):
+            direction = (p1 - p0) / max(np.linalg.norm(p1 - p0), 1e-9)
+            normal = np.array([-direction[1], direction[0]])
+            mid = (p0 + p1) / 2
+            for side in (1.0, -1.0):
+                beyond = mid + side * normal * (half_width + 0.3)
+                if self.sample(beyond[:1], beyond[1:])[0] != ROAD:
+                    continue
+                offset = side * normal * half_width
+                lo = np.minimum(p0, p1) + offset - line_width
+                hi = np.maximum(p0, p1) + offset + line_width
+                rows, cols, pts = self._cell_centres(lo, hi)
+                if pts.size:
+                    near = _segment_distance(pts, p0 + offset, p1 + offset) <= line_width / 2
+                    self.grid[rows, cols][near] = ROAD_LINE
+
+
+def _is_sidewalk(lane) -> bool:
+    return lane.allows("pedestrian") and not lane.allows("passenger")
+
+
+def _segment_distance(pts: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
+    """Distance [m] of each point of ``pts`` (..., 2) to the segment p0–p1."""
+    seg = p1 - p0
+    t = np.clip(((pts - p0) @ seg) / max(seg @ seg, 1e-12), 0.0, 1.0)
+    return np.linalg.norm(pts - (p0 + t[..., None] * seg), axis=-1)
+
+
+def heading(angle_deg: np.ndarray) -> np.ndarray:
+    """Unit heading vectors (..., 2) from SUMO's navigational angle [deg]."""
+    rad = np.radians(angle_deg)
+    return np.stack([np.sin(rad), np.cos(rad)], axis=-1)
+
+
+class BevRasterizer:
+    """Renders the mask around the ego from the static map and vehicle rectangles."""
+
+    def __init__(self, config: BevConfig, static_map: StaticMap):
+        self.config = config
+        self.static = static_map
+        k, cell = config.supersample, config.cell_size
+        sub = (np.arange(k) + 0.5) / k * cell
+        rows = config.ahead - cell * np.arange(config.rows)[:, None] - sub[None, :]
+        cols = -config.left + cell * np.arange(config.cols)[:, None] + sub[None, :]
+        # samples ordered (row, col, sub-row, sub-col): (rows·cols·k·k,)
+        fwd = np.broadcast_to(rows[:, None, :, None], (config.rows, config.cols, k, k))
+        lat = np.broadcast_to(cols[None, :, None, :], (config.rows, config.cols, k, k))
+        self.forward = fwd.reshape(-1).copy()  # [m] ahead of the ego centre
+        self.right = lat.reshape(-1).copy()  # [m] right of the ego centre
+        far = max(abs(config.ahead), abs(config.ahead - cell * config.rows))
+        side = max(abs(config.left), abs(config.left - cell * config.cols))
+        self.reach = float(np.hypot(far, side))  # [m] farthest sample from the ego centre
+
+    def render(self, ego_centre: np.ndarray, ego_heading: np.ndarray, centres: np.ndarray,
+               headings: np.ndarray, half_lengths: np.ndarray,
+               half_widths: np.ndarray) -> np.ndarray:
+        """The mask (rows × cols, uint8 grey values).
+
+        :param ego_centre: (2,) ego centre [m]; ``ego_heading`` its unit heading
+        :param centres: (V, 2) centres [m] of the vehicles to draw (ego included)
+        :param headings: (V, 2) their unit headings
+        :param half_lengths: (V,) half lengths [m]; ``half_widths`` half widths [m]
+        """
+        right = np.array([ego_heading[1], -ego_heading[0]])
+        px = ego_centre[0] + self.forward * ego_heading[0] + self.right * right[0]
+        py = ego_centre[1] + self.forward * ego_heading[1] + self.right * right[1]
+        grey = self.static.sample(px, py)
+        if len(centres):
+            radius = self.reach + np.hypot(half_lengths, half_widths)
+            near = np.hypot(*(centres - ego_centre).T) <= radius
+            if near.any():
+                grey[_inside_any(px, py, centres[near], headings[near],
+                                 half_lengths[near], half_widths[near])] = VEHICLE
+        return self._per_cell(grey)
+
+    def _per_cell(self, grey: np.ndarray) -> np.ndarray:
+        c, k = self.config, self.config.supersample
+        if k == 1:
+            return grey.reshape(c.rows, c.cols)
+        samples = grey.reshape(c.rows * c.cols, k * k)
+        counts = np.stack([(samples == g).sum(axis=1) for g in PRIORITY], axis=1)
+        return np.asarray(PRIORITY, dtype=np.uint8)[counts.argmax(axis=1)].reshape(c.rows, c.cols)
+
+
+def _inside_any(px: np.ndarray, py: np.ndarray, centres: np.ndarray, headings: np.ndarray,
+                half_lengths: np.ndarray, half_widths: np.ndarray) -> np.ndarray:
+    """Whether each point lies inside at least one oriented rectangle."""
+    dx = px[None, :] - centres[:, 0:1]
+    dy = py[None, :] - centres[:, 1:2]
+    along = dx * headings[:, 0:1] + dy * headings[:, 1:2]
+    across = dx * headings[:, 1:2] - dy * headings[:, 0:1]
+    inside = (np.abs(along) <= half_lengths[:, None]) & (np.abs(across) <= half_widths[:, None])
+    return inside.any(axis=0)
+
+
+def picture(true_mask: np.ndarray, perceived: np.ndarray, scale: int = 12) -> np.ndarray:
+    """An RGB picture (H, W, 3) of the true and the perceived mask side by side."""
+    gap = np.full((true_mask.shape[0], 1), 255, dtype=np.uint8)
+    both = np.concatenate([true_mask, gap, perceived], axis=1)
+    big = np.kron(both, np.ones((scale, scale), dtype=np.uint8))
+    return np.repeat(big[:, :, None], 3, axis=2)

@@ -1,0 +1,207 @@
+"""Typed, validated configuration of the environment.
+
+Configuration is data: YAML or a dict is validated once, here, into frozen models; the
+rest of the code trusts them. Every number of SPEC sections 1–6 is a default below.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal, TypeVar
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from sumo_scenario.errors import UserError
+from sumo_scenario.paths import DEFAULT_SUMOCFG
+
+Case = Literal["a", "b", "c", "d", "e"]
+Perception = Literal["a", "b", "c", "d", "e", "mpc"]
+
+#: Paper scenarios 1–4: (perception, uncertainty information given to the agent).
+SCENARIOS: dict[int, tuple[Perception, bool]] = {
+    1: ("e", False),
+    2: ("mpc", False),
+    3: ("mpc", True),
+    4: ("e", True),
+}
+
+
+class StrictModel(BaseModel):
+    """A frozen model that rejects unknown keys."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class SumoConfig(StrictModel):
+    """How SUMO is started."""
+
+    sumocfg: Path = DEFAULT_SUMOCFG
+    #: Override the net of the ``.sumocfg`` (resolved against the working directory).
+    net_file: Path | None = None
+    #: Override the route files of the ``.sumocfg``.
+    route_files: tuple[Path, ...] | None = None
+    step_length: float = Field(0.05, gt=0, le=1.0)  # [s]
+    backend: Literal["libsumo", "traci"] = "libsumo"
+    collision_mingap_factor: float = Field(0.0, ge=0)
+    #: Further SUMO command-line options, e.g. ``["--lateral-resolution", "0.8"]``.
+    extra_options: tuple[str, ...] = ()
+
+
+class BevConfig(StrictModel):
+    """The bird's-eye semantic mask around the ego."""
+
+    rows: int = Field(25, ge=1)
+    cols: int = Field(4, ge=1)
+    cell_size: float = Field(2.0, gt=0)  # [m]
+    #: Far edge of row 0, ahead of the ego's centre [m].
+    ahead: float = 40.0
+    #: Left edge of column 0, left of the ego lane's centre line [m].
+    left: float = 5.0
+    #: Samples per cell side; 1 takes the class at the cell centre, k > 1 the majority
+    #: of k×k samples.
+    supersample: int = Field(1, ge=1, le=8)
+    road_line_width: float = Field(0.15, ge=0)  # [m]
+    #: Resolution of the pre-rasterised static map [m].
+    static_resolution: float = Field(0.1, gt=0, le=1.0)
+
+
+class DynamicsConfig(StrictModel):
+    """The ego's longitudinal model and action inertia (SPEC section 1–2)."""
+
+    a_max: float = Field(3.5, gt=0)  # [m/s²]
+    b_max: float = Field(8.0, gt=0)  # [m/s²]
+    v_max: float = Field(13.9, gt=0)  # [m/s]
+    #: Weight of the new action in the inertia model; the previous one gets 1 − this.
+    inertia: float = Field(0.9, gt=0, le=1)
+
+
+class RewardConfig(StrictModel):
+    """Reward constants (SPEC section 6)."""
+
+    beta: float = 3.0
+    beta_tilde: float = 2.0
+    alpha: float = Field(50.0, ge=0)
+    alpha_tilde: float = Field(100.0, ge=0)
+
+
+class LimitsConfig(StrictModel):
+    """Episode limits, in steps and metres."""
+
+    t_max: int = Field(7500, ge=1)  # [steps]
+    t_bound: int = Field(500, ge=1)  # [steps]
+    min_progress: float = Field(3.0, ge=0)  # [m] to travel by t_bound
+    route_length: float = Field(150.0, gt=0)  # [m]
+
+    @model_validator(mode="after")
+    def _bound_below_max(self) -> LimitsConfig:
+        if self.t_bound > self.t_max:
+            raise ValueError(f"t_bound ({self.t_bound}) must not exceed t_max ({self.t_max})")
+        return self
+
+
+class MpcConfig(StrictModel):
+    """The mixed perturbation case: cases and interval lengths drawn uniformly."""
+
+    cases: tuple[Case, ...] = Field(("a", "b", "c", "d", "e"), min_length=1)
+    intervals: tuple[int, ...] = Field((50, 100, 150, 200, 400), min_length=1)  # [steps]
+
+    @model_validator(mode="after")
+    def _positive_intervals(self) -> MpcConfig:
+        if min(self.intervals) < 1:
+            raise ValueError("intervals must be positive numbers of steps")
+        return self
+
+
+class ObservationConfig(StrictModel):
+    """Scales of the non-visual observation (the paper's convention)."""
+
+    speed_scale: float = Field(22.0, gt=0)  # [km/h]
+    heading_scale: float = Field(20.0, gt=0)  # [deg]
+    lateral_scale: float = Field(3.0, gt=0)  # [m]
+
+
+class EnvConfig(StrictModel):
+    """Everything that defines an episode of ``UncertainPerception-v0``.
+
+    Give either ``scenario`` (1–4, the paper's) or ``perception`` and
+    ``uncertainty_info`` explicitly.
+    """
+
+    scenario: Literal[1, 2, 3, 4] | None = None
+    perception: Perception = "e"
+    uncertainty_info: bool = False
+    #: ``agent``: the action drives the ego; ``sumo``: SUMO's car-following model drives
+    #: it and the action is ignored (a reference driver that shows the scene is drivable).
+    ego_driver: Literal["agent", "sumo"] = "agent"
+    #: Each start gap (bumper to bumper) is shifted by U(−j, j) per episode [m].
+    start_gap_jitter: float = Field(2.0, ge=0)
+    sumo: SumoConfig = SumoConfig()
+    bev: BevConfig = BevConfig()
+    dynamics: DynamicsConfig = DynamicsConfig()
+    reward: RewardConfig = RewardConfig()
+    limits: LimitsConfig = LimitsConfig()
+    mpc: MpcConfig = MpcConfig()
+    observation: ObservationConfig = ObservationConfig()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _expand_scenario(cls, data: Any) -> Any:
+        if not isinstance(data, dict) or data.get("scenario") is None:
+            return data
+        perception, info = SCENARIOS.get(data["scenario"], (None, None))
+        if perception is None:
+            return data  # the Literal check reports it
+        for key, value in (("perception", perception), ("uncertainty_info", info)):
+            if key in data and data[key] != value:
+                raise ValueError(
+                    f"scenario {data['scenario']} means {key}={value!r}, got {data[key]!r}"
+                )
+        return {**data, "perception": perception, "uncertainty_info": info}
+
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def validate(model: type[M], data: Any, source: str | Path = "<config>", prefix: str = "") -> M:
+    """Validate ``data`` into ``model``; a failure is one :class:`UserError` line."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise UserError(*_first_error(exc, prefix), path=source) from None
+
+
+def _first_error(exc: ValidationError, prefix: str) -> tuple[str, str]:
+    err = exc.errors()[0]
+    key = ".".join(str(part) for part in err["loc"])
+    key = f"{prefix}.{key}" if prefix and key else (prefix or key)
+    message = err["msg"].removeprefix("Value error, ")
+    if err["type"] == "extra_forbidden":
+        message = "unknown key"
+    elif err["type"] != "value_error" and "input" in err:
+        message += f" (got {err['input']!r})"
+    return message, key or "<top>"
+
+
+def read_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a YAML mapping, with one-line errors for a missing or malformed file."""
+    path = Path(path)
+    if not path.is_file():
+        raise UserError("file not found", path)
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}: " if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise UserError(f"{where}malformed YAML: {problem}", path) from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise UserError(f"expected a mapping of keys, got {type(data).__name__}", path)
+    return data
+
+
+def load_env_config(path: str | Path) -> EnvConfig:
+    """Load an :class:`EnvConfig` from a YAML file."""
+    return validate(EnvConfig, read_yaml(path), path)

@@ -1,0 +1,340 @@
+"""``UncertainPerception-v0``: drive the ego's speed through a perturbed bird's-eye mask.
+
+Each step: the action passes the inertia model and sets the ego's speed; the scenario
+controller commands the scripted leaders; SUMO advances one step; the env reads every
+vehicle, hides those the current perturbation case removes, rasterises the mask, and
+computes the reward and the outcome (SPEC sections 1–6).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from sumo_scenario.bev import BevRasterizer, StaticMap, heading, picture
+from sumo_scenario.config import EnvConfig, validate
+from sumo_scenario.controller import ScenarioController
+from sumo_scenario.dynamics import apply_inertia, next_speed, pedals_for_acceleration, split_action
+from sumo_scenario.errors import UserError
+from sumo_scenario.kernel import SumoKernel, VehicleStates
+from sumo_scenario.perturbation import MpcSchedule, invisible, one_hot
+from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
+from sumo_scenario.scenario_files import load_scenario
+
+NON_VISUAL = 6
+UNCERTAINTY = 4
+
+
+@functools.lru_cache(maxsize=4)
+def _static_map(net_file: Path, mtime: float, resolution: float, line_width: float) -> StaticMap:
+    return StaticMap(net_file, resolution, line_width)
+
+
+@dataclass
+class EpisodeState:
+    """What the env tracks within one episode."""
+
+    seed: int
+    schedule: MpcSchedule
+    rng: np.random.Generator  # the leaders' jitter
+    start_time: float  # [s] simulation time at episode step 0
+    ego_lane: str
+    target: np.ndarray  # loc_f [m], front-bumper position that ends the route
+    location: np.ndarray  # loc_t [m], the ego's front bumper
+    t: int = 0
+    applied: float = 0.0  # a_{t−1}
+    speed: float = 0.0  # [m/s]
+    travelled: float = 0.0  # [m]
+    states: VehicleStates | None = None
+    hidden: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+
+
+class UncertainPerceptionEnv(gym.Env):
+    """The paper's driving task on a SUMO road.
+
+    :param config: an :class:`EnvConfig`, or a dict validated into one
+    :param render_mode: ``"rgb_array"`` for a picture of the true and perceived mask
+    :param overrides: keys merged into a dict ``config`` (e.g. ``scenario=3``)
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+
+    def __init__(self, config: EnvConfig | dict | None = None, render_mode: str | None = None,
+                 **overrides: Any):
+        if isinstance(config, EnvConfig) and not overrides:
+            self.config = config
+        else:
+            base = config.model_dump() if isinstance(config, EnvConfig) else dict(config or {})
+            self.config = validate(EnvConfig, {**base, **overrides}, "env config")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise UserError(f"unknown render_mode {render_mode!r}; use 'rgb_array'")
+        self.render_mode = render_mode
+        cfg = self.config
+        self.scenario = load_scenario(cfg.sumo)
+        net = self.scenario.net_file.resolve()
+        self.bev = BevRasterizer(cfg.bev, _static_map(net, net.stat().st_mtime,
+                                                      cfg.bev.static_resolution,
+                                                      cfg.bev.road_line_width))
+        self.kernel = SumoKernel(cfg.sumo, self.scenario)
+        self.controller = ScenarioController(
+            {v.id: v.braking for v in self.scenario.leaders if v.braking is not None})
+        self.ego_id = self.scenario.ego.id
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self.observation_space = self._observation_space()
+        self._episode: EpisodeState | None = None
+
+    # -- spaces -----------------------------------------------------------------------
+
+    def _observation_space(self) -> gym.spaces.Box:
+        cfg = self.config
+        cells = cfg.bev.rows * cfg.bev.cols
+        kmh = cfg.dynamics.v_max * 3.6
+        low = [0.0] * cells + [0.0] * NON_VISUAL
+        high = [255.0] * cells + [1.0, 1.0, kmh, kmh / cfg.observation.speed_scale,
+                                  180.0 / cfg.observation.heading_scale,
+                                  10.0 / cfg.observation.lateral_scale]
+        if cfg.uncertainty_info:
+            low += [0.0] * UNCERTAINTY
+            high += [1.0] * UNCERTAINTY
+        return gym.spaces.Box(np.array(low, np.float32), np.array(high, np.float32),
+                              dtype=np.float32)
+
+    # -- Gymnasium API ----------------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        """Start an episode; ``options={"mpc_schedule": records}`` replays a schedule."""
+        super().reset(seed=seed)
+        episode_seed = seed if seed is not None else int(self.np_random.integers(2**31 - 1))
+        place_rng, leader_rng, mpc_rng = (
+            np.random.default_rng(s) for s in np.random.SeedSequence(episode_seed).spawn(3))
+        self.kernel.start(episode_seed % 2**31)
+        states = self._place_vehicles(place_rng)
+        ego = states.index(self.ego_id)
+        lane = states.lane[ego]
+        location = np.array([states.x[ego], states.y[ego]])
+        self._episode = EpisodeState(
+            seed=episode_seed,
+            schedule=self._schedule(options, mpc_rng),
+            rng=leader_rng,
+            start_time=self.kernel.time(),
+            ego_lane=lane,
+            target=self._target(lane, states.lane_pos[ego]),
+            location=location,
+        )
+        self.controller.reset(leader_rng, dict(zip(states.ids, states.speed, strict=True)))
+        obs = self._observe(states)
+        info = self._info(states, None, {})
+        info["mpc_schedule"] = self._episode.schedule.records()
+        return obs, info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        ep = self._require_episode()
+        cfg = self.config
+        dt = cfg.sumo.step_length
+        requested = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1.0, 1.0))
+        if cfg.ego_driver == "agent":
+            ep.applied = apply_inertia(requested, ep.applied, cfg.dynamics.inertia)
+            throttle, brake = split_action(ep.applied)
+            self.kernel.set_speed(self.ego_id,
+                                  next_speed(ep.speed, throttle, brake, dt, cfg.dynamics))
+        present = set(ep.states.ids) if ep.states is not None else set()
+        for vid, speed in self.controller.commands(self.kernel.time() - ep.start_time, dt,
+                                                   ep.rng).items():
+            if vid in present:
+                self.kernel.set_speed(vid, speed)
+        self.kernel.step()
+        ep.t += 1
+        states = self.kernel.states()
+        if self.ego_id not in states.ids:
+            raise UserError(f"the ego '{self.ego_id}' left the simulation before the route "
+                            "ended; make its route longer than limits.route_length",
+                            self.scenario.route_files[0])
+        collided = any(self.ego_id in pair for pair in self.kernel.collisions())
+        v_mom = self._move_ego(states)
+        if cfg.ego_driver == "sumo":
+            ep.applied = self._sumo_driver_action(states)
+        result = outcome(ep.t, ep.travelled, collided, cfg.limits)
+        terms = reward_terms(ep.t, v_mom, result, cfg.reward, cfg.limits)
+        obs = self._observe(states)
+        info = self._info(states, result, terms)
+        if result is not None:
+            info["mpc_schedule"] = ep.schedule.records()
+        return (obs, float(sum(terms.values())), result in (SUCCESS, COLLISION, "stuck"),
+                result == TIMEOUT, info)
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array" or self._episode is None:
+            return None
+        states = self._episode.states
+        true_mask = self._mask(states, np.zeros(len(states.ids), dtype=bool))
+        return picture(true_mask, self._mask(states, self._episode.hidden))
+
+    def close(self) -> None:
+        self.kernel.close()
+        self._episode = None
+
+    def __del__(self) -> None:
+        kernel = getattr(self, "kernel", None)
+        if kernel is not None:
+            kernel.close()
+
+    # -- episode set-up ---------------------------------------------------------------
+
+    def _place_vehicles(self, rng: np.random.Generator) -> VehicleStates:
+        """Insert the t = 0 vehicles, shift each start gap by the jitter, hold them still."""
+        k = self.kernel
+        k.step()  # SUMO inserts the vehicles that depart at 0
+        states = k.states()
+        if self.ego_id not in states.ids:
+            raise UserError(f"the ego '{self.ego_id}' was not inserted at time 0 (check its "
+                            "depart, departPos and route)", self.scenario.route_files[0])
+        ego = states.index(self.ego_id)
+        for vid, shift in self._gap_shifts(states, ego, rng).items():
+            i = states.index(vid)
+            k.move(vid, states.lane[i], states.lane_pos[i] + shift)
+        role_ids = [v.id for v in self.scenario.vehicles if v.id in states.ids]
+        for vid in role_ids:
+            k.set_speed(vid, float(states.speed[states.index(vid)]))
+        if self.config.ego_driver == "agent":
+            k.take_control(self.ego_id)
+        k.step()  # apply the moves
+        for vid in role_ids:
+            if vid != self.ego_id and vid not in self.controller.profiles:
+                k.release(vid)
+        if self.config.ego_driver == "sumo":
+            k.release(self.ego_id)
+        return k.states()
+
+    def _gap_shifts(self, states: VehicleStates, ego: int,
+                    rng: np.random.Generator) -> dict[str, float]:
+        """Lane-position shifts [m] that change every start gap by U(−j, j)."""
+        jitter = self.config.start_gap_jitter
+        roles = {v.id for v in self.scenario.vehicles if v.role != "ego"}
+        lane, here = states.lane[ego], states.lane_pos[ego]
+        ids = [v for i, v in enumerate(states.ids) if v in roles and states.lane[i] == lane]
+        ahead = sorted((v for v in ids if states.lane_pos[states.index(v)] > here),
+                       key=lambda v: states.lane_pos[states.index(v)])
+        behind = sorted((v for v in ids if states.lane_pos[states.index(v)] <= here),
+                        key=lambda v: -states.lane_pos[states.index(v)])
+        shifts: dict[str, float] = {}
+        for chain, sign in ((ahead, 1.0), (behind, -1.0)):
+            total = 0.0
+            for vid in chain:
+                total += sign * rng.uniform(-jitter, jitter)
+                shifts[vid] = total
+        return shifts
+
+    def _schedule(self, options: dict[str, Any] | None, rng: np.random.Generator) -> MpcSchedule:
+        cfg = self.config
+        if options and options.get("mpc_schedule") is not None:
+            try:
+                return MpcSchedule.from_records(options["mpc_schedule"])
+            except (ValueError, TypeError) as exc:
+                raise UserError(f"bad replayed schedule: {exc}", key="mpc_schedule") from None
+        if cfg.perception == "mpc":
+            return MpcSchedule.draw(cfg.mpc, rng, cfg.limits.t_max)
+        return MpcSchedule.fixed(cfg.perception, cfg.limits.t_max)
+
+    def _target(self, lane: str, lane_pos: float) -> np.ndarray:
+        """loc_f: the point ``route_length`` [m] ahead of the ego's start on its lane."""
+        import sumolib
+
+        shape = self.kernel.lane_shape(lane)
+        end = lane_pos + self.config.limits.route_length
+        if end > sumolib.geomhelper.polyLength(shape):
+            raise UserError(f"lane {lane} ends before the {self.config.limits.route_length} m "
+                            "route does; lengthen the road or shorten limits.route_length",
+                            self.scenario.net_file)
+        return np.array(sumolib.geomhelper.positionAtShapeOffset(shape, end))
+
+    # -- per step -----------------------------------------------------------------------
+
+    def _require_episode(self) -> EpisodeState:
+        if self._episode is None:
+            raise RuntimeError("call reset() before step()")
+        return self._episode
+
+    def _move_ego(self, states: VehicleStates) -> float:
+        """Update the ego's location, speed and odometer; returns v_mom [m/step]."""
+        ep = self._require_episode()
+        ego = states.index(self.ego_id)
+        now = np.array([states.x[ego], states.y[ego]])
+        v_mom = float(np.linalg.norm(ep.target - ep.location) - np.linalg.norm(ep.target - now))
+        ep.travelled += float(np.linalg.norm(now - ep.location))
+        ep.location = now
+        ep.speed = float(states.speed[ego])
+        return v_mom
+
+    def _sumo_driver_action(self, states: VehicleStates) -> float:
+        """The applied action equivalent to what SUMO's driver did in the last step."""
+        ep = self._require_episode()
+        previous = ep.states.speed[ep.states.index(self.ego_id)] if ep.states else 0.0
+        acc = (ep.speed - previous) / self.config.sumo.step_length
+        throttle, brake = pedals_for_acceleration(acc, ep.speed, self.config.dynamics)
+        return throttle - brake
+
+    def _observe(self, states: VehicleStates) -> np.ndarray:
+        ep = self._require_episode()
+        cfg = self.config
+        ego = states.index(self.ego_id)
+        in_lane = np.array([lane == ep.ego_lane for lane in states.lane], dtype=bool)
+        offset = states.lane_pos - states.lane_pos[ego]
+        ep.hidden = invisible(ep.schedule.case_at(ep.t), in_lane, offset, ego)
+        ep.states = states
+        throttle, brake = split_action(ep.applied)
+        kmh = ep.speed * 3.6
+        parts = [self._mask(states, ep.hidden).reshape(-1).astype(np.float32),
+                 np.array([throttle, brake, kmh, kmh / cfg.observation.speed_scale, 0.0, 0.0],
+                          dtype=np.float32)]
+        if cfg.uncertainty_info:
+            shown = "e" if cfg.scenario == 4 else ep.schedule.case_at(ep.t)
+            parts.append(one_hot(shown))
+        return np.concatenate(parts)
+
+    def _mask(self, states: VehicleStates, hidden: np.ndarray) -> np.ndarray:
+        ego = states.index(self.ego_id)
+        h = heading(states.angle)
+        front = np.stack([states.x, states.y], axis=1)
+        centres = front - h * (states.length / 2)[:, None]
+        keep = ~hidden
+        return self.bev.render(centres[ego], h[ego], centres[keep], h[keep],
+                               states.length[keep] / 2, states.width[keep] / 2)
+
+    def _info(self, states: VehicleStates, result: str | None,
+              terms: dict[str, float]) -> dict[str, Any]:
+        ep = self._require_episode()
+        gap, centre = self._front_distances(states)
+        throttle, brake = split_action(ep.applied)
+        return {
+            "outcome": result,
+            "reward_terms": terms,
+            "case": ep.schedule.case_at(ep.t),
+            "step": ep.t,
+            "throttle": throttle,
+            "brake": brake,
+            "travelled": ep.travelled,
+            "gap": gap,
+            "centre_distance": centre,
+            "speed": ep.speed,
+            "episode_seed": ep.seed,
+        }
+
+    def _front_distances(self, states: VehicleStates) -> tuple[float, float]:
+        """Bumper gap and centre distance [m] to the true nearest vehicle ahead (NaN if none)."""
+        ep = self._require_episode()
+        ego = states.index(self.ego_id)
+        here = states.lane_pos[ego]
+        ahead = [i for i, lane in enumerate(states.lane)
+                 if lane == ep.ego_lane and states.lane_pos[i] > here and i != ego]
+        if not ahead:
+            return float("nan"), float("nan")
+        f = min(ahead, key=lambda i: states.lane_pos[i])
+        gap = states.lane_pos[f] - states.length[f] - here
+        centre = (states.lane_pos[f] - states.length[f] / 2) - (here - states.length[ego] / 2)
+        return float(gap), float(centre)

@@ -1,0 +1,22 @@
+"""User-facing errors: one line naming the file, the key and what is wrong."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class UserError(Exception):
+    """A mistake in the user's input (config, SUMO files, command line).
+
+    The CLI prints ``str(error)`` as one line and exits non-zero, with no traceback.
+    """
+
+    def __init__(self, message: str, path: str | Path | None = None, key: str | None = None):
+        self.path = None if path is None else str(path)
+        self.key = key
+        where = ": ".join(part for part in (self.path, key) if part)
+        super().__init__(f"{where}: {message}" if where else message)
+
+
+class SimulationError(RuntimeError):
+    """SUMO failed or died during a run (not the user's input)."""

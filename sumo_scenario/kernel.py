@@ -1,0 +1,214 @@
+"""The simulator behind one small interface: only this module talks to SUMO.
+
+``SumoKernel`` starts SUMO in-process through ``libsumo`` (the default) or as a separate
+process over TraCI, steps it, reads every vehicle's state through subscriptions, and
+applies speed commands. Both backends expose the same TraCI-style calls, so the code path
+is one.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from sumo_scenario.config import SumoConfig
+from sumo_scenario.errors import SimulationError, UserError
+from sumo_scenario.paths import sumo_binary
+from sumo_scenario.scenario_files import Scenario
+
+#: libsumo/TraCI variable ids (``libsumo.constants``), fixed by the TraCI protocol.
+VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LANE_ID, VAR_LANEPOSITION = 0x42, 0x43, 0x40, 0x51, 0x56
+SUBSCRIBED = (VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LANE_ID, VAR_LANEPOSITION)
+SPEED_MODE_NO_CHECKS = 32
+LANE_CHANGE_MODE_NONE = 0
+
+
+@dataclass
+class VehicleStates:
+    """All vehicles in the simulation after a step (SUMO's coordinates)."""
+
+    ids: list[str]
+    x: np.ndarray  # [m], front bumper
+    y: np.ndarray  # [m], front bumper
+    angle: np.ndarray  # [deg], navigational: 0 = north, clockwise
+    speed: np.ndarray  # [m/s]
+    lane: list[str]
+    lane_pos: np.ndarray  # [m] of the front bumper along its lane
+    length: np.ndarray  # [m]
+    width: np.ndarray  # [m]
+
+    def index(self, vid: str) -> int:
+        return self.ids.index(vid)
+
+
+class SumoKernel:
+    """One running SUMO simulation."""
+
+    _libsumo_owner: ClassVar[SumoKernel | None] = None
+    _labels: ClassVar[itertools.count] = itertools.count()
+
+    def __init__(self, config: SumoConfig, scenario: Scenario, gui: bool = False):
+        self.config = config
+        self.scenario = scenario
+        self.gui = gui
+        self._sumo: Any = None
+        self._errors: tuple[type[BaseException], ...] = ()
+        self._sizes: dict[str, tuple[float, float]] = {}
+
+    # -- life cycle -------------------------------------------------------------------
+
+    def command(self, seed: int) -> list[str]:
+        """The SUMO command line for an episode with ``seed``."""
+        c = self.config
+        cmd = [sumo_binary("sumo-gui" if self.gui else "sumo")]
+        if c.net_file is None or c.route_files is None:
+            cmd += ["-c", str(c.sumocfg)]
+        cmd += [
+            "-n", str(self.scenario.net_file),
+            "-r", ",".join(str(p) for p in self.scenario.route_files),
+            "--step-length", repr(c.step_length),
+            "--seed", str(seed),
+            "--collision.action", "warn",
+            "--collision.mingap-factor", repr(c.collision_mingap_factor),
+            "--time-to-teleport", "-1",
+            "--no-step-log", "true",
+            "--no-warnings", "true",
+            "--duration-log.disable", "true",
+            *c.extra_options,
+        ]
+        if self.gui:
+            cmd += ["--start", "true", "--quit-on-end", "true"]
+        return cmd
+
+    def start(self, seed: int) -> None:
+        """Start SUMO, or reload the running one, for a new episode with ``seed``."""
+        cmd = self.command(seed)
+        if self._sumo is None:
+            self._claim_libsumo()
+        try:
+            if self._sumo is None:
+                self._open(cmd)
+            else:
+                self._sumo.load(cmd[1:])
+        except Exception as exc:  # libsumo and TraCI raise several kinds here
+            self.close()
+            raise UserError(f"SUMO could not start: {_sumo_message(exc)}",
+                            self.scenario.route_files[0]) from None
+        self._sizes.clear()
+        self._sumo.simulation.subscribe((0x74,))  # VAR_DEPARTED_VEHICLES_IDS
+
+    @property
+    def uses_libsumo(self) -> bool:
+        return self.config.backend == "libsumo" and not self.gui
+
+    def _claim_libsumo(self) -> None:
+        owner = SumoKernel._libsumo_owner
+        if self.uses_libsumo and owner is not None and owner is not self:
+            raise RuntimeError(
+                "a libsumo simulation is already live in this process; libsumo holds one "
+                "simulation per process and a second start would silently reset the first: "
+                "close the other env first, or run envs in subprocesses (SubprocVecEnv)"
+            )
+
+    def _open(self, cmd: list[str]) -> None:
+        if self.uses_libsumo:
+            import libsumo
+
+            self._errors = (libsumo.TraCIException, libsumo.FatalTraCIError)
+            libsumo.start(cmd)
+            SumoKernel._libsumo_owner = self
+            self._sumo = libsumo
+        else:
+            import traci
+
+            self._errors = (traci.TraCIException, traci.FatalTraCIError)
+            label = f"pudrive-{next(SumoKernel._labels)}"
+            traci.start(cmd, label=label)
+            self._sumo = traci.getConnection(label)
+
+    def close(self) -> None:
+        """Stop SUMO; safe to call twice."""
+        if self._sumo is None:
+            return
+        try:
+            self._sumo.close()
+        except Exception:
+            pass
+        if SumoKernel._libsumo_owner is self:
+            SumoKernel._libsumo_owner = None
+        self._sumo = None
+
+    @property
+    def running(self) -> bool:
+        return self._sumo is not None
+
+    # -- stepping and reading ---------------------------------------------------------
+
+    def step(self) -> None:
+        """Advance the simulation by one step and subscribe to newly departed vehicles."""
+        try:
+            self._sumo.simulationStep()
+            departed = self._sumo.simulation.getSubscriptionResults().get(0x74, ())
+            for vid in departed:
+                self._sumo.vehicle.subscribe(vid, SUBSCRIBED)
+                self._sizes[vid] = (self._sumo.vehicle.getLength(vid),
+                                    self._sumo.vehicle.getWidth(vid))
+        except self._errors as exc:
+            raise SimulationError(f"SUMO failed during a step: {_sumo_message(exc)}") from exc
+
+    def states(self) -> VehicleStates:
+        """Every vehicle's state after the last step."""
+        results = self._sumo.vehicle.getAllSubscriptionResults()
+        ids = list(results)
+        rows = [results[v] for v in ids]
+        pos = np.array([r[VAR_POSITION] for r in rows], dtype=float).reshape(-1, 2)
+        sizes = np.array([self._sizes[v] for v in ids], dtype=float).reshape(-1, 2)
+        return VehicleStates(
+            ids=ids,
+            x=pos[:, 0],
+            y=pos[:, 1],
+            angle=np.array([r[VAR_ANGLE] for r in rows], dtype=float),
+            speed=np.array([r[VAR_SPEED] for r in rows], dtype=float),
+            lane=[r[VAR_LANE_ID] for r in rows],
+            lane_pos=np.array([r[VAR_LANEPOSITION] for r in rows], dtype=float),
+            length=sizes[:, 0],
+            width=sizes[:, 1],
+        )
+
+    def collisions(self) -> list[tuple[str, str]]:
+        """(collider, victim) of every collision in the last step."""
+        return [(c.collider, c.victim) for c in self._sumo.simulation.getCollisions()]
+
+    def time(self) -> float:
+        """Simulation time [s]."""
+        return self._sumo.simulation.getTime()
+
+    # -- commands ---------------------------------------------------------------------
+
+    def take_control(self, vid: str) -> None:
+        """Let the env set ``vid``'s speed with no SUMO safety checks and no lane changes."""
+        self._sumo.vehicle.setSpeedMode(vid, SPEED_MODE_NO_CHECKS)
+        self._sumo.vehicle.setLaneChangeMode(vid, LANE_CHANGE_MODE_NONE)
+
+    def set_speed(self, vid: str, speed: float) -> None:
+        """Command ``vid`` to drive at ``speed`` [m/s] in the next step."""
+        self._sumo.vehicle.setSpeed(vid, speed)
+
+    def release(self, vid: str) -> None:
+        """Hand ``vid`` back to SUMO's car-following model."""
+        self._sumo.vehicle.setSpeed(vid, -1)
+
+    def move(self, vid: str, lane: str, lane_pos: float) -> None:
+        """Place ``vid``'s front bumper at ``lane_pos`` [m] on ``lane``."""
+        self._sumo.vehicle.moveTo(vid, lane, lane_pos)
+
+    def lane_shape(self, lane: str) -> list[tuple[float, float]]:
+        return list(self._sumo.lane.getShape(lane))
+
+
+def _sumo_message(exc: BaseException) -> str:
+    text = str(exc).strip() or type(exc).__name__
+    return text.splitlines()[-1]

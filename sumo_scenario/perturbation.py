@@ -1,0 +1,109 @@
+"""Perception perturbation: which vehicles the agent does not see, case by case.
+
+Removal is object-level and restricted to the ego lane. Roles are recomputed every step
+from lane positions: ``f1`` is the nearest vehicle ahead of the ego, the front vehicles
+all those ahead, the rear vehicles all those behind.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sumo_scenario.config import Case, MpcConfig
+
+#: Case letter → the paper's code (V visible, X invisible, E ego; order b, E, f1, f2).
+CASE_CODES: dict[str, str] = {"a": "VEXV", "b": "XEVV", "c": "VEXX", "d": "XEXX", "e": "VEVV"}
+#: Cases with an entry in the uncertainty one-hot, in order; "e" is all zeros.
+ONE_HOT_ORDER: tuple[str, ...] = ("a", "b", "c", "d")
+
+
+def one_hot(case: str) -> np.ndarray:
+    """The uncertainty information of ``case`` (4 values, float32)."""
+    vec = np.zeros(len(ONE_HOT_ORDER), dtype=np.float32)
+    if case in ONE_HOT_ORDER:
+        vec[ONE_HOT_ORDER.index(case)] = 1.0
+    return vec
+
+
+def invisible(case: str, in_ego_lane: np.ndarray, offset: np.ndarray,
+              ego_index: int) -> np.ndarray:
+    """Which vehicles ``case`` removes from the mask.
+
+    :param in_ego_lane: per vehicle, whether it is in the ego's lane
+    :param offset: per vehicle, lane position minus the ego's [m] (> 0 ahead)
+    :param ego_index: the ego's index in the arrays (never removed)
+    :return: boolean array, True where the vehicle is not drawn
+    """
+    others = in_ego_lane.copy()
+    others[ego_index] = False
+    ahead = others & (offset > 0)
+    behind = others & (offset <= 0)
+    if case == "a":
+        hidden = np.zeros_like(others)
+        if ahead.any():
+            hidden[np.flatnonzero(ahead)[np.argmin(offset[ahead])]] = True
+        return hidden
+    if case == "b":
+        return behind
+    if case == "c":
+        return ahead
+    if case == "d":
+        return others
+    return np.zeros_like(others)
+
+
+@dataclass(frozen=True)
+class Interval:
+    """One stretch of an MPC schedule: ``case`` from step ``start`` for ``length`` steps."""
+
+    start: int
+    length: int
+    case: Case
+
+
+class MpcSchedule:
+    """The perturbation case at each step of an episode.
+
+    A fixed case is a single endless interval; MPC draws (case, length) pairs uniformly
+    with replacement, each time the current interval ends, covering ``horizon`` steps.
+    """
+
+    def __init__(self, intervals: list[Interval]):
+        self.intervals = intervals
+        self._starts = np.array([iv.start for iv in intervals])
+
+    @classmethod
+    def fixed(cls, case: Case, horizon: int) -> MpcSchedule:
+        return cls([Interval(0, horizon, case)])
+
+    @classmethod
+    def draw(cls, config: MpcConfig, rng: np.random.Generator, horizon: int) -> MpcSchedule:
+        intervals, start = [], 0
+        while start < horizon:
+            case = config.cases[rng.integers(len(config.cases))]
+            length = int(config.intervals[rng.integers(len(config.intervals))])
+            intervals.append(Interval(start, length, case))
+            start += length
+        return cls(intervals)
+
+    @classmethod
+    def from_records(cls, records: list) -> MpcSchedule:
+        """Rebuild a schedule from :meth:`records` (e.g. from an earlier episode's info)."""
+        intervals = [Interval(int(s), int(n), str(c)) for s, n, c in records]  # type: ignore[arg-type]
+        if not intervals or intervals[0].start != 0:
+            raise ValueError("an MPC schedule must start at step 0")
+        for prev, nxt in zip(intervals, intervals[1:], strict=False):
+            if nxt.start != prev.start + prev.length:
+                raise ValueError("MPC schedule intervals must be contiguous")
+        return cls(intervals)
+
+    def records(self) -> list[tuple[int, int, str]]:
+        """(start step, length, case) per interval: plain data for ``info`` and files."""
+        return [(iv.start, iv.length, iv.case) for iv in self.intervals]
+
+    def case_at(self, step: int) -> str:
+        """The case in force at 0-based ``step``; the last interval extends to the end."""
+        i = int(np.searchsorted(self._starts, step, side="right")) - 1
+        return self.intervals[max(i, 0)].case

@@ -1,0 +1,223 @@
+"""Read and check the user's SUMO files: the ``.sumocfg``, the net and the routes.
+
+Roles are declared in the route XML: ``<param key="role" value="ego|follower|leader"/>``,
+or by the conventional ids ``ego``, ``b``, ``f1``, ``f2``. A scripted leader carries its
+braking profile as ``brake.*`` parameters (see :class:`BrakingProfile`).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+from sumo_scenario.config import SumoConfig
+from sumo_scenario.errors import UserError
+from sumo_scenario.paths import sumo_binary
+
+ROLES = ("ego", "follower", "leader")
+ID_ROLES = {"ego": "ego", "b": "follower", "f1": "leader", "f2": "leader"}
+
+
+@dataclass(frozen=True)
+class BrakingProfile:
+    """A leader's periodic braking, read from its ``brake.*`` parameters."""
+
+    cruise_speed: float = 4.0  # [m/s]
+    period: float = 10.0  # [s] between brake onsets
+    period_jitter: float = 2.0  # [s], each onset shifted by U(−j, j)
+    decel: float = 3.0  # [m/s²]
+    min_speed: float = 0.5  # [m/s]
+    hold: float = 1.5  # [s] at min_speed
+    accel: float = 1.5  # [m/s²] back to cruise
+
+
+@dataclass(frozen=True)
+class VehicleSpec:
+    """A ``<vehicle>`` of the route file that has a role."""
+
+    id: str
+    role: str
+    depart_pos: float | None  # [m], front bumper along the lane; None if not numeric
+    braking: BrakingProfile | None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """The resolved SUMO files and the role vehicles they declare."""
+
+    net_file: Path
+    route_files: tuple[Path, ...]
+    vehicles: tuple[VehicleSpec, ...]
+
+    @property
+    def ego(self) -> VehicleSpec:
+        return next(v for v in self.vehicles if v.role == "ego")
+
+    @property
+    def leaders(self) -> tuple[VehicleSpec, ...]:
+        return tuple(v for v in self.vehicles if v.role == "leader")
+
+
+def load_scenario(config: SumoConfig) -> Scenario:
+    """Resolve the files of ``config`` and read the role vehicles from its routes."""
+    net, routes = resolve_files(config)
+    for path in (net, *routes):
+        if not path.is_file():
+            raise UserError("file not found", path)
+    vehicles = [spec for path in routes for spec in parse_routes(path)]
+    egos = [v.id for v in vehicles if v.role == "ego"]
+    if len(egos) != 1:
+        found = f"found {len(egos)}: {', '.join(egos)}" if egos else "found none"
+        raise UserError(
+            f"exactly one vehicle must have role 'ego' (id 'ego' or "
+            f"<param key=\"role\" value=\"ego\"/>), {found}",
+            routes[0] if len(routes) == 1 else ", ".join(map(str, routes)),
+        )
+    return Scenario(net, routes, tuple(vehicles))
+
+
+def resolve_files(config: SumoConfig) -> tuple[Path, tuple[Path, ...]]:
+    """The net and route files: the ``.sumocfg``'s, unless the config overrides them."""
+    net, routes = config.net_file, config.route_files
+    if net is None or routes is None:
+        cfg_net, cfg_routes = _read_sumocfg(config.sumocfg)
+        net = net or cfg_net
+        routes = routes or cfg_routes
+    if net is None:
+        raise UserError("no <net-file> given", config.sumocfg, "input.net-file")
+    if not routes:
+        raise UserError("no <route-files> given", config.sumocfg, "input.route-files")
+    return Path(net), tuple(Path(r) for r in routes)
+
+
+def _read_sumocfg(path: Path) -> tuple[Path | None, tuple[Path, ...]]:
+    root = _parse_xml(path)
+    base = path.resolve().parent
+
+    def value(tag: str) -> list[Path]:
+        node = root.find(f"input/{tag}")
+        if node is None or not node.get("value"):
+            return []
+        return [base / part.strip() for part in node.get("value", "").split(",") if part.strip()]
+
+    nets = value("net-file")
+    return (nets[0] if nets else None), tuple(value("route-files"))
+
+
+def _parse_xml(path: Path) -> ET.Element:
+    if not path.is_file():
+        raise UserError("file not found", path)
+    try:
+        return ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise UserError(f"malformed XML: {exc}", path) from None
+
+
+def parse_routes(path: Path) -> list[VehicleSpec]:
+    """The vehicles of a route file that have a role, in file order."""
+    root = _parse_xml(path)
+    if root.tag != "routes":
+        raise UserError(f"expected a <routes> file, found <{root.tag}>", path)
+    specs = []
+    for node in root.iter("vehicle"):
+        vid = node.get("id")
+        if not vid:
+            raise UserError("a <vehicle> has no id", path)
+        params = {p.get("key", ""): p.get("value", "") for p in node.iter("param")}
+        role = params.get("role", ID_ROLES.get(vid))
+        if role is None:
+            continue
+        if role not in ROLES:
+            raise UserError(f"unknown role {role!r}; use one of {', '.join(ROLES)}",
+                            path, f"vehicle {vid}: role")
+        specs.append(VehicleSpec(vid, role, _float_or_none(node.get("departPos")),
+                                 _braking(params, path, vid) if role == "leader" else None))
+    return specs
+
+
+def _braking(params: dict[str, str], path: Path, vid: str) -> BrakingProfile | None:
+    keys = {f"brake.{f.name}": f.name for f in fields(BrakingProfile)}
+    unknown = [k for k in params if k.startswith("brake.") and k not in keys and k != "brake.scripted"]
+    if unknown:
+        raise UserError(f"unknown parameter; known: {', '.join(keys)}, brake.scripted",
+                        path, f"vehicle {vid}: {unknown[0]}")
+    if params.get("brake.scripted", "true").lower() == "false" or not any(k in params for k in keys):
+        return None
+    values = {}
+    for key, name in keys.items():
+        if key in params:
+            number = _float_or_none(params[key])
+            if number is None or number < 0:
+                raise UserError(f"must be a non-negative number, got {params[key]!r}",
+                                path, f"vehicle {vid}: {key}")
+            values[name] = number
+    profile = BrakingProfile(**values)
+    if profile.period <= 0 or profile.decel <= 0 or profile.accel <= 0:
+        raise UserError("brake.period, brake.decel and brake.accel must be positive",
+                        path, f"vehicle {vid}")
+    return profile
+
+
+def _float_or_none(text: str | None) -> float | None:
+    try:
+        return float(text) if text is not None else None
+    except ValueError:
+        return None
+
+
+def check_files(paths: list[Path]) -> list[str]:
+    """Validate SUMO files as a user would hand them in; returns one summary line each.
+
+    A ``.sumocfg`` is checked whole (net, routes, roles, and a one-step SUMO dry run);
+    a route file for roles; a net file for being a readable SUMO net.
+    """
+    lines = []
+    for path in paths:
+        name = path.name
+        if name.endswith(".sumocfg"):
+            scenario = load_scenario(SumoConfig(sumocfg=path))
+            check_net(scenario.net_file)
+            dry_run(scenario.net_file, scenario.route_files)
+            lines.append(f"{path}: ok ({_describe(scenario.vehicles)})")
+        elif name.endswith(".net.xml"):
+            lanes = check_net(path)
+            lines.append(f"{path}: ok (net with {lanes} lanes)")
+        else:
+            specs = parse_routes(path)
+            if not any(s.role == "ego" for s in specs):
+                raise UserError("no vehicle with role 'ego' (id 'ego' or "
+                                "<param key=\"role\" value=\"ego\"/>)", path)
+            lines.append(f"{path}: ok ({_describe(specs)})")
+    return lines
+
+
+def _describe(specs: tuple[VehicleSpec, ...] | list[VehicleSpec]) -> str:
+    counts = {role: sum(s.role == role for s in specs) for role in ROLES}
+    scripted = sum(s.braking is not None for s in specs)
+    return (f"{counts['ego']} ego, {counts['follower']} follower(s), "
+            f"{counts['leader']} leader(s), {scripted} scripted")
+
+
+def check_net(path: Path) -> int:
+    """Read ``path`` as a SUMO net; returns its number of lanes."""
+    import sumolib
+
+    _parse_xml(path)
+    try:
+        net = sumolib.net.readNet(str(path))
+    except Exception as exc:  # sumolib raises assorted errors on a bad net
+        raise UserError(f"not a readable SUMO net: {exc}", path) from None
+    return sum(len(edge.getLanes()) for edge in net.getEdges())
+
+
+def dry_run(net: Path, routes: tuple[Path, ...]) -> None:
+    """Load the files in the ``sumo`` binary for one step; raise SUMO's first error."""
+    cmd = [sumo_binary("sumo"), "-n", str(net), "-r", ",".join(map(str, routes)),
+           "--end", "1", "--no-step-log", "--no-warnings", "--duration-log.disable"]
+    done = subprocess.run(cmd, capture_output=True, text=True, check=False, timeout=120)
+    errors = [ln for ln in (done.stderr + done.stdout).splitlines() if ln.startswith("Error")]
+    if done.returncode != 0 or errors:
+        raise UserError(f"SUMO refused the files: {errors[0] if errors else done.returncode}",
+                        routes[0])
