@@ -9,6 +9,7 @@ through an RGB→grey conversion on BGR data).
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -70,7 +71,7 @@ class StaticMap:
     def _fill(self, shape: list, half_width: float, grey: int) -> None:
         """Paint every cell within ``half_width`` [m] of the polyline ``shape``."""
         points = np.asarray(shape, dtype=float)
-        for p0, p1 in zip(points[:-1], points[1:], strict=True):
+        for p0, p1 in itertools.pairwise(points):
             lo, hi = np.minimum(p0, p1) - half_width, np.maximum(p0, p1) + half_width
             rows, cols, pts = self._cell_centres(lo, hi)
             if pts.size == 0:
@@ -81,7 +82,7 @@ class StaticMap:
     def _draw_lines(self, shape: list, half_width: float, line_width: float) -> None:
         """Draw the lane's borders that separate it from another road lane."""
         points = np.asarray(shape, dtype=float)
-        for p0, p1 in zip(points[:-1], points[1:], strict=True):
+        for p0, p1 in itertools.pairwise(points):
             direction = (p1 - p0) / max(np.linalg.norm(p1 - p0), 1e-9)
             normal = np.array([-direction[1], direction[0]])
             mid = (p0 + p1) / 2

@@ -168,7 +168,8 @@ def validate(model: type[M], data: Any, source: str | Path = "<config>", prefix:
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        raise UserError(*_first_error(exc, prefix), path=source) from None
+        message, key = _first_error(exc, prefix)
+        raise UserError(message, source, key) from None
 
 
 def _first_error(exc: ValidationError, prefix: str) -> tuple[str, str]:

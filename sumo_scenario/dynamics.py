@@ -34,7 +34,8 @@ def next_speed(speed: float, throttle: float, brake: float, dt: float,
     return min(max(speed + acc * dt, 0.0), config.v_max)
 
 
-def pedals_for_acceleration(acc: float, speed: float, config: DynamicsConfig) -> tuple[float, float]:
+def pedals_for_acceleration(acc: float, speed: float,
+                            config: DynamicsConfig) -> tuple[float, float]:
     """(throttle, brake) that would produce ``acc`` [m/s²] at ``speed`` (reference drivers)."""
     if acc >= 0:
         room = config.a_max * max(1.0 - (speed / config.v_max) ** 2, 1e-6)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -62,7 +62,7 @@ class UncertainPerceptionEnv(gym.Env):
     :param overrides: keys merged into a dict ``config`` (e.g. ``scenario=3``)
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 20}
 
     def __init__(self, config: EnvConfig | dict | None = None, render_mode: str | None = None,
                  **overrides: Any):

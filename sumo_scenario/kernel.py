@@ -8,6 +8,7 @@ is one.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -133,10 +134,8 @@ class SumoKernel:
         """Stop SUMO; safe to call twice."""
         if self._sumo is None:
             return
-        try:
+        with contextlib.suppress(Exception):
             self._sumo.close()
-        except Exception:
-            pass
         if SumoKernel._libsumo_owner is self:
             SumoKernel._libsumo_owner = None
         self._sumo = None

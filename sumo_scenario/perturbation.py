@@ -7,6 +7,7 @@ all those ahead, the rear vehicles all those behind.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -94,7 +95,7 @@ class MpcSchedule:
         intervals = [Interval(int(s), int(n), str(c)) for s, n, c in records]  # type: ignore[arg-type]
         if not intervals or intervals[0].start != 0:
             raise ValueError("an MPC schedule must start at step 0")
-        for prev, nxt in zip(intervals, intervals[1:], strict=False):
+        for prev, nxt in itertools.pairwise(intervals):
             if nxt.start != prev.start + prev.length:
                 raise ValueError("MPC schedule intervals must be contiguous")
         return cls(intervals)

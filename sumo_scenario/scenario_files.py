@@ -139,11 +139,13 @@ def parse_routes(path: Path) -> list[VehicleSpec]:
 
 def _braking(params: dict[str, str], path: Path, vid: str) -> BrakingProfile | None:
     keys = {f"brake.{f.name}": f.name for f in fields(BrakingProfile)}
-    unknown = [k for k in params if k.startswith("brake.") and k not in keys and k != "brake.scripted"]
+    known = {*keys, "brake.scripted"}
+    unknown = [k for k in params if k.startswith("brake.") and k not in known]
     if unknown:
         raise UserError(f"unknown parameter; known: {', '.join(keys)}, brake.scripted",
                         path, f"vehicle {vid}: {unknown[0]}")
-    if params.get("brake.scripted", "true").lower() == "false" or not any(k in params for k in keys):
+    scripted = params.get("brake.scripted", "true").lower() != "false"
+    if not scripted or not any(k in params for k in keys):
         return None
     values = {}
     for key, name in keys.items():

@@ -1,0 +1,72 @@
+"""``pudrive``: the command line of the project.
+
+User errors (bad config, bad SUMO files, missing files) are printed as one line on
+stderr with exit status 2; no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from sumo_scenario.errors import UserError
+
+
+def _scenario_build(args: argparse.Namespace) -> int:
+    from sumo_scenario.netbuild import build_net
+
+    print(f"wrote {build_net()}")
+    return 0
+
+
+def _scenario_check(args: argparse.Namespace) -> int:
+    from sumo_scenario.scenario_files import check_files
+
+    for line in check_files([Path(f) for f in args.files]):
+        print(line)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="pudrive",
+        description="Does an RL agent drive better when it knows its perception is uncertain?",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    scenario = sub.add_parser("scenario", help="build or check SUMO scenario files")
+    scen_sub = scenario.add_subparsers(dest="scenario_command", required=True)
+    build = scen_sub.add_parser("build", help="regenerate the net with netconvert")
+    build.set_defaults(func=_scenario_build)
+    check = scen_sub.add_parser("check", help="validate SUMO files (.sumocfg, .rou.xml, .net.xml)")
+    check.add_argument("files", nargs="+", metavar="FILE")
+    check.set_defaults(func=_scenario_check)
+    _add_study_commands(sub)
+    return parser
+
+
+def _add_study_commands(sub: argparse._SubParsersAction) -> None:
+    """The study's subcommands, if the agent side provides them."""
+    try:
+        from agent import commands
+    except ImportError:
+        return
+    commands.add_to(sub)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    func: Callable[[argparse.Namespace], int] = args.func
+    try:
+        return func(args)
+    except UserError as exc:
+        print(f"pudrive: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("pudrive: interrupted; run the same command again to resume", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
