@@ -20,6 +20,8 @@ UNLABELED, VEHICLE, ROAD, SIDEWALK, ROAD_LINE = 0, 42, 90, 118, 170
 #: Grey value → class name, for reports and tests.
 CLASS_NAMES = {UNLABELED: "unlabeled", VEHICLE: "vehicle", ROAD: "road",
                SIDEWALK: "sidewalk", ROAD_LINE: "road line"}
+#: Ego poses whose sample points are cached (see ``BevRasterizer._frame``).
+FRAME_CACHE_SIZE = 5000
 #: Ties in a supersampled cell go to the earlier class.
 PRIORITY = (VEHICLE, ROAD_LINE, ROAD, SIDEWALK, UNLABELED)
 
@@ -27,12 +29,14 @@ PRIORITY = (VEHICLE, ROAD_LINE, ROAD, SIDEWALK, UNLABELED)
 class StaticMap:
     """A fine raster of the net's static classes in SUMO's x/y coordinates."""
 
-    def __init__(self, net_file: Path, resolution: float = 0.1, line_width: float = 0.15):
+    def __init__(self, net_file: Path, resolution: float = 0.1, line_width: float = 0.15,
+                 pad: float = 60.0):
+        """:param pad: unlabeled margin around the net [m]; samples beyond it are clamped
+        to its edge, so it must exceed the mask's reach from a vehicle on the net."""
         import sumolib
 
         net = sumolib.net.readNet(str(net_file), withInternal=False)
         (xmin, ymin), (xmax, ymax) = net.getBBoxXY()
-        pad = 10.0
         self.resolution = resolution
         self.origin = np.array([xmin - pad, ymin - pad])
         shape = (int(np.ceil((ymax - ymin + 2 * pad) / resolution)),
@@ -48,16 +52,22 @@ class StaticMap:
         if line_width > 0:
             for lane in roads:
                 self._draw_lines(lane.getShape(), lane.getWidth() / 2, line_width)
+        self._flat = self.grid.reshape(-1)
+        self._inverse = 1.0 / resolution
 
-    def sample(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Grey values at world points [m]; outside the map is unlabeled."""
-        ix = np.floor((x - self.origin[0]) / self.resolution).astype(np.intp)
-        iy = np.floor((y - self.origin[1]) / self.resolution).astype(np.intp)
+    def sample(self, points: np.ndarray) -> np.ndarray:
+        """Grey values at complex world points [m]; outside the map is unlabeled."""
+        ix = ((points.real - self.origin[0]) * self._inverse).astype(np.intp)
+        iy = ((points.imag - self.origin[1]) * self._inverse).astype(np.intp)
+        iy *= self.grid.shape[1]
+        iy += ix
+        # the margin (``pad``) keeps every sample of a vehicle on the net inside the grid
+        return self._flat.take(iy, mode="clip")
+
+    def _at(self, point: np.ndarray) -> int:
+        ix, iy = np.floor((point - self.origin) / self.resolution).astype(int)
         ny, nx = self.grid.shape
-        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
-        out = np.full(x.shape, UNLABELED, dtype=np.uint8)
-        out[inside] = self.grid[iy[inside], ix[inside]]
-        return out
+        return int(self.grid[iy, ix]) if 0 <= ix < nx and 0 <= iy < ny else UNLABELED
 
     def _cell_centres(self, lo: np.ndarray, hi: np.ndarray) -> tuple[slice, slice, np.ndarray]:
         i0 = np.maximum(np.floor((lo - self.origin) / self.resolution).astype(int), 0)
@@ -88,7 +98,7 @@ class StaticMap:
             mid = (p0 + p1) / 2
             for side in (1.0, -1.0):
                 beyond = mid + side * normal * (half_width + 0.3)
-                if self.sample(beyond[:1], beyond[1:])[0] != ROAD:
+                if self._at(beyond) != ROAD:
                     continue
                 offset = side * normal * half_width
                 lo = np.minimum(p0, p1) + offset - line_width
@@ -111,13 +121,17 @@ def _segment_distance(pts: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> np.nda
 
 
 def heading(angle_deg: np.ndarray) -> np.ndarray:
-    """Unit heading vectors (..., 2) from SUMO's navigational angle [deg]."""
-    rad = np.radians(angle_deg)
-    return np.stack([np.sin(rad), np.cos(rad)], axis=-1)
+    """Unit headings as complex numbers ``x + iy`` from SUMO's navigational angle [deg]
+    (0 = north, clockwise): ``(sin θ, cos θ)``."""
+    return 1j * np.exp(-1j * np.radians(angle_deg))
 
 
 class BevRasterizer:
-    """Renders the mask around the ego from the static map and vehicle rectangles."""
+    """Renders the mask around the ego from the static map and vehicle rectangles.
+
+    Points in the plane are complex numbers ``x + iy`` [m]; a unit heading ``h`` turns an
+    offset ``forward − i·right`` in the ego's frame into the world frame.
+    """
 
     def __init__(self, config: BevConfig, static_map: StaticMap):
         self.config = config
@@ -129,33 +143,49 @@ class BevRasterizer:
         # samples ordered (row, col, sub-row, sub-col): (rows·cols·k·k,)
         fwd = np.broadcast_to(rows[:, None, :, None], (config.rows, config.cols, k, k))
         lat = np.broadcast_to(cols[None, :, None, :], (config.rows, config.cols, k, k))
-        self.forward = fwd.reshape(-1).copy()  # [m] ahead of the ego centre
-        self.right = lat.reshape(-1).copy()  # [m] right of the ego centre
-        far = max(abs(config.ahead), abs(config.ahead - cell * config.rows))
-        side = max(abs(config.left), abs(config.left - cell * config.cols))
-        self.reach = float(np.hypot(far, side))  # [m] farthest sample from the ego centre
+        #: sample offsets in the ego frame: forward [m] − i·right [m]
+        self.offsets = (fwd - 1j * lat).reshape(-1).copy()
+        self.reach = float(np.abs(self.offsets).max())  # [m] farthest sample from the centre
+        self._frames: dict[tuple[int, int, int, int], tuple[np.ndarray, np.ndarray]] = {}
 
-    def render(self, ego_centre: np.ndarray, ego_heading: np.ndarray, centres: np.ndarray,
+    def render(self, ego_centre: complex, ego_heading: complex, centres: np.ndarray,
                headings: np.ndarray, half_lengths: np.ndarray,
                half_widths: np.ndarray) -> np.ndarray:
         """The mask (rows × cols, uint8 grey values).
 
-        :param ego_centre: (2,) ego centre [m]; ``ego_heading`` its unit heading
-        :param centres: (V, 2) centres [m] of the vehicles to draw (ego included)
-        :param headings: (V, 2) their unit headings
+        :param ego_centre: the ego's centre [m]; ``ego_heading`` its unit heading
+        :param centres: (V,) complex centres [m] of the vehicles to draw (ego included)
+        :param headings: (V,) their complex unit headings
         :param half_lengths: (V,) half lengths [m]; ``half_widths`` half widths [m]
         """
-        right = np.array([ego_heading[1], -ego_heading[0]])
-        px = ego_centre[0] + self.forward * ego_heading[0] + self.right * right[0]
-        py = ego_centre[1] + self.forward * ego_heading[1] + self.right * right[1]
-        grey = self.static.sample(px, py)
+        points, static = self._frame(ego_centre, ego_heading)
+        grey = static.copy()
         if len(centres):
-            radius = self.reach + np.hypot(half_lengths, half_widths)
-            near = np.hypot(*(centres - ego_centre).T) <= radius
-            if near.any():
-                grey[_inside_any(px, py, centres[near], headings[near],
-                                 half_lengths[near], half_widths[near])] = VEHICLE
+            near = np.abs(centres - ego_centre) <= self.reach + half_lengths + half_widths
+            if not near.all():
+                centres, headings = centres[near], headings[near]
+                half_lengths, half_widths = half_lengths[near], half_widths[near]
+            if len(centres):
+                grey[_inside_any(points, centres, headings, half_lengths, half_widths)] = VEHICLE
         return self._per_cell(grey)
+
+    def _frame(self, centre: complex, heading: complex) -> tuple[np.ndarray, np.ndarray]:
+        """Sample points and their static classes for an ego pose.
+
+        The centre is snapped to the static raster's resolution and the heading to 1e−4,
+        so that a pose seen before (the same stretch of road, episode after episode) is a
+        dictionary look-up instead of a resampling.
+        """
+        res = self.static.resolution
+        key = (round(centre.real / res), round(centre.imag / res),
+               round(heading.real * 1e4), round(heading.imag * 1e4))
+        frame = self._frames.get(key)
+        if frame is None:
+            if len(self._frames) >= FRAME_CACHE_SIZE:
+                self._frames.clear()
+            points = complex(key[0] * res, key[1] * res) + heading * self.offsets
+            frame = self._frames[key] = (points, self.static.sample(points))
+        return frame
 
     def _per_cell(self, grey: np.ndarray) -> np.ndarray:
         c, k = self.config, self.config.supersample
@@ -166,14 +196,12 @@ class BevRasterizer:
         return np.asarray(PRIORITY, dtype=np.uint8)[counts.argmax(axis=1)].reshape(c.rows, c.cols)
 
 
-def _inside_any(px: np.ndarray, py: np.ndarray, centres: np.ndarray, headings: np.ndarray,
+def _inside_any(points: np.ndarray, centres: np.ndarray, headings: np.ndarray,
                 half_lengths: np.ndarray, half_widths: np.ndarray) -> np.ndarray:
     """Whether each point lies inside at least one oriented rectangle."""
-    dx = px[None, :] - centres[:, 0:1]
-    dy = py[None, :] - centres[:, 1:2]
-    along = dx * headings[:, 0:1] + dy * headings[:, 1:2]
-    across = dx * headings[:, 1:2] - dy * headings[:, 0:1]
-    inside = (np.abs(along) <= half_lengths[:, None]) & (np.abs(across) <= half_widths[:, None])
+    local = (points[None, :] - centres[:, None]) * headings.conj()[:, None]
+    inside = ((np.abs(local.real) <= half_lengths[:, None])
+              & (np.abs(local.imag) <= half_widths[:, None]))
     return inside.any(axis=0)
 
 

@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 
 from sumo_scenario.bev import BevRasterizer, StaticMap, heading, picture
-from sumo_scenario.config import EnvConfig, validate
+from sumo_scenario.config import BevConfig, EnvConfig, validate
 from sumo_scenario.controller import ScenarioController
 from sumo_scenario.dynamics import apply_inertia, next_speed, pedals_for_acceleration, split_action
 from sumo_scenario.errors import UserError
@@ -31,8 +31,11 @@ UNCERTAINTY = 4
 
 
 @functools.lru_cache(maxsize=4)
-def _static_map(net_file: Path, mtime: float, resolution: float, line_width: float) -> StaticMap:
-    return StaticMap(net_file, resolution, line_width)
+def _static_map(net_file: Path, mtime: float, bev: BevConfig) -> StaticMap:
+    """The net's static raster, built once per net file version and mask geometry."""
+    reach = float(np.hypot(max(abs(bev.ahead), abs(bev.ahead - bev.cell_size * bev.rows)),
+                           max(abs(bev.left), abs(bev.left - bev.cell_size * bev.cols))))
+    return StaticMap(net_file, bev.static_resolution, bev.road_line_width, pad=reach + 5.0)
 
 
 @dataclass
@@ -44,13 +47,17 @@ class EpisodeState:
     rng: np.random.Generator  # the leaders' jitter
     start_time: float  # [s] simulation time at episode step 0
     ego_lane: str
-    target: np.ndarray  # loc_f [m], front-bumper position that ends the route
-    location: np.ndarray  # loc_t [m], the ego's front bumper
+    target: complex  # loc_f [m], front-bumper position that ends the route
+    location: complex  # loc_t [m], the ego's front bumper
     t: int = 0
+    case: str = "e"  # in force at step t
     applied: float = 0.0  # a_{t−1}
     speed: float = 0.0  # [m/s]
     travelled: float = 0.0  # [m]
     states: VehicleStates | None = None
+    # per-step frame, recomputed from lane positions each step
+    in_lane: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(0))  # [m] ahead of the ego
     hidden: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
 
@@ -77,15 +84,15 @@ class UncertainPerceptionEnv(gym.Env):
         cfg = self.config
         self.scenario = load_scenario(cfg.sumo)
         net = self.scenario.net_file.resolve()
-        self.bev = BevRasterizer(cfg.bev, _static_map(net, net.stat().st_mtime,
-                                                      cfg.bev.static_resolution,
-                                                      cfg.bev.road_line_width))
+        self.bev = BevRasterizer(cfg.bev, _static_map(net, net.stat().st_mtime, cfg.bev))
         self.kernel = SumoKernel(cfg.sumo, self.scenario)
         self.controller = ScenarioController(
             {v.id: v.braking for v in self.scenario.leaders if v.braking is not None})
         self.ego_id = self.scenario.ego.id
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self.observation_space = self._observation_space()
+        self._cells = cfg.bev.rows * cfg.bev.cols
+        self._obs = np.zeros(self.observation_space.shape, dtype=np.float32)
         self._episode: EpisodeState | None = None
 
     # -- spaces -----------------------------------------------------------------------
@@ -117,7 +124,7 @@ class UncertainPerceptionEnv(gym.Env):
         states = self._place_vehicles(place_rng)
         ego = states.index(self.ego_id)
         lane = states.lane[ego]
-        location = np.array([states.x[ego], states.y[ego]])
+        location = complex(states.position[ego])
         self._episode = EpisodeState(
             seed=episode_seed,
             schedule=self._schedule(options, mpc_rng),
@@ -137,7 +144,7 @@ class UncertainPerceptionEnv(gym.Env):
         ep = self._require_episode()
         cfg = self.config
         dt = cfg.sumo.step_length
-        requested = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1.0, 1.0))
+        requested = min(max(float(np.asarray(action).reshape(-1)[0]), -1.0), 1.0)
         if cfg.ego_driver == "agent":
             ep.applied = apply_inertia(requested, ep.applied, cfg.dynamics.inertia)
             throttle, brake = split_action(ep.applied)
@@ -241,7 +248,7 @@ class UncertainPerceptionEnv(gym.Env):
             return MpcSchedule.draw(cfg.mpc, rng, cfg.limits.t_max)
         return MpcSchedule.fixed(cfg.perception, cfg.limits.t_max)
 
-    def _target(self, lane: str, lane_pos: float) -> np.ndarray:
+    def _target(self, lane: str, lane_pos: float) -> complex:
         """loc_f: the point ``route_length`` [m] ahead of the ego's start on its lane."""
         import sumolib
 
@@ -251,7 +258,7 @@ class UncertainPerceptionEnv(gym.Env):
             raise UserError(f"lane {lane} ends before the {self.config.limits.route_length} m "
                             "route does; lengthen the road or shorten limits.route_length",
                             self.scenario.net_file)
-        return np.array(sumolib.geomhelper.positionAtShapeOffset(shape, end))
+        return complex(*sumolib.geomhelper.positionAtShapeOffset(shape, end))
 
     # -- per step -----------------------------------------------------------------------
 
@@ -264,9 +271,9 @@ class UncertainPerceptionEnv(gym.Env):
         """Update the ego's location, speed and odometer; returns v_mom [m/step]."""
         ep = self._require_episode()
         ego = states.index(self.ego_id)
-        now = np.array([states.x[ego], states.y[ego]])
-        v_mom = float(np.linalg.norm(ep.target - ep.location) - np.linalg.norm(ep.target - now))
-        ep.travelled += float(np.linalg.norm(now - ep.location))
+        now = complex(states.position[ego])
+        v_mom = abs(ep.target - ep.location) - abs(ep.target - now)
+        ep.travelled += abs(now - ep.location)
         ep.location = now
         ep.speed = float(states.speed[ego])
         return v_mom
@@ -280,31 +287,36 @@ class UncertainPerceptionEnv(gym.Env):
         return throttle - brake
 
     def _observe(self, states: VehicleStates) -> np.ndarray:
+        """Hide what the current case removes, rasterise, and assemble ``o_t``."""
         ep = self._require_episode()
         cfg = self.config
         ego = states.index(self.ego_id)
-        in_lane = np.array([lane == ep.ego_lane for lane in states.lane], dtype=bool)
-        offset = states.lane_pos - states.lane_pos[ego]
-        ep.hidden = invisible(ep.schedule.case_at(ep.t), in_lane, offset, ego)
+        ep.case = case = ep.schedule.case_at(ep.t)
+        ep.in_lane = np.fromiter((lane == ep.ego_lane for lane in states.lane), dtype=bool,
+                                 count=len(states.ids))
+        ep.offset = states.lane_pos - states.lane_pos[ego]
+        ep.hidden = invisible(case, ep.in_lane, ep.offset, ego)
         ep.states = states
+        obs = self._obs
+        obs[:self._cells] = self._mask(states, ep.hidden).reshape(-1)
         throttle, brake = split_action(ep.applied)
         kmh = ep.speed * 3.6
-        parts = [self._mask(states, ep.hidden).reshape(-1).astype(np.float32),
-                 np.array([throttle, brake, kmh, kmh / cfg.observation.speed_scale, 0.0, 0.0],
-                          dtype=np.float32)]
+        obs[self._cells:self._cells + 4] = (throttle, brake, kmh,
+                                            kmh / cfg.observation.speed_scale)
         if cfg.uncertainty_info:
-            shown = "e" if cfg.scenario == 4 else ep.schedule.case_at(ep.t)
-            parts.append(one_hot(shown))
-        return np.concatenate(parts)
+            obs[self._cells + NON_VISUAL:] = one_hot("e" if cfg.scenario == 4 else case)
+        return obs.copy()
 
     def _mask(self, states: VehicleStates, hidden: np.ndarray) -> np.ndarray:
         ego = states.index(self.ego_id)
         h = heading(states.angle)
-        front = np.stack([states.x, states.y], axis=1)
-        centres = front - h * (states.length / 2)[:, None]
-        keep = ~hidden
-        return self.bev.render(centres[ego], h[ego], centres[keep], h[keep],
-                               states.length[keep] / 2, states.width[keep] / 2)
+        centres = states.position - h * (states.length / 2)
+        if hidden.any():
+            keep = ~hidden
+            return self.bev.render(centres[ego], h[ego], centres[keep], h[keep],
+                                   states.length[keep] / 2, states.width[keep] / 2)
+        return self.bev.render(centres[ego], h[ego], centres, h, states.length / 2,
+                               states.width / 2)
 
     def _info(self, states: VehicleStates, result: str | None,
               terms: dict[str, float]) -> dict[str, Any]:
@@ -314,7 +326,7 @@ class UncertainPerceptionEnv(gym.Env):
         return {
             "outcome": result,
             "reward_terms": terms,
-            "case": ep.schedule.case_at(ep.t),
+            "case": ep.case,
             "step": ep.t,
             "throttle": throttle,
             "brake": brake,
@@ -328,13 +340,11 @@ class UncertainPerceptionEnv(gym.Env):
     def _front_distances(self, states: VehicleStates) -> tuple[float, float]:
         """Bumper gap and centre distance [m] to the true nearest vehicle ahead (NaN if none)."""
         ep = self._require_episode()
-        ego = states.index(self.ego_id)
-        here = states.lane_pos[ego]
-        ahead = [i for i, lane in enumerate(states.lane)
-                 if lane == ep.ego_lane and states.lane_pos[i] > here and i != ego]
-        if not ahead:
+        ahead = ep.in_lane & (ep.offset > 0)
+        if not ahead.any():
             return float("nan"), float("nan")
-        f = min(ahead, key=lambda i: states.lane_pos[i])
-        gap = states.lane_pos[f] - states.length[f] - here
-        centre = (states.lane_pos[f] - states.length[f] / 2) - (here - states.length[ego] / 2)
+        f = int(np.flatnonzero(ahead)[np.argmin(ep.offset[ahead])])
+        ego = states.index(self.ego_id)
+        gap = ep.offset[f] - states.length[f]
+        centre = gap + (states.length[f] + states.length[ego]) / 2
         return float(gap), float(centre)

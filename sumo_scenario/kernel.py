@@ -32,8 +32,7 @@ class VehicleStates:
     """All vehicles in the simulation after a step (SUMO's coordinates)."""
 
     ids: list[str]
-    x: np.ndarray  # [m], front bumper
-    y: np.ndarray  # [m], front bumper
+    position: np.ndarray  # complex x + iy [m] of the front bumper
     angle: np.ndarray  # [deg], navigational: 0 = north, clockwise
     speed: np.ndarray  # [m/s]
     lane: list[str]
@@ -161,20 +160,18 @@ class SumoKernel:
     def states(self) -> VehicleStates:
         """Every vehicle's state after the last step."""
         results = self._sumo.vehicle.getAllSubscriptionResults()
-        ids = list(results)
-        rows = [results[v] for v in ids]
-        pos = np.array([r[VAR_POSITION] for r in rows], dtype=float).reshape(-1, 2)
-        sizes = np.array([self._sizes[v] for v in ids], dtype=float).reshape(-1, 2)
+        sizes = self._sizes
+        table = np.array([(*r[VAR_POSITION], r[VAR_ANGLE], r[VAR_SPEED], r[VAR_LANEPOSITION],
+                           *sizes[v]) for v, r in results.items()], dtype=float).reshape(-1, 7)
         return VehicleStates(
-            ids=ids,
-            x=pos[:, 0],
-            y=pos[:, 1],
-            angle=np.array([r[VAR_ANGLE] for r in rows], dtype=float),
-            speed=np.array([r[VAR_SPEED] for r in rows], dtype=float),
-            lane=[r[VAR_LANE_ID] for r in rows],
-            lane_pos=np.array([r[VAR_LANEPOSITION] for r in rows], dtype=float),
-            length=sizes[:, 0],
-            width=sizes[:, 1],
+            ids=list(results),
+            position=table[:, 0] + 1j * table[:, 1],
+            angle=table[:, 2],
+            speed=table[:, 3],
+            lane=[r[VAR_LANE_ID] for r in results.values()],
+            lane_pos=table[:, 4],
+            length=table[:, 5],
+            width=table[:, 6],
         )
 
     def collisions(self) -> list[tuple[str, str]]:

@@ -37,6 +37,8 @@ def invisible(case: str, in_ego_lane: np.ndarray, offset: np.ndarray,
     :param ego_index: the ego's index in the arrays (never removed)
     :return: boolean array, True where the vehicle is not drawn
     """
+    if case == "e":
+        return np.zeros(len(in_ego_lane), dtype=bool)
     others = in_ego_lane.copy()
     others[ego_index] = False
     ahead = others & (offset > 0)
@@ -74,6 +76,7 @@ class MpcSchedule:
     def __init__(self, intervals: list[Interval]):
         self.intervals = intervals
         self._starts = np.array([iv.start for iv in intervals])
+        self._cursor = 0
 
     @classmethod
     def fixed(cls, case: Case, horizon: int) -> MpcSchedule:
@@ -106,5 +109,8 @@ class MpcSchedule:
 
     def case_at(self, step: int) -> str:
         """The case in force at 0-based ``step``; the last interval extends to the end."""
-        i = int(np.searchsorted(self._starts, step, side="right")) - 1
-        return self.intervals[max(i, 0)].case
+        current = self.intervals[self._cursor]
+        if not current.start <= step < current.start + current.length:
+            i = int(np.searchsorted(self._starts, step, side="right")) - 1
+            self._cursor = min(max(i, 0), len(self.intervals) - 1)
+        return self.intervals[self._cursor].case

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sumo_scenario.bev import ROAD, SIDEWALK, VEHICLE, BevRasterizer, StaticMap
+from sumo_scenario.bev import ROAD, SIDEWALK, UNLABELED, VEHICLE, BevRasterizer, StaticMap
 from sumo_scenario.config import BevConfig
 from tests.conftest import EGO_TYPE, NET, env_config, vehicle, write_routes
 
@@ -59,21 +59,27 @@ def test_static_classes_by_column(make_env, scene):
 def test_rasterizer_rotated_vehicle_and_supersampling():
     static = StaticMap(NET, 0.1, 0.15)
     bev = BevRasterizer(BevConfig(), static)
-    ego_c = np.array([100.0, -1.75])
-    east = np.array([1.0, 0.0])
+    ego_c, east, north = 100.0 - 1.75j, 1.0 + 0j, 1j
+    one = np.array([1.0])
     # a car turned across the lane, centred on row 14 (11 m ahead): 4.8 m wide sideways,
     # it covers the columns centred 2 m left, on, and 2 m right of the ego lane
-    across = np.array([0.0, 1.0])
-    mask = bev.render(ego_c, east, np.array([[111.0, -1.75]]), across[None], np.array([2.4]),
-                      np.array([0.925]))
+    mask = bev.render(ego_c, east, np.array([111.0 - 1.75j]), np.array([north]), 2.4 * one,
+                      0.925 * one)
     assert {int(c) for c in np.nonzero(mask[14] == VEHICLE)[0]} == {1, 2, 3}
     assert not (mask[[13, 15]] == VEHICLE).any()
+    # seen by an ego 11 m beyond it heading west, the car is again on row 14; the car
+    # spans y −4.15…0.65 m, which for this ego is 2.4 m left to 2.4 m right: columns 1–3
+    west = bev.render(122.0 - 1.75j, -east, np.array([111.0 - 1.75j]), np.array([north]),
+                      2.4 * one, 0.925 * one)
+    assert {int(c) for c in np.nonzero(west[14] == VEHICLE)[0]} == {1, 2, 3}
+    # its left is now the sidewalk (y −3.75 m) and, beyond it, unlabeled ground (y −5.75 m)
+    assert (west[0, 0], west[0, 1], west[0, 3]) == (UNLABELED, SIDEWALK, ROAD)
     # supersampled, a cell takes its majority class: a thin sliver of car does not count
     fine = BevRasterizer(BevConfig(supersample=4), static)
-    sliver = fine.render(ego_c, east, np.array([[110.0, -1.75 - 1.9]]), east[None],
-                         np.array([2.4]), np.array([0.15]))
-    coarse = bev.render(ego_c, east, np.array([[110.0, -1.75 - 2.0]]), east[None],
-                        np.array([2.4]), np.array([0.15]))
+    sliver = fine.render(ego_c, east, np.array([110.0 - 3.65j]), np.array([east]), 2.4 * one,
+                         0.15 * one)
+    coarse = bev.render(ego_c, east, np.array([110.0 - 3.75j]), np.array([east]), 2.4 * one,
+                        0.15 * one)
     assert not (sliver[:, 3] == VEHICLE).any()
     assert (coarse[:, 3] == VEHICLE).any()
 
@@ -88,7 +94,8 @@ def test_edited_net_is_rasterised(tmp_path):
     net = build_net(DATA_DIR / "road.nod.xml", tmp_path / "wide.edg.xml", tmp_path / "wide.net.xml")
     static = StaticMap(net, 0.1, 0.15)
     bev = BevRasterizer(BevConfig(), static)
-    mask = bev.render(np.array([100.0, -3.0]), np.array([1.0, 0.0]), np.zeros((0, 2)),
-                      np.zeros((0, 2)), np.zeros(0), np.zeros(0))
+    empty = np.zeros(0)
+    mask = bev.render(100.0 - 3.0j, 1.0 + 0j, empty.astype(complex), empty.astype(complex),
+                      empty, empty)
     assert set(mask[:, 3]) == {ROAD}
     assert EGO_TYPE  # the shared fixtures module is importable

@@ -1,0 +1,135 @@
+"""Env throughput against a bare libsumo loop on the same scene, and its scaling with traffic.
+
+Prints, in one run (medians of repeated timings):
+- env steps/s with random actions, resets included;
+- a bare libsumo loop over the same scene that only sets the ego's speed, steps, and
+  reads every vehicle's position;
+- their ratio;
+- the env's step time with 0, 10, 50 and 200 background vehicles.
+
+Usage: python benchmarks/env_throughput.py [--steps N] [--repeats R]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sumo_scenario.env import UncertainPerceptionEnv
+from sumo_scenario.kernel import SumoKernel
+from sumo_scenario.paths import DATA_DIR
+from sumo_scenario.scenario_files import load_scenario
+
+SHIPPED = DATA_DIR / "road.rou.xml"
+
+
+def env_rate(config: dict, steps: int) -> float:
+    """Env steps/s with uniform random actions, resets included."""
+    env = UncertainPerceptionEnv(config)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (steps, 1)).astype(np.float32)
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for i in range(steps):
+        _, _, terminated, truncated, _ = env.step(actions[i])
+        if terminated or truncated:
+            env.reset()
+    rate = steps / (time.perf_counter() - start)
+    env.close()
+    return rate
+
+
+def bare_rate(config: dict, steps: int) -> float:
+    """A bare libsumo loop on the same files: set the ego's speed, step, read positions."""
+    import libsumo
+
+    env = UncertainPerceptionEnv(config)
+    kernel = SumoKernel(env.config.sumo, load_scenario(env.config.sumo))
+    env.close()
+    kernel.start(0)
+    libsumo.simulationStep()
+    libsumo.vehicle.setSpeedMode("ego", 32)
+    start = time.perf_counter()
+    for i in range(steps):
+        libsumo.vehicle.setSpeed("ego", 3.0 + (i % 10) * 0.1)
+        libsumo.simulationStep()
+        for vid in libsumo.vehicle.getIDList():
+            libsumo.vehicle.getPosition(vid)
+        if i % 700 == 699:  # an episode's worth of steps, then reload as the env would
+            kernel.start(i)
+            libsumo.simulationStep()
+            libsumo.vehicle.setSpeedMode("ego", 32)
+    rate = steps / (time.perf_counter() - start)
+    kernel.close()
+    return rate
+
+
+def background_routes(folder: Path, count: int) -> Path:
+    """The shipped routes plus ``count`` parked cars, half ahead in the ego lane far
+    beyond the leaders, half in the oncoming lane, so they stay in and near the mask."""
+    text = SHIPPED.read_text(encoding="utf-8")
+    cars = []
+    for i in range(count):
+        if i % 2 == 0:
+            pos, route = 80.0 + 8.0 * (i // 2), "ego_route"
+        else:
+            pos, route = 980.0 - 8.0 * (i // 2), "oncoming"
+        cars.append(f'<vehicle id="bg{i}" type="leader_car" route="{route}" depart="0" '
+                    f'departPos="{pos}" departSpeed="0" insertionChecks="none"/>')
+    text = text.replace('<route id="ego_route" edges="ego_road"/>',
+                        '<route id="ego_route" edges="ego_road"/>'
+                        '<route id="oncoming" edges="oncoming_road"/>')
+    text = text.replace("</routes>", "".join(cars) + "</routes>")
+    path = folder / f"bg{count}.rou.xml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def step_time(config: dict, steps: int) -> float:
+    """Median env step time [µs] with a constant gentle throttle (no resets)."""
+    env = UncertainPerceptionEnv(config)
+    env.reset(seed=0)
+    times = []
+    action = np.array([0.1], dtype=np.float32)
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        _, _, terminated, truncated, _ = env.step(action)
+        times.append(time.perf_counter() - t0)
+        if terminated or truncated:
+            env.reset(seed=0)
+    env.close()
+    return statistics.median(times) * 1e6
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20000)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    config = {"scenario": 3}
+    env_rates = [env_rate(config, args.steps) for _ in range(args.repeats)]
+    bare_rates = [bare_rate(config, args.steps) for _ in range(args.repeats)]
+    env_med, bare_med = statistics.median(env_rates), statistics.median(bare_rates)
+    print(f"env (scenario 3, random actions, resets): {env_med:10.0f} steps/s")
+    print(f"bare libsumo loop, same scene:            {bare_med:10.0f} steps/s")
+    print(f"ratio env / bare:                         {env_med / bare_med:10.2f}")
+    with tempfile.TemporaryDirectory() as folder:
+        base = None
+        for count in (0, 10, 50, 200):
+            routes = background_routes(Path(folder), count)
+            cfg = {**config, "sumo": {"route_files": [str(routes)],
+                                      "net_file": str(DATA_DIR / "road.net.xml")}}
+            micros = statistics.median(step_time(cfg, args.steps // 4)
+                                       for _ in range(args.repeats))
+            base = base or micros
+            print(f"step time, {count:3d} background vehicles:     {micros:8.1f} µs "
+                  f"({micros / base:4.2f}× the 0-vehicle step)")
+
+
+if __name__ == "__main__":
+    main()
