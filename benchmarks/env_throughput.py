@@ -126,9 +126,11 @@ def main() -> None:
                                       "net_file": str(DATA_DIR / "road.net.xml")}}
             micros = statistics.median(step_time(cfg, args.steps // 4)
                                        for _ in range(args.repeats))
+            bare = 1e6 / statistics.median(bare_rate(cfg, args.steps // 4)
+                                           for _ in range(args.repeats))
             base = base or micros
             print(f"step time, {count:3d} background vehicles:     {micros:8.1f} µs "
-                  f"({micros / base:4.2f}× the 0-vehicle step)")
+                  f"({micros / base:5.2f}× the 0-vehicle step; bare loop {bare:7.1f} µs)")
 
 
 if __name__ == "__main__":

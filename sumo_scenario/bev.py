@@ -10,6 +10,7 @@ through an RGB→grey conversion on BGR data).
 from __future__ import annotations
 
 import itertools
+from math import floor
 from pathlib import Path
 
 import numpy as np
@@ -53,12 +54,12 @@ class StaticMap:
             for lane in roads:
                 self._draw_lines(lane.getShape(), lane.getWidth() / 2, line_width)
         self._flat = self.grid.reshape(-1)
-        self._inverse = 1.0 / resolution
+        self.inverse = 1.0 / resolution
 
     def sample(self, points: np.ndarray) -> np.ndarray:
         """Grey values at complex world points [m]; outside the map is unlabeled."""
-        ix = ((points.real - self.origin[0]) * self._inverse).astype(np.intp)
-        iy = ((points.imag - self.origin[1]) * self._inverse).astype(np.intp)
+        ix = ((points.real - self.origin[0]) * self.inverse).astype(np.intp)
+        iy = ((points.imag - self.origin[1]) * self.inverse).astype(np.intp)
         iy *= self.grid.shape[1]
         iy += ix
         # the margin (``pad``) keeps every sample of a vehicle on the net inside the grid
@@ -176,13 +177,14 @@ class BevRasterizer:
         so that a pose seen before (the same stretch of road, episode after episode) is a
         dictionary look-up instead of a resampling.
         """
-        res = self.static.resolution
-        key = (round(centre.real / res), round(centre.imag / res),
-               round(heading.real * 1e4), round(heading.imag * 1e4))
+        inverse = self.static.inverse
+        key = (floor(centre.real * inverse + 0.5), floor(centre.imag * inverse + 0.5),
+               floor(heading.real * 1e4 + 0.5), floor(heading.imag * 1e4 + 0.5))
         frame = self._frames.get(key)
         if frame is None:
             if len(self._frames) >= FRAME_CACHE_SIZE:
                 self._frames.clear()
+            res = self.static.resolution
             points = complex(key[0] * res, key[1] * res) + heading * self.offsets
             frame = self._frames[key] = (points, self.static.sample(points))
         return frame

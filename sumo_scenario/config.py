@@ -44,6 +44,9 @@ class SumoConfig(StrictModel):
     step_length: float = Field(0.05, gt=0, le=1.0)  # [s]
     backend: Literal["libsumo", "traci"] = "libsumo"
     collision_mingap_factor: float = Field(0.0, ge=0)
+    #: Vehicles within this distance of the ego are read each step [m]; farther ones are
+    #: neither drawn (the mask reaches about 41 m) nor counted as the front vehicle.
+    observe_range: float = Field(200.0, gt=0)
     #: Further SUMO command-line options, e.g. ``["--lateral-resolution", "0.8"]``.
     extra_options: tuple[str, ...] = ()
 

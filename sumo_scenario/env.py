@@ -85,6 +85,10 @@ class UncertainPerceptionEnv(gym.Env):
         self.scenario = load_scenario(cfg.sumo)
         net = self.scenario.net_file.resolve()
         self.bev = BevRasterizer(cfg.bev, _static_map(net, net.stat().st_mtime, cfg.bev))
+        if cfg.sumo.observe_range < self.bev.reach + 5.0:
+            raise UserError(f"must be at least the mask's reach plus a car ("
+                            f"{self.bev.reach + 5.0:.1f} m), got {cfg.sumo.observe_range}",
+                            "env config", "sumo.observe_range")
         self.kernel = SumoKernel(cfg.sumo, self.scenario)
         self.controller = ScenarioController(
             {v.id: v.braking for v in self.scenario.leaders if v.braking is not None})
@@ -216,6 +220,8 @@ class UncertainPerceptionEnv(gym.Env):
                 k.release(vid)
         if self.config.ego_driver == "sumo":
             k.release(self.ego_id)
+        k.watch(self.ego_id, self.config.sumo.observe_range)
+        k.step()  # the first step the context subscription reports
         return k.states()
 
     def _gap_shifts(self, states: VehicleStates, ego: int,
@@ -340,11 +346,10 @@ class UncertainPerceptionEnv(gym.Env):
     def _front_distances(self, states: VehicleStates) -> tuple[float, float]:
         """Bumper gap and centre distance [m] to the true nearest vehicle ahead (NaN if none)."""
         ep = self._require_episode()
-        ahead = ep.in_lane & (ep.offset > 0)
-        if not ahead.any():
+        ahead = np.where(ep.in_lane & (ep.offset > 0), ep.offset, np.inf)
+        f = int(ahead.argmin())
+        if ahead[f] == np.inf:
             return float("nan"), float("nan")
-        f = int(np.flatnonzero(ahead)[np.argmin(ep.offset[ahead])])
-        ego = states.index(self.ego_id)
         gap = ep.offset[f] - states.length[f]
-        centre = gap + (states.length[f] + states.length[ego]) / 2
+        centre = gap + (states.length[f] + states.length[states.index(self.ego_id)]) / 2
         return float(gap), float(centre)

@@ -23,6 +23,7 @@ from sumo_scenario.scenario_files import Scenario
 #: libsumo/TraCI variable ids (``libsumo.constants``), fixed by the TraCI protocol.
 VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LANE_ID, VAR_LANEPOSITION = 0x42, 0x43, 0x40, 0x51, 0x56
 SUBSCRIBED = (VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LANE_ID, VAR_LANEPOSITION)
+CMD_GET_VEHICLE_VARIABLE = 0xA4
 SPEED_MODE_NO_CHECKS = 32
 LANE_CHANGE_MODE_NONE = 0
 
@@ -57,6 +58,7 @@ class SumoKernel:
         self._sumo: Any = None
         self._errors: tuple[type[BaseException], ...] = ()
         self._sizes: dict[str, tuple[float, float]] = {}
+        self._watched: str | None = None
 
     # -- life cycle -------------------------------------------------------------------
 
@@ -98,7 +100,7 @@ class SumoKernel:
             raise UserError(f"SUMO could not start: {_sumo_message(exc)}",
                             self.scenario.route_files[0]) from None
         self._sizes.clear()
-        self._sumo.simulation.subscribe((0x74,))  # VAR_DEPARTED_VEHICLES_IDS
+        self._watched = None
 
     @property
     def uses_libsumo(self) -> bool:
@@ -146,23 +148,32 @@ class SumoKernel:
     # -- stepping and reading ---------------------------------------------------------
 
     def step(self) -> None:
-        """Advance the simulation by one step and subscribe to newly departed vehicles."""
+        """Advance the simulation by one step."""
         try:
             self._sumo.simulationStep()
-            departed = self._sumo.simulation.getSubscriptionResults().get(0x74, ())
-            for vid in departed:
-                self._sumo.vehicle.subscribe(vid, SUBSCRIBED)
-                self._sizes[vid] = (self._sumo.vehicle.getLength(vid),
-                                    self._sumo.vehicle.getWidth(vid))
         except self._errors as exc:
             raise SimulationError(f"SUMO failed during a step: {_sumo_message(exc)}") from exc
 
+    def watch(self, vid: str, radius: float) -> None:
+        """From the next step on, :meth:`states` reads the vehicles within ``radius`` [m]
+        of ``vid`` (``vid`` included), through one context subscription."""
+        self._sumo.vehicle.subscribeContext(vid, CMD_GET_VEHICLE_VARIABLE, radius, SUBSCRIBED)
+        self._watched = vid
+
     def states(self) -> VehicleStates:
-        """Every vehicle's state after the last step."""
-        results = self._sumo.vehicle.getAllSubscriptionResults()
-        sizes = self._sizes
+        """The watched vehicles' state after the last step (all vehicles before ``watch``)."""
+        if self._watched is None:
+            v = self._sumo.vehicle
+            results = {vid: {VAR_POSITION: v.getPosition(vid), VAR_ANGLE: v.getAngle(vid),
+                             VAR_SPEED: v.getSpeed(vid), VAR_LANE_ID: v.getLaneID(vid),
+                             VAR_LANEPOSITION: v.getLanePosition(vid)}
+                       for vid in v.getIDList()}
+        else:
+            results = self._sumo.vehicle.getContextSubscriptionResults(self._watched)
+        sizes = [self._sizes.get(vid) or self._size(vid) for vid in results]
         table = np.array([(*r[VAR_POSITION], r[VAR_ANGLE], r[VAR_SPEED], r[VAR_LANEPOSITION],
-                           *sizes[v]) for v, r in results.items()], dtype=float).reshape(-1, 7)
+                           *size) for r, size in zip(results.values(), sizes, strict=True)],
+                         dtype=float).reshape(-1, 7)
         return VehicleStates(
             ids=list(results),
             position=table[:, 0] + 1j * table[:, 1],
@@ -173,6 +184,11 @@ class SumoKernel:
             length=table[:, 5],
             width=table[:, 6],
         )
+
+    def _size(self, vid: str) -> tuple[float, float]:
+        size = self._sizes[vid] = (self._sumo.vehicle.getLength(vid),
+                                   self._sumo.vehicle.getWidth(vid))
+        return size
 
     def collisions(self) -> list[tuple[str, str]]:
         """(collider, victim) of every collision in the last step."""

@@ -28,7 +28,8 @@ def write_routes(path: Path, vehicles: list[str], flows: str = "") -> Path:
     """A route file with the ego and oncoming routes and the given vehicles."""
     path.write_text(
         "<routes>" + VTYPE + EGO_TYPE
-        + '<route id="ego_route" edges="ego_road"/><route id="oncoming_route" edges="oncoming_road"/>'
+        + '<route id="ego_route" edges="ego_road"/>'
+        + '<route id="oncoming_route" edges="oncoming_road"/>'
         + "".join(vehicles) + flows + "</routes>",
         encoding="utf-8",
     )

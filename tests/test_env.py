@@ -119,7 +119,7 @@ def test_replayed_mpc_schedule_gives_the_same_episode(make_env):
 def test_sumo_driver_completes_route_without_collision(make_env):
     env = make_env({"scenario": 1, "ego_driver": "sumo"})
     for seed in range(3):
-        *_, infos, terminated, _ = run(env, constant(0.0), seed=seed)
+        *_, infos, _, _ = run(env, constant(0.0), seed=seed)
         assert infos[-1]["outcome"] == "success", infos[-1]
 
 
@@ -134,7 +134,7 @@ def test_second_live_libsumo_env_is_refused(make_env):
 
 
 def test_render_shows_true_and_perceived_side_by_side(make_env):
-    env = make_env({"scenario": 1, "perception": "c", "scenario": None}, render_mode="rgb_array")
+    env = make_env({"perception": "c"}, render_mode="rgb_array")
     env.reset(seed=0)
     picture = env.render()
     assert picture.shape == (25 * 12, 9 * 12, 3) and picture.dtype == np.uint8
@@ -154,7 +154,7 @@ def test_subprocess_vector_env(method):
         obs = vec.reset()
         assert obs.shape == (2, 110)
         for _ in range(5):
-            obs, rewards, dones, infos = vec.step(np.ones((2, 1), dtype=np.float32))
+            obs, _, _, infos = vec.step(np.ones((2, 1), dtype=np.float32))
         assert obs.shape == (2, 110) and len(infos) == 2
     finally:
         vec.close()
@@ -169,7 +169,7 @@ class _EnvFactory:
         self.scenario = scenario
 
     def __call__(self):
-        import sumo_scenario  # noqa: F401  (registers the id in the child)
+        import sumo_scenario  # registers the id in the child
 
         return gym.make(sumo_scenario.ENV_ID, scenario=3)
 
@@ -181,6 +181,7 @@ def test_config_errors_are_one_line(make_env):
              ({"limits": {"t_max": -5}}, "limits.t_max"),
              ({"limits": {"t_bound": 900, "t_max": 600}}, "t_bound (900) must not exceed"),
              ({"scenario": 7}, "scenario"),
+             ({"sumo": {"observe_range": 10}}, "sumo.observe_range: must be at least"),
              ({"scenario": 1, "perception": "mpc"}, "scenario 1 means perception='e'")]
     for config, expected in cases:
         with pytest.raises(UserError) as err:
