@@ -166,7 +166,9 @@ class UncertainPerceptionEnv(gym.Env):
             raise UserError(f"the ego '{self.ego_id}' left the simulation before the route "
                             "ended; make its route longer than limits.route_length",
                             self.scenario.route_files[0])
-        collided = any(self.ego_id in pair for pair in self.kernel.collisions())
+        partners = [b if a == self.ego_id else a for a, b in self.kernel.collisions()
+                    if self.ego_id in (a, b)]
+        collided = bool(partners)
         v_mom = self._move_ego(states)
         if cfg.ego_driver == "sumo":
             ep.applied = self._sumo_driver_action(states)
@@ -176,6 +178,7 @@ class UncertainPerceptionEnv(gym.Env):
         info = self._info(states, result, terms)
         if result is not None:
             info["mpc_schedule"] = ep.schedule.records()
+            info["collision_with"] = partners[0] if partners else None
         return (obs, float(sum(terms.values())), result in (SUCCESS, COLLISION, "stuck"),
                 result == TIMEOUT, info)
 

@@ -1,0 +1,99 @@
+"""The study's subcommands of ``pudrive``: study, train, test, report."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from sumo_scenario.errors import UserError
+
+DEFAULT_STUDY = Path("configs/study.yaml")
+
+
+def _setup_logging() -> None:
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s",
+                        datefmt="%H:%M:%S", stream=sys.stderr)
+
+
+def _sets(args: argparse.Namespace) -> dict:
+    from agent.config import parse_sets
+
+    return parse_sets(args.set)
+
+
+def cmd_study(args: argparse.Namespace) -> int:
+    from agent.study import run_study
+
+    _setup_logging()
+    run_study(Path(args.config), _sets(args), ["pudrive", *sys.argv[1:]])
+    return 0
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from agent.config import load_experiment
+    from agent.training import train
+
+    _setup_logging()
+    config = load_experiment(args.config, _sets(args))
+    out = Path(args.output) if args.output else Path("runs") / config.name
+    model = train(config, out)
+    print(f"trained {config.name}: {model}")
+    return 0
+
+
+def cmd_test(args: argparse.Namespace) -> int:
+    from agent.study import load_resolved
+    from agent.testing import default_workers, plan, run_test
+    from agent.training import Paths
+
+    _setup_logging()
+    root = _run_dir(args.run_dir)
+    study, experiments = load_resolved(root)
+    models = {e.name: Paths(root / e.name).model for e in experiments}
+    missing = [n for n, p in models.items() if not p.is_file()]
+    if missing:
+        raise UserError(f"no trained model for {', '.join(missing)}; run `pudrive study` first",
+                        root)
+    episodes = run_test(plan(study.test, experiments, models), root / "test", default_workers())
+    print(f"tested {len(episodes)} episodes: {root / 'test' / 'episodes.parquet'}")
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from agent.report import write_report
+
+    root = _run_dir(args.run_dir)
+    if not (root / "test" / "episodes.parquet").is_file():
+        raise UserError("no test table (test/episodes.parquet); run `pudrive test` first", root)
+    print(f"report: {write_report(root)}")
+    return 0
+
+
+def _run_dir(text: str) -> Path:
+    root = Path(text)
+    if not (root / "config.yaml").is_file():
+        raise UserError("not a study run folder (no config.yaml)", root)
+    return root
+
+
+def add_to(sub: argparse._SubParsersAction) -> None:
+    """Register the subcommands on ``pudrive``'s parser."""
+    study = sub.add_parser("study", help="train, select, test and report the whole study")
+    study.add_argument("config", nargs="?", default=str(DEFAULT_STUDY),
+                       help=f"study config (default {DEFAULT_STUDY})")
+    train = sub.add_parser("train", help="train one experiment")
+    train.add_argument("config", help="experiment config, e.g. configs/exp1.yaml")
+    train.add_argument("--output", help="run folder (default runs/NAME)")
+    for parser in (study, train):
+        parser.add_argument("--set", action="append", metavar="KEY=VALUE",
+                            help="override one config key, e.g. ppo.learning_rate=3e-5")
+    study.set_defaults(func=cmd_study)
+    train.set_defaults(func=cmd_train)
+    test = sub.add_parser("test", help="run the test protocol on a study's models")
+    test.add_argument("run_dir")
+    test.set_defaults(func=cmd_test)
+    report = sub.add_parser("report", help="write figures and report.md of a study run")
+    report.add_argument("run_dir")
+    report.set_defaults(func=cmd_report)

@@ -1,0 +1,230 @@
+"""Experiment and study configuration: YAML validated once into frozen models.
+
+An experiment file (``configs/exp1.yaml``) holds the scenario, the PPO hyperparameters,
+the exploration schedule, the budget and the seed; a study file (``configs/study.yaml``)
+names the experiments, the test protocol and the output folder. ``--set KEY=VALUE``
+overrides single keys; every resolved config is saved with its run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import Field, model_validator
+
+from sumo_scenario.config import EnvConfig, StrictModel, read_yaml, validate
+from sumo_scenario.errors import UserError
+
+#: The paper's values (SPEC section 7), against which the report lists deviations.
+PAPER = {
+    "ppo.learning_rate": 1e-5,
+    "ppo.gamma": 0.999,
+    "ppo.clip_range": 0.2,
+    "ppo.vf_coef": 0.5,
+    "ppo.ent_coef": 0.01,
+    "ppo.net_arch": [500, 300, 100],
+    "ppo.activation": "tanh",
+    "exploration.initial": 0.1,
+    "exploration.decrement": 0.025,
+    "exploration.every": 500_000,
+    "exploration.floor": 0.025,
+    "exploration.reading": "std",
+    "observation_scale": False,
+    "total_steps": 2_000_000,
+    "n_envs": 1,
+}
+
+
+class PPOConfig(StrictModel):
+    """Stable-Baselines3 PPO hyperparameters (SB3 names)."""
+
+    learning_rate: float = Field(1e-5, gt=0)
+    n_steps: int = Field(2048, ge=8)  # per env, per rollout
+    batch_size: int = Field(64, ge=2)
+    n_epochs: int = Field(10, ge=1)
+    gamma: float = Field(0.999, gt=0, le=1)
+    gae_lambda: float = Field(0.95, gt=0, le=1)
+    clip_range: float = Field(0.2, gt=0)
+    vf_coef: float = Field(0.5, ge=0)
+    ent_coef: float = Field(0.01, ge=0)
+    max_grad_norm: float = Field(0.5, gt=0)
+    #: Hidden layers of the actor and, separately, of the critic.
+    net_arch: tuple[int, ...] = (500, 300, 100)
+    activation: Literal["tanh", "relu"] = "tanh"
+    #: Torch's fused CPU Adam: the same algorithm, about 30 % faster training here.
+    fused_adam: bool = True
+
+
+class ExplorationConfig(StrictModel):
+    """The fixed, scheduled exploration noise of the Gaussian policy (not learned)."""
+
+    initial: float = Field(0.1, gt=0)
+    decrement: float = Field(0.025, ge=0)
+    every: int = Field(500_000, ge=1)  # [steps]
+    floor: float = Field(0.025, gt=0)
+    #: ``std``: the values are standard deviations (the paper's text); ``variance``: they
+    #: are variances, so the policy samples with their square root (the paper's code).
+    reading: Literal["std", "variance"] = "std"
+
+
+class ValidationConfig(StrictModel):
+    """Validation during training and model selection (SPEC section 8)."""
+
+    every_episodes: int = Field(100, ge=1)
+    episodes: int = Field(20, ge=1)
+    top_k: int = Field(3, ge=1)
+    seed: int = Field(100_000, ge=0)
+
+
+class ExperimentConfig(StrictModel):
+    """One experiment: an agent trained on one scenario."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    scenario: Literal[1, 2, 3]
+    seed: int = Field(1, ge=0)
+    total_steps: int = Field(2_000_000, ge=1)
+    #: Parallel training envs (each in its own process).
+    n_envs: int = Field(1, ge=1, le=64)
+    #: Scale the mask by 1/255 (and the speeds to about [0, 1]) inside the policy.
+    observation_scale: bool = False
+    #: Overrides of the env config (see ``sumo_scenario.config.EnvConfig``).
+    env: dict[str, Any] = Field(default_factory=dict)
+    ppo: PPOConfig = PPOConfig()
+    exploration: ExplorationConfig = ExplorationConfig()
+    validation: ValidationConfig = ValidationConfig()
+    checkpoint_every: int = Field(50_000, ge=1)  # [steps]
+    #: Why a value differs from the paper's: ``{"ppo.learning_rate": "reason"}``.
+    reasons: dict[str, str] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _check_env(self) -> ExperimentConfig:
+        if "scenario" in self.env or "perception" in self.env:
+            raise ValueError("set the scenario with the top-level 'scenario' key, not in env")
+        validate(EnvConfig, self.env_config_dict(), prefix="env")
+        return self
+
+    def env_config_dict(self, **overrides: Any) -> dict[str, Any]:
+        """The env config of this experiment's training scenario, with ``overrides``."""
+        return _merge({**self.env, "scenario": self.scenario}, overrides)
+
+
+class TestConfig(StrictModel):
+    """The test protocol: paired episodes per case and model (SPEC section 8)."""
+
+    episodes: int = Field(60, ge=1)
+    cases: tuple[Literal["a", "b", "c", "d", "e", "mpc"], ...] = ("a", "b", "c", "d", "e", "mpc")
+    #: Also test the scenario-3 agent on correct perception with zero information.
+    scenario4: bool = True
+    seed: int = Field(200_000, ge=0)
+    #: Per-step traces kept for this many episodes per model and case (for the figures).
+    traces: int = Field(3, ge=0)
+
+
+class StudyConfig(StrictModel):
+    """The whole study: experiments, test protocol, output folder."""
+
+    output: Path = Path("runs/study")
+    #: Experiment config files, relative to the study file.
+    experiments: tuple[Path, ...] = Field(min_length=1)
+    #: Experiments trained at once, each in its own process (0: one per experiment).
+    workers: int = Field(0, ge=0)
+    test: TestConfig = TestConfig()
+    #: Keys applied to every experiment (e.g. ``total_steps`` for a short study).
+    overrides: dict[str, Any] = Field(default_factory=dict)
+
+
+def _merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
+    """Deep-merge ``extra`` into a copy of ``base``."""
+    out = dict(base)
+    for key, value in extra.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def parse_sets(items: list[str] | None) -> dict[str, Any]:
+    """``["ppo.learning_rate=3e-5", ...]`` → a nested dict of overrides."""
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise UserError(f"--set wants KEY=VALUE, got {item!r}")
+        value = yaml.safe_load(text) if text else ""
+        if isinstance(value, str):
+            with contextlib.suppress(ValueError):
+                value = float(value)  # YAML 1.1 reads 3e-5 as a string
+        node = out
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    return out
+
+
+def load_experiment(path: str | Path, sets: dict[str, Any] | None = None,
+                    extra: dict[str, Any] | None = None) -> ExperimentConfig:
+    """Read and validate an experiment file, with ``extra`` then ``sets`` merged in."""
+    data = _merge(_merge(read_yaml(path), extra or {}), sets or {})
+    return validate(ExperimentConfig, data, path)
+
+
+EXPERIMENT_KEYS = set(ExperimentConfig.model_fields)
+
+
+def load_study(path: str | Path, sets: dict[str, Any] | None = None,
+               ) -> tuple[StudyConfig, list[ExperimentConfig]]:
+    """Read a study file and its experiments.
+
+    ``sets`` keys that are experiment keys (``ppo``, ``total_steps``, …) apply to every
+    experiment; keys starting with an experiment's name to that one; others to the study.
+    """
+    path = Path(path)
+    sets = dict(sets or {})
+    data = read_yaml(path)
+    names = set()
+    for exp in data.get("experiments", []) or []:
+        names.add(Path(str(exp)).stem)
+    common = {k: sets.pop(k) for k in list(sets) if k in EXPERIMENT_KEYS}
+    per_exp = {k: sets.pop(k) for k in list(sets) if k in names}
+    study = validate(StudyConfig, _merge(data, sets), path)
+    extra = _merge(study.overrides, common)
+    experiments = []
+    for exp_path in study.experiments:
+        full = exp_path if exp_path.is_absolute() else path.parent / exp_path
+        if not full.is_file() and (Path.cwd() / exp_path).is_file():
+            full = Path.cwd() / exp_path
+        experiments.append(load_experiment(full, per_exp.get(full.stem), extra))
+    seen = [e.name for e in experiments]
+    if len(set(seen)) != len(seen):
+        raise UserError(f"experiment names must differ, got {seen}", path, "experiments")
+    return study, experiments
+
+
+def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
+    """Every value that differs from the paper's, with the reason the config gives."""
+    flat = _flatten(config.model_dump(mode="json"))
+    rows = []
+    for key, paper in PAPER.items():
+        used = flat.get(key)
+        if isinstance(paper, list):
+            used = list(used)
+        if used != paper:
+            rows.append({"key": key, "paper": paper, "used": used,
+                         "reason": config.reasons.get(key, "(no reason given in the config)")})
+    return rows
+
+
+def _flatten(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict) and key not in ("env", "reasons"):
+            out.update(_flatten(value, f"{name}."))
+        else:
+            out[name] = value
+    return out

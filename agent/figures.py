@@ -1,0 +1,136 @@
+"""The paper's figures, from a study's tables (PNG, matplotlib's headless backend)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from agent.tables import atomic_write
+
+CASE_ORDER = ("a", "b", "c", "d", "e", "mpc", "s4")
+CASE_LABELS = {"a": "VEXV", "b": "XEVV", "c": "VEXX", "d": "XEXX", "e": "VEVV", "mpc": "MPC",
+               "s4": "VEVV, info 0"}
+CASE_COLOURS = {"a": "#e41a1c", "b": "#ff7f00", "c": "#984ea3", "d": "#377eb8", "e": "#4daf4a"}
+METRICS = (("travelled", "travelled distance [m]"), ("steps", "time steps"),
+           ("brake_frequency", "brake frequency"), ("mean_gap", "distance to front vehicle [m]"))
+
+
+def save(fig: plt.Figure, path: Path) -> Path:
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110,
+                                               bbox_inches="tight"))
+    plt.close(fig)
+    return path
+
+
+def reward_progression(train: dict[str, pd.DataFrame], validation: dict[str, pd.DataFrame],
+                       path: Path) -> Path:
+    """Training returns (and their running mean) and validation mean returns per episode."""
+    fig, axes = plt.subplots(1, len(train), figsize=(5 * len(train), 3.6), squeeze=False,
+                             sharey=True)
+    for ax, (name, episodes) in zip(axes[0], train.items(), strict=True):
+        if not episodes.empty:
+            ax.plot(episodes["episode"], episodes["return"], ".", ms=2, alpha=0.3,
+                    color="tab:blue", label="training episode")
+            window = max(1, min(50, len(episodes) // 5))
+            ax.plot(episodes["episode"], episodes["return"].rolling(window, min_periods=1).mean(),
+                    color="tab:blue", label=f"training, mean of {window}")
+        val = validation.get(name)
+        if val is not None and not val.empty:
+            ax.plot(val["episode"], val["mean_return"], "o-", color="tab:orange", ms=3,
+                    label="validation (20 episodes)")
+        ax.set(title=name, xlabel="training episode", ylabel="return")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    return save(fig, path)
+
+
+def front_distance(traces: pd.DataFrame, case: str, path: Path) -> Path:
+    """Bumper gap to the true front vehicle over the first test episode of ``case``."""
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for name, rows in traces[(traces["case"] == case) & (traces["episode"] == 0)].groupby(
+            "experiment", sort=True):
+        ax.plot(rows["step"], rows["gap"], label=name)
+    ax.set(title=f"distance to the front vehicle, one test episode, case {CASE_LABELS[case]}",
+           xlabel="time step", ylabel="bumper gap [m]")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return save(fig, path)
+
+
+def boxplots(episodes: pd.DataFrame, path: Path) -> Path:
+    """The grid: four metrics (rows) by case (columns), one box per experiment."""
+    cases = [c for c in CASE_ORDER if c in set(episodes["case"])]
+    names = sorted(episodes["experiment"].unique())
+    fig, axes = plt.subplots(len(METRICS), len(cases), figsize=(2.3 * len(cases), 9),
+                             squeeze=False, sharey="row")
+    for row, (column, label) in enumerate(METRICS):
+        for col, case in enumerate(cases):
+            ax = axes[row][col]
+            data = [episodes[(episodes["case"] == case) & (episodes["experiment"] == n)][column]
+                    .dropna().to_numpy() for n in names]
+            shown = [(n, d) for n, d in zip(names, data, strict=True) if d.size]
+            if shown:
+                ax.boxplot([d for _, d in shown], tick_labels=[n for n, _ in shown])
+            ax.tick_params(axis="x", labelsize=7)
+            if row == 0:
+                ax.set_title(CASE_LABELS[case], fontsize=9)
+            if col == 0:
+                ax.set_ylabel(label, fontsize=8)
+            ax.grid(alpha=0.3)
+    return save(fig, path)
+
+
+def mpc_episode(traces: pd.DataFrame, experiment: str, path: Path) -> Path:
+    """One MPC test episode of ``experiment``: gap and speed, the active case shaded."""
+    rows = traces[(traces["experiment"] == experiment) & (traces["case"] == "mpc")
+                  & (traces["episode"] == 0)]
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    if not rows.empty:
+        steps, cases = rows["step"].to_numpy(), rows["case"].to_numpy()
+        # the trace's own "case" column is the case in force at each step
+        change = np.flatnonzero(np.r_[True, cases[1:] != cases[:-1]])
+        for start, end in zip(change, np.r_[change[1:], len(cases)], strict=True):
+            c = cases[start]
+            ax.axvspan(steps[start], steps[end - 1] + 1, color=CASE_COLOURS.get(c, "grey"),
+                       alpha=0.18, lw=0)
+        ax.plot(steps, rows["gap"], color="black", label="bumper gap [m]")
+        twin = ax.twinx()
+        twin.plot(steps, rows["speed"], color="tab:blue", alpha=0.7, label="speed [m/s]")
+        twin.set_ylabel("speed [m/s]", color="tab:blue")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=CASE_COLOURS[c], alpha=0.3)
+               for c in CASE_COLOURS]
+    ax.legend(handles, [CASE_LABELS[c] for c in CASE_COLOURS], fontsize=7, ncol=5,
+              loc="upper left")
+    ax.set(title=f"{experiment}: one MPC test episode (shading: the case in force)",
+           xlabel="time step", ylabel="bumper gap [m]")
+    return save(fig, path)
+
+
+def outcome_rates(episodes: pd.DataFrame, path: Path) -> Path:
+    """Stacked outcome shares per experiment and case."""
+    cases = [c for c in CASE_ORDER if c in set(episodes["case"])]
+    names = sorted(episodes["experiment"].unique())
+    outcomes = ("success", "collision", "timeout", "stuck")
+    colours = ("#4daf4a", "#e41a1c", "#ff7f00", "#999999")
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.4), squeeze=False,
+                             sharey=True)
+    for ax, name in zip(axes[0], names, strict=True):
+        sub = episodes[episodes["experiment"] == name]
+        present = [c for c in cases if c in set(sub["case"])]
+        bottom = np.zeros(len(present))
+        for outcome, colour in zip(outcomes, colours, strict=True):
+            share = np.array([(sub[sub["case"] == c]["outcome"] == outcome).mean()
+                              for c in present])
+            ax.bar([CASE_LABELS[c] for c in present], share, bottom=bottom, color=colour,
+                   label=outcome)
+            bottom += share
+        ax.set(title=name, ylabel="share of test episodes", ylim=(0, 1))
+        ax.tick_params(axis="x", labelsize=7, rotation=45)
+    axes[0][-1].legend(fontsize=8, loc="upper right")
+    return save(fig, path)

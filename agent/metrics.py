@@ -1,0 +1,55 @@
+"""Behavioural metrics of an episode, from its per-step trace (SPEC section 8)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+#: Per-step fields kept from ``info`` (plus the reward).
+CASES = ("a", "b", "c", "d", "e")
+TRACE_FIELDS = ("step", "case", "throttle", "brake", "speed", "gap", "centre_distance",
+                "travelled")
+
+
+@dataclass
+class Trace:
+    """What happened at every step of one episode."""
+
+    rows: list[dict[str, Any]] = field(default_factory=list)
+
+    def add(self, info: dict[str, Any], reward: float) -> None:
+        self.rows.append({**{k: info[k] for k in TRACE_FIELDS}, "reward": reward})
+
+    def column(self, name: str) -> np.ndarray:
+        return np.array([row[name] for row in self.rows])
+
+
+def episode_metrics(trace: Trace, outcome: str) -> dict[str, Any]:
+    """Outcome, travelled distance [m], time steps, brake frequency (share of steps with
+    brake > 0), mean bumper gap and centre distance to the true front vehicle [m] (over
+    the steps that have one), mean speed [m/s], the return, and the mean gap during the
+    steps of each perturbation case (``gap_in_a`` …; NaN for a case the episode lacks)."""
+    if not trace.rows:
+        raise ValueError("an episode has at least one step")
+    gap = trace.column("gap").astype(float)
+    centre = trace.column("centre_distance").astype(float)
+    cases = trace.column("case")
+    by_case = {f"gap_in_{c}": _nanmean(gap[cases == c]) for c in CASES}
+    return {
+        "outcome": outcome,
+        "travelled": float(trace.rows[-1]["travelled"]),
+        "steps": int(trace.rows[-1]["step"]),
+        "brake_frequency": float(np.mean(trace.column("brake") > 0)),
+        "mean_gap": _nanmean(gap),
+        "mean_centre_distance": _nanmean(centre),
+        "mean_speed": float(np.mean(trace.column("speed"))),
+        "return": float(np.sum(trace.column("reward"))),
+        **by_case,
+    }
+
+
+def _nanmean(values: np.ndarray) -> float:
+    finite = values[np.isfinite(values)]
+    return float(finite.mean()) if finite.size else float("nan")

@@ -1,0 +1,109 @@
+"""The PPO agent: the paper's networks, observation scaling and the exploration schedule."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from stable_baselines3.common.vec_env import VecEnv
+
+from agent.config import ExperimentConfig, ExplorationConfig
+
+#: Mask cells, then throttle, brake, speed [km/h], speed/22, heading, lateral, information.
+VISION = 100
+SPEED_SCALE = 50.0  # [km/h], about the ego's top speed
+
+
+def configure_torch() -> None:
+    """One thread per process (experiments run side by side) and no argument validation
+    in torch distributions (a third of SB3's per-step cost on a small policy)."""
+    torch.set_num_threads(1)
+    torch.distributions.Distribution.set_default_validate_args(False)
+
+
+class ScaledObservation(BaseFeaturesExtractor):
+    """Scales the raw observation inside the policy: the mask by 1/255 and the speed in
+    km/h by 1/50; everything else is already about [0, 1]. The env's space stays raw."""
+
+    def __init__(self, observation_space: gym.spaces.Box, enabled: bool = True):
+        size = int(np.prod(observation_space.shape))
+        super().__init__(observation_space, size)
+        scale = np.ones(size, dtype=np.float32)
+        if enabled:
+            scale[:VISION] = 1.0 / 255.0
+            scale[VISION + 2] = 1.0 / SPEED_SCALE
+        self.register_buffer("scale", torch.as_tensor(scale))
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        return torch.flatten(observations, start_dim=1) * self.scale
+
+
+def exploration_std(config: ExplorationConfig, steps: int) -> float:
+    """The policy's standard deviation after ``steps`` training steps."""
+    value = max(config.initial - config.decrement * (steps // config.every), config.floor)
+    return math.sqrt(value) if config.reading == "variance" else value
+
+
+def set_std(model: PPO, std: float) -> None:
+    """Set the std the policy samples with (its ``log_std``, which is not trained)."""
+    with torch.no_grad():
+        model.policy.log_std.fill_(math.log(std))
+
+
+class ExplorationSchedule(BaseCallback):
+    """Applies :func:`exploration_std` before every rollout step."""
+
+    def __init__(self, config: ExplorationConfig):
+        super().__init__()
+        self.config = config
+        self._current = float("nan")
+
+    def _on_rollout_start(self) -> None:
+        self._apply()
+
+    def _on_step(self) -> bool:
+        self._apply()
+        return True
+
+    def _apply(self) -> None:
+        std = exploration_std(self.config, self.num_timesteps)
+        if std != self._current:
+            set_std(self.model, std)
+            self._current = std
+            self.logger.record("train/exploration_std", std)
+
+
+def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -> PPO:
+    """A fresh PPO with the config's hyperparameters and a fixed, untrained std."""
+    p = config.ppo
+    activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[p.activation]
+    policy_kwargs: dict[str, Any] = {
+        "net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)},
+        "activation_fn": activation,
+        "log_std_init": math.log(exploration_std(config.exploration, 0)),
+        "features_extractor_class": ScaledObservation,
+        "features_extractor_kwargs": {"enabled": config.observation_scale},
+        "share_features_extractor": True,
+        "optimizer_kwargs": {"fused": True} if p.fused_adam else {},
+    }
+    model = PPO(
+        "MlpPolicy", env, learning_rate=p.learning_rate, n_steps=p.n_steps,
+        batch_size=p.batch_size, n_epochs=p.n_epochs, gamma=p.gamma, gae_lambda=p.gae_lambda,
+        clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
+        max_grad_norm=p.max_grad_norm, policy_kwargs=policy_kwargs, seed=config.seed,
+        tensorboard_log=tensorboard, device="cpu", verbose=0,
+    )
+    freeze_std(model)
+    return model
+
+
+def freeze_std(model: PPO) -> None:
+    """Keep ``log_std`` out of training: with no gradient, the optimizer never moves it.
+    (Not saved with a model: call again after ``PPO.load``.)"""
+    model.policy.log_std.requires_grad_(False)

@@ -1,0 +1,170 @@
+"""``report.md`` of a study run: what was run, outcome rates, figures, hypotheses.
+
+The report is a pure function of the run folder's configs and tables (no clock, no
+host names), so the same seed and config give the same report.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from agent import figures, hypotheses
+from agent.config import deviations
+from agent.figures import CASE_LABELS, CASE_ORDER
+from agent.study import load_resolved
+from agent.tables import read_json, read_table, with_suffix, write_text
+from agent.training import Paths
+
+OUTCOMES = ("success", "collision", "timeout", "stuck")
+
+
+def make_figures(root: Path, names: list[str], scenario_of: dict[str, int],
+                 episodes: pd.DataFrame, traces: pd.DataFrame | None) -> dict[str, Path]:
+    """Draw every figure the tables allow; returns name → path."""
+    out = root / "figures"
+    train, validation = {}, {}
+    for name in names:
+        paths = Paths(root / name)
+        train[name] = _table_or_empty(paths.train_episodes)
+        validation[name] = _table_or_empty(paths.validation)
+    made = {"reward_progression": figures.reward_progression(train, validation,
+                                                             out / "reward_progression.png"),
+            "outcomes": figures.outcome_rates(episodes, out / "outcomes.png"),
+            "boxplots": figures.boxplots(episodes, out / "boxplots.png")}
+    if traces is not None and not traces.empty:
+        made["front_distance"] = figures.front_distance(traces, "e", out / "front_distance.png")
+        informed = [n for n in names if scenario_of[n] == 3] or names
+        made["mpc_episode"] = figures.mpc_episode(traces, informed[0], out / "mpc_episode.png")
+    return made
+
+
+def _table_or_empty(stem: Path) -> pd.DataFrame:
+    path = with_suffix(stem, ".parquet")
+    return read_table(stem) if path.is_file() else pd.DataFrame(
+        columns=["episode", "return", "mean_return"])
+
+
+def outcome_table(episodes: pd.DataFrame) -> str:
+    """Markdown: success / collision / timeout / stuck shares per experiment and case."""
+    lines = ["| experiment | case | episodes | " + " | ".join(OUTCOMES) + " |",
+             "|---|---|---|" + "---|" * len(OUTCOMES)]
+    for name in sorted(episodes["experiment"].unique()):
+        sub = episodes[episodes["experiment"] == name]
+        for case in [c for c in CASE_ORDER if c in set(sub["case"])]:
+            rows = sub[sub["case"] == case]
+            shares = [f"{(rows['outcome'] == o).mean():.0%}" for o in OUTCOMES]
+            lines.append(f"| {name} | {CASE_LABELS[case]} | {len(rows)} | "
+                         + " | ".join(shares) + " |")
+    return "\n".join(lines)
+
+
+def metric_table(episodes: pd.DataFrame) -> str:
+    """Markdown: means of the behavioural metrics per experiment and case."""
+    columns = ("travelled", "steps", "brake_frequency", "mean_gap", "mean_speed", "return")
+    lines = ["| experiment | case | " + " | ".join(columns) + " |",
+             "|---|---|" + "---|" * len(columns)]
+    grouped = episodes.groupby(["experiment", "case"])[list(columns)].mean()
+    for (name, case), row in grouped.iterrows():
+        lines.append(f"| {name} | {CASE_LABELS[case]} | "
+                     + " | ".join(f"{row[c]:.2f}" for c in columns) + " |")
+    return "\n".join(lines)
+
+
+def write_report(root: Path) -> Path:
+    """Write ``report.md`` (and the figures) for the study in ``root``."""
+    study, experiments = load_resolved(root)
+    names = [e.name for e in experiments]
+    scenario_of = {e.name: e.scenario for e in experiments}
+    episodes = read_table(root / "test" / "episodes")
+    traces_path = root / "test" / "traces.parquet"
+    traces = pd.read_parquet(traces_path) if traces_path.is_file() else None
+    made = make_figures(root, names, scenario_of, episodes, traces)
+    verdicts = hypotheses.evaluate(episodes, scenario_of)
+    parts = [
+        "# Does knowledge about perceptual uncertainty help an agent? — study report",
+        "",
+        "This run reproduces on SUMO the study of the paper (CARLA). "
+        "All numbers below come from this run folder's tables.",
+        "",
+        "## What was run",
+        "",
+        _run_table(root, experiments),
+        "",
+        f"Test protocol: {study.test.episodes} paired episodes (seeds {study.test.seed}–"
+        f"{study.test.seed + study.test.episodes - 1}) per model and case "
+        f"({', '.join(CASE_LABELS[c] for c in study.test.cases)})"
+        + ("; scenario 4 (correct perception, zero information) for the informed agent."
+           if study.test.scenario4 else "."),
+        "",
+        "## Deviations from the paper",
+        "",
+        _deviation_table(experiments),
+        "",
+        "## Outcomes",
+        "",
+        outcome_table(episodes),
+        "",
+        "![outcome shares](figures/outcomes.png)",
+        "",
+        "## Behaviour",
+        "",
+        metric_table(episodes),
+        "",
+        "![reward progression](figures/reward_progression.png)",
+        "",
+        "![metrics by case and experiment](figures/boxplots.png)",
+        "",
+    ]
+    if "front_distance" in made:
+        parts += ["![distance to the front vehicle](figures/front_distance.png)", ""]
+    if "mpc_episode" in made:
+        parts += ["![one MPC episode](figures/mpc_episode.png)", ""]
+    parts += ["## The paper's findings", "",
+              "| | claim | verdict | evidence |", "|---|---|---|---|"]
+    parts += [f"| {v.id} | {v.claim} | **{v.verdict}** | {v.evidence} |" for v in verdicts]
+    parts += ["", _thresholds(), ""]
+    path = root / "report.md"
+    write_text(path, "\n".join(parts))
+    return path
+
+
+def _run_table(root: Path, experiments) -> str:
+    lines = ["| experiment | scenario | seed | steps | envs | chosen checkpoint | "
+             "training episodes |", "|---|---|---|---|---|---|---|"]
+    for e in experiments:
+        paths = Paths(root / e.name)
+        chosen, count = "–", "–"
+        if paths.selection.is_file():
+            chosen = f"episode {read_json(paths.selection)['chosen_episode']}"
+        if with_suffix(paths.train_episodes, ".parquet").is_file():
+            count = str(len(read_table(paths.train_episodes)))
+        lines.append(f"| {e.name} | {e.scenario} | {e.seed} | {e.total_steps:,} | {e.n_envs} "
+                     f"| {chosen} | {count} |")
+    return "\n".join(lines)
+
+
+def _deviation_table(experiments) -> str:
+    lines = ["| experiment | key | paper | used | reason |", "|---|---|---|---|---|"]
+    for e in experiments:
+        for row in deviations(e):
+            lines.append(f"| {e.name} | `{row['key']}` | {row['paper']} | {row['used']} | "
+                         f"{row['reason']} |")
+    p = experiments[0].ppo
+    lines += ["", f"SB3 settings the paper does not state: n_steps {p.n_steps} per env, "
+              f"batch {p.batch_size}, {p.n_epochs} epochs, GAE λ {p.gae_lambda}, "
+              f"max grad norm {p.max_grad_norm}. Exploration std read as "
+              f"'{experiments[0].exploration.reading}'."]
+    return "\n".join(lines)
+
+
+def _thresholds() -> str:
+    h = hypotheses
+    return ("Thresholds that turn the paper's words into numbers: 'frequently' ≥ "
+            f"{h.FREQUENT:.0%}, 'nearly always' ≥ {h.NEARLY_ALWAYS:.0%}, 'about 70 %' in "
+            f"{h.ABOUT_70[0]:.0%}–{h.ABOUT_70[1]:.0%}, 'about a third' in "
+            f"{h.ABOUT_A_THIRD[0]:.0%}–{h.ABOUT_A_THIRD[1]:.0%}, 'throttles most of the "
+            f"time' = brake frequency < {h.MOST_OF_THE_TIME:.0%}, H6 consistent in ≥ "
+            f"{h.CONSISTENT:.0%} of episodes. One seed per experiment: a verdict here is "
+            "about this run, not a test across seeds.")

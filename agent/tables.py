@@ -1,0 +1,54 @@
+"""Tables and files written atomically: a run interrupted at any moment loses nothing."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+
+def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+    """Call ``write(tmp)`` on a temporary file beside ``path``, then move it into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def write_text(path: Path, text: str) -> None:
+    atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def write_json(path: Path, data: Any) -> None:
+    write_text(path, json.dumps(data, indent=2, sort_keys=True, default=str) + "\n")
+
+
+def read_json(path: Path) -> Any:
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def write_table(rows: list[dict[str, Any]] | pd.DataFrame, stem: Path) -> pd.DataFrame:
+    """Write ``stem.parquet`` and a ``stem.csv`` copy; returns the frame."""
+    frame = rows if isinstance(rows, pd.DataFrame) else pd.DataFrame(rows)
+    atomic_write(with_suffix(stem, ".parquet"), lambda tmp: frame.to_parquet(tmp, index=False))
+    atomic_write(with_suffix(stem, ".csv"), lambda tmp: frame.to_csv(tmp, index=False))
+    return frame
+
+
+def read_table(stem: Path) -> pd.DataFrame:
+    return pd.read_parquet(with_suffix(stem, ".parquet"))
+
+
+def with_suffix(stem: Path, suffix: str) -> Path:
+    """``stem`` + ``suffix`` (dots in the stem are kept, unlike ``Path.with_suffix``)."""
+    return stem.parent / f"{stem.name}{suffix}"

@@ -1,0 +1,132 @@
+"""The test protocol: every experiment's model on every case, on paired episodes.
+
+All models meet the same episodes: the same seeds, hence the same start gaps, leader
+schedules and MPC schedules (all drawn from the episode seed). Work is split into
+chunks that run in worker processes (one SUMO each) and are saved as they finish, so
+an interrupted test resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing as mp
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from tqdm import tqdm
+
+from agent.config import ExperimentConfig, TestConfig
+from agent.envs import START_METHOD
+from agent.tables import read_table, write_table
+from sumo_scenario.config import SCENARIOS
+
+CHUNK = 10  # episodes per job
+SCENARIO4 = "s4"  # correct perception, zeros as information (scenario 4)
+
+
+@dataclass(frozen=True)
+class TestJob:
+    experiment: str
+    model: str
+    case: str
+    env_config: dict[str, Any]
+    seeds: tuple[int, ...]
+    first_episode: int
+    traces: int  # keep traces for episodes numbered below this
+
+    @property
+    def stem(self) -> str:
+        return f"{self.experiment}__{self.case}__{self.first_episode:04d}"
+
+
+def test_env_config(experiment: ExperimentConfig, case: str) -> dict[str, Any]:
+    """The env config that tests ``experiment``'s model on ``case`` (or scenario 4)."""
+    if case == SCENARIO4:
+        return experiment.env_config_dict(scenario=4)
+    informed = SCENARIOS[experiment.scenario][1]
+    return experiment.env_config_dict(scenario=None, perception=case, uncertainty_info=informed)
+
+
+def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str, Path],
+         ) -> list[TestJob]:
+    """Every (model, case, chunk of episodes) of the protocol."""
+    jobs = []
+    seeds = [test.seed + i for i in range(test.episodes)]
+    for exp in experiments:
+        cases = list(test.cases)
+        if test.scenario4 and SCENARIOS[exp.scenario][1]:
+            cases.append(SCENARIO4)
+        for case in cases:
+            config = test_env_config(exp, case)
+            for start in range(0, len(seeds), CHUNK):
+                jobs.append(TestJob(exp.name, str(models[exp.name]), case, config,
+                                    tuple(seeds[start:start + CHUNK]), start, test.traces))
+    return jobs
+
+
+def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Run one chunk in this process: its metric rows and its kept trace rows."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    import sumo_scenario
+    from agent.evaluation import model_policy, run_episode
+    from agent.policy import configure_torch
+
+    configure_torch()
+    model = PPO.load(job.model, device="cpu")
+    env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)
+    rows, traces = [], []
+    try:
+        for offset, seed in enumerate(job.seeds):
+            number = job.first_episode + offset
+            episode = run_episode(env, model_policy(model), seed)
+            key = {"experiment": job.experiment, "case": job.case, "episode": number,
+                   "seed": seed}
+            rows.append({**key, **episode.metrics})
+            if number < job.traces:
+                traces += [{**key, **step} for step in episode.trace.rows]
+    finally:
+        env.close()
+    return rows, traces
+
+
+def run_test(jobs: list[TestJob], folder: Path, workers: int) -> pd.DataFrame:
+    """Run the jobs not yet saved under ``folder/parts``; gather all into one table."""
+    parts = folder / "parts"
+    todo = [j for j in jobs if not (parts / f"{j.stem}.parquet").is_file()]
+    total = sum(len(j.seeds) for j in jobs)
+    done = total - sum(len(j.seeds) for j in todo)
+    bar = tqdm(total=total, initial=done, desc="test", unit="episode", dynamic_ncols=True)
+    if todo:
+        context = mp.get_context(START_METHOD)
+        with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context) as pool:
+            futures = {pool.submit(run_job, job): job for job in todo}
+            for future in cf.as_completed(futures):
+                job = futures[future]
+                rows, traces = future.result()
+                if traces:
+                    write_table(traces, parts / f"{job.stem}.traces")
+                write_table(rows, parts / job.stem)
+                bar.update(len(job.seeds))
+    bar.close()
+    return gather(jobs, folder)
+
+
+def gather(jobs: list[TestJob], folder: Path) -> pd.DataFrame:
+    """Concatenate the saved parts, in protocol order, into the test tables."""
+    parts = folder / "parts"
+    episodes = pd.concat([read_table(parts / j.stem) for j in jobs], ignore_index=True)
+    trace_parts = [read_table(parts / f"{j.stem}.traces") for j in jobs
+                   if (parts / f"{j.stem}.traces.parquet").is_file()]
+    write_table(episodes, folder / "episodes")
+    if trace_parts:
+        write_table(pd.concat(trace_parts, ignore_index=True), folder / "traces")
+    return episodes
+
+
+def default_workers() -> int:
+    return max(1, os.cpu_count() or 1)

@@ -1,0 +1,239 @@
+"""Training one experiment: PPO with validation, top-k checkpoints, resume, selection.
+
+The run folder of an experiment holds its resolved config, TensorBoard logs, the
+training-episode and validation tables, the top-k checkpoints, a resumable checkpoint,
+and, when done, the chosen ``model.zip`` with ``selection.json``.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from tqdm import tqdm
+
+from agent.config import ExperimentConfig
+from agent.envs import RemoteEnv, training_env
+from agent.evaluation import model_policy, validate_policy
+from agent.policy import ExplorationSchedule, configure_torch, freeze_std, make_model
+from agent.selection import Candidate, choose, update_top
+from agent.tables import atomic_write, read_json, write_json, write_table, write_text
+
+log = logging.getLogger("pudrive")
+
+
+class Paths:
+    """The files of one experiment's run folder."""
+
+    def __init__(self, root: Path):
+        self.root = root
+        self.config = root / "config.yaml"
+        self.tensorboard = root / "tensorboard"
+        self.checkpoint = root / "checkpoints" / "latest.zip"
+        self.state = root / "checkpoints" / "state.json"
+        self.top = root / "top"
+        self.train_episodes = root / "train_episodes"
+        self.validation = root / "validation"
+        self.model = root / "model.zip"
+        self.selection = root / "selection.json"
+
+    @property
+    def done(self) -> bool:
+        return self.model.is_file() and self.selection.is_file()
+
+
+class TrainingMonitor(BaseCallback):
+    """Per-episode bookkeeping: tables, TensorBoard scalars, top-k checkpoints,
+    validation every N episodes, resumable checkpoints, and a progress bar."""
+
+    def __init__(self, config: ExperimentConfig, paths: Paths, validation_env: RemoteEnv,
+                 state: dict[str, Any] | None, position: int = 0):
+        super().__init__()
+        self.config = config
+        self.paths = paths
+        self.validation_env = validation_env
+        state = state or {}
+        self.episodes: list[dict[str, Any]] = state.get("episodes", [])
+        self.validations: list[dict[str, Any]] = state.get("validations", [])
+        self.top = [Candidate(**c) for c in state.get("top", [])]
+        self.lost_episodes = state.get("lost_episodes", 0)
+        self.position = position
+        self._next_checkpoint = 0
+        self._bar: tqdm | None = None
+
+    def _on_training_start(self) -> None:
+        n = self.training_env.num_envs
+        self._returns = np.zeros(n)
+        self._lengths = np.zeros(n, dtype=int)
+        self._next_checkpoint = self.num_timesteps + self.config.checkpoint_every
+        self._bar = tqdm(total=self.config.total_steps, initial=self.num_timesteps,
+                         desc=self.config.name, unit="step", position=self.position,
+                         mininterval=1.0 if sys.stderr.isatty() else 30.0,
+                         dynamic_ncols=True, leave=True)
+
+    def _on_step(self) -> bool:
+        rewards, dones, infos = self.locals["rewards"], self.locals["dones"], self.locals["infos"]
+        self._returns += rewards
+        self._lengths += 1
+        for i in np.flatnonzero(dones):
+            self._episode_done(int(i), infos[int(i)])
+        self._bar.update(self.training_env.num_envs)
+        if self.num_timesteps >= self._next_checkpoint:
+            self.save_checkpoint()
+            self._next_checkpoint += self.config.checkpoint_every
+        return True
+
+    def _on_training_end(self) -> None:
+        self._bar.close()
+
+    def _episode_done(self, env_index: int, info: dict[str, Any]) -> None:
+        number = len(self.episodes) + 1
+        row = {"episode": number, "timesteps": self.num_timesteps,
+               "return": float(self._returns[env_index]),
+               "length": int(self._lengths[env_index]), "outcome": info.get("outcome"),
+               "travelled": float(info.get("travelled", np.nan))}
+        self.episodes.append(row)
+        self._returns[env_index] = 0.0
+        self._lengths[env_index] = 0
+        self.logger.record("charts/episodic_return", row["return"])
+        self.logger.record("charts/episode_length", row["length"])
+        self.logger.record("charts/success", float(row["outcome"] == "success"))
+        self._keep_if_top(number, row["return"])
+        recent = self.episodes[-100:]
+        self._bar.set_postfix(ep=number, success=f"{_rate(recent, 'success'):.0%}",
+                              collision=f"{_rate(recent, 'collision'):.0%}", refresh=False)
+        if number % self.config.validation.every_episodes == 0:
+            self._validate(number)
+
+    def _keep_if_top(self, episode: int, ret: float) -> None:
+        path = self.paths.top / f"episode_{episode}.pt"
+        candidate = Candidate(episode, ret, str(path))
+        self.top, dropped = update_top(self.top, candidate, self.config.validation.top_k)
+        if dropped is candidate:
+            return
+        state = {k: v.clone() for k, v in self.model.policy.state_dict().items()}
+        atomic_write(path, lambda tmp: torch.save(state, tmp))
+        if dropped is not None:
+            Path(dropped.path).unlink(missing_ok=True)
+
+    def _validate(self, episode: int) -> None:
+        result = validate_policy(self.validation_env, model_policy(self.model),
+                                 validation_seeds(self.config))
+        self.validations.append({"episode": episode, "timesteps": self.num_timesteps, **result})
+        for key, value in result.items():
+            self.logger.record(f"validation/{key}", value)
+        self.logger.dump(self.num_timesteps)
+
+    def state(self) -> dict[str, Any]:
+        return {"episodes": self.episodes, "validations": self.validations,
+                "top": [asdict(c) for c in self.top], "lost_episodes": self.lost_episodes,
+                "timesteps": self.num_timesteps}
+
+    def save_checkpoint(self) -> None:
+        """The model (with optimizer), then the bookkeeping that refers to it."""
+        save_model(self.model, self.paths.checkpoint)
+        self.write_tables()
+        write_json(self.paths.state, self.state())
+
+    def write_tables(self) -> None:
+        if self.episodes:
+            write_table(self.episodes, self.paths.train_episodes)
+        if self.validations:
+            write_table(self.validations, self.paths.validation)
+
+
+def save_model(model: PPO, path: Path) -> None:
+    """``model.save`` to ``path``, atomically."""
+
+    def write(tmp: Path) -> None:
+        with tmp.open("wb") as handle:
+            model.save(handle)
+
+    atomic_write(path, write)
+
+
+def validation_seeds(config: ExperimentConfig) -> list[int]:
+    """The same validation episodes at every validation (and for model selection)."""
+    return [config.validation.seed + i for i in range(config.validation.episodes)]
+
+
+def _rate(rows: list[dict[str, Any]], outcome: str) -> float:
+    return sum(r["outcome"] == outcome for r in rows) / len(rows) if rows else 0.0
+
+
+def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
+    """Train (or resume, or skip if done) one experiment; returns the chosen model's path."""
+    import yaml
+
+    configure_torch()
+    paths = Paths(root)
+    if paths.done:
+        log.info("%s: already trained, skipping", config.name)
+        return paths.model
+    root.mkdir(parents=True, exist_ok=True)
+    write_text(paths.config, yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False))
+    env_config = config.env_config_dict()
+    venv = training_env(env_config, config.n_envs, config.seed)
+    validation_env = RemoteEnv(env_config)
+    try:
+        model, state = _model(config, paths, venv)
+        monitor = TrainingMonitor(config, paths, validation_env, state, position)
+        remaining = config.total_steps - model.num_timesteps
+        if remaining > 0:
+            started = time.perf_counter()
+            model.learn(remaining, callback=CallbackList([ExplorationSchedule(config.exploration),
+                                                          monitor]),
+                        reset_num_timesteps=state is None, tb_log_name=config.name,
+                        progress_bar=False)
+            log.info("%s: %d steps in %.0f s", config.name, remaining,
+                     time.perf_counter() - started)
+        monitor.save_checkpoint()
+        _select(config, paths, model, monitor, validation_env)
+    finally:
+        venv.close()
+        validation_env.close()
+    return paths.model
+
+
+def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | None]:
+    """A resumed model and its bookkeeping, or a fresh model and None."""
+    if paths.checkpoint.is_file() and paths.state.is_file():
+        state = read_json(paths.state)
+        model = PPO.load(paths.checkpoint, env=venv, device="cpu",
+                         tensorboard_log=str(paths.tensorboard))
+        freeze_std(model)
+        log.info("%s: resuming at step %d", config.name, model.num_timesteps)
+        return model, state
+    return make_model(config, venv, str(paths.tensorboard)), None
+
+
+def _select(config: ExperimentConfig, paths: Paths, model: PPO, monitor: TrainingMonitor,
+            validation_env: RemoteEnv) -> None:
+    """Validate each top-k checkpoint and save the best as ``model.zip``."""
+    if not monitor.top:  # no episode finished: keep the final policy
+        monitor.top = [Candidate(0, float("nan"), "")]
+    final = {k: v.clone() for k, v in model.policy.state_dict().items()}
+    validated: dict[int, float] = {}
+    results = {}
+    for candidate in monitor.top:
+        weights = torch.load(candidate.path, weights_only=True) if candidate.path else final
+        model.policy.load_state_dict(weights)
+        results[candidate.episode] = validate_policy(validation_env, model_policy(model),
+                                                     validation_seeds(config))
+        validated[candidate.episode] = results[candidate.episode]["mean_return"]
+    best = choose(validated, monitor.top)
+    model.policy.load_state_dict(torch.load(best.path, weights_only=True) if best.path else final)
+    save_model(model, paths.model)
+    write_json(paths.selection, {
+        "chosen_episode": best.episode,
+        "candidates": [{**asdict(c), "validation": results[c.episode]} for c in monitor.top],
+        "lost_episodes": monitor.lost_episodes,
+    })

@@ -1,0 +1,46 @@
+# Experiment 1: PPO trained on scenario 1 (correct perception, no uncertainty information).
+# Keys: agent/config.py (ExperimentConfig). Paper values: SPEC section 7.
+name: exp1
+scenario: 1
+seed: 1
+total_steps: 2000000
+# Training envs, each SUMO in its own process; a rollout is n_envs x ppo.n_steps steps.
+n_envs: 4
+# Scale the mask to [0, 1] inside the policy; the env's observation space stays raw.
+observation_scale: true
+env: {}            # EnvConfig overrides: SUMO files, limits, reward, MPC intervals, ...
+ppo:
+  learning_rate: 3.0e-4
+  n_steps: 512
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.999
+  gae_lambda: 0.95
+  clip_range: 0.2
+  vf_coef: 0.5
+  ent_coef: 0.01
+  max_grad_norm: 0.5
+  net_arch: [500, 300, 100]
+  activation: tanh
+exploration:       # fixed Gaussian std, lowered on a schedule, never learned
+  initial: 0.1
+  decrement: 0.025
+  every: 500000
+  floor: 0.025
+  reading: std     # 'variance' reproduces the paper's code (std = sqrt(0.1))
+validation:
+  every_episodes: 100
+  episodes: 20
+  top_k: 3
+  seed: 100000
+checkpoint_every: 50000
+reasons:
+  ppo.learning_rate: >-
+    The paper's 1e-5 did not learn within 3e5 steps in SB3 (SPEC section 7 measurements);
+    3e-4 did, with the mask scaled to [0, 1].
+  observation_scale: >-
+    With the raw 0-255 mask the networks saturate; scaling inside the policy keeps the
+    env's observation space as the paper's.
+  n_envs: >-
+    Four envs per rollout batch the policy's forward pass and keep the 2e6-step budget
+    within the runtime target; the rollout length (2048) is unchanged.

@@ -1,0 +1,19 @@
+# The study's whole pipeline at a budget that finishes in about two minutes: for CI and
+# first contact. Same experiments and protocol, tiny numbers.
+output: runs/smoke
+experiments: [exp1.yaml, exp2.yaml, exp3.yaml]
+workers: 0
+test:
+  episodes: 2
+  cases: [a, b, c, d, e, mpc]
+  scenario4: true
+  seed: 200000
+  traces: 1
+overrides:
+  total_steps: 2048
+  n_envs: 2
+  ppo: {n_steps: 256, batch_size: 64, n_epochs: 2}
+  validation: {every_episodes: 2, episodes: 2}
+  checkpoint_every: 1024
+  env:
+    limits: {t_max: 1200, t_bound: 300}
