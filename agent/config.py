@@ -103,7 +103,10 @@ class ExperimentConfig(StrictModel):
     def _check_env(self) -> ExperimentConfig:
         if "scenario" in self.env or "perception" in self.env:
             raise ValueError("set the scenario with the top-level 'scenario' key, not in env")
-        validate(EnvConfig, self.env_config_dict(), prefix="env")
+        try:
+            validate(EnvConfig, self.env_config_dict(), prefix="env")
+        except UserError as exc:
+            raise ValueError(f"{exc.key}: {exc.message}") from None
         return self
 
     def env_config_dict(self, **overrides: Any) -> dict[str, Any]:

@@ -92,8 +92,7 @@ def mpc_episode(traces: pd.DataFrame, experiment: str, path: Path) -> Path:
                   & (traces["episode"] == 0)]
     fig, ax = plt.subplots(figsize=(9, 3.8))
     if not rows.empty:
-        steps, cases = rows["step"].to_numpy(), rows["case"].to_numpy()
-        # the trace's own "case" column is the case in force at each step
+        steps, cases = rows["step"].to_numpy(), rows["active_case"].to_numpy()
         change = np.flatnonzero(np.r_[True, cases[1:] != cases[:-1]])
         for start, end in zip(change, np.r_[change[1:], len(cases)], strict=True):
             c = cases[start]

@@ -7,9 +7,10 @@ from typing import Any
 
 import numpy as np
 
-#: Per-step fields kept from ``info`` (plus the reward).
+#: Per-step fields kept from ``info`` (plus ``active_case``, the perturbation case in
+#: force, and the reward).
 CASES = ("a", "b", "c", "d", "e")
-TRACE_FIELDS = ("step", "case", "throttle", "brake", "speed", "gap", "centre_distance",
+TRACE_FIELDS = ("step", "throttle", "brake", "speed", "gap", "centre_distance",
                 "travelled")
 
 
@@ -20,7 +21,8 @@ class Trace:
     rows: list[dict[str, Any]] = field(default_factory=list)
 
     def add(self, info: dict[str, Any], reward: float) -> None:
-        self.rows.append({**{k: info[k] for k in TRACE_FIELDS}, "reward": reward})
+        self.rows.append({**{k: info[k] for k in TRACE_FIELDS}, "active_case": info["case"],
+                          "reward": reward})
 
     def column(self, name: str) -> np.ndarray:
         return np.array([row[name] for row in self.rows])
@@ -35,7 +37,7 @@ def episode_metrics(trace: Trace, outcome: str) -> dict[str, Any]:
         raise ValueError("an episode has at least one step")
     gap = trace.column("gap").astype(float)
     centre = trace.column("centre_distance").astype(float)
-    cases = trace.column("case")
+    cases = trace.column("active_case")
     by_case = {f"gap_in_{c}": _nanmean(gap[cases == c]) for c in CASES}
     return {
         "outcome": outcome,

@@ -56,6 +56,9 @@ def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Pat
     """Train the experiments not yet done, side by side in their own processes."""
     models = {e.name: Paths(root / e.name).model for e in experiments}
     todo = [(i, e) for i, e in enumerate(experiments) if not Paths(root / e.name).done]
+    for e in experiments:
+        if Paths(root / e.name).done:
+            log.info("%s: already trained, skipping", e.name)
     if not todo:
         return models
     workers = study.workers or len(todo)

@@ -175,16 +175,16 @@ def validate(model: type[M], data: Any, source: str | Path = "<config>", prefix:
         raise UserError(message, source, key) from None
 
 
-def _first_error(exc: ValidationError, prefix: str) -> tuple[str, str]:
+def _first_error(exc: ValidationError, prefix: str) -> tuple[str, str | None]:
     err = exc.errors()[0]
     key = ".".join(str(part) for part in err["loc"])
-    key = f"{prefix}.{key}" if prefix and key else (prefix or key)
+    key = f"{prefix}.{key}" if prefix and key else (prefix or key or None)
     message = err["msg"].removeprefix("Value error, ")
     if err["type"] == "extra_forbidden":
         message = "unknown key"
     elif err["type"] != "value_error" and "input" in err:
         message += f" (got {err['input']!r})"
-    return message, key or "<top>"
+    return message, key
 
 
 def read_yaml(path: str | Path) -> dict[str, Any]:

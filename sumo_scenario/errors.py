@@ -14,6 +14,7 @@ class UserError(Exception):
     def __init__(self, message: str, path: str | Path | None = None, key: str | None = None):
         self.path = None if path is None else str(path)
         self.key = key
+        self.message = message
         where = ": ".join(part for part in (self.path, key) if part)
         super().__init__(f"{where}: {message}" if where else message)
 

@@ -1,0 +1,64 @@
+"""Training on the real env: the exploration std reaches the sampler; runs are repeatable."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from agent.config import ExperimentConfig
+from agent.envs import EnvFactory
+from agent.policy import ExplorationSchedule, configure_torch, make_model
+
+
+@pytest.fixture
+def tiny() -> ExperimentConfig:
+    return ExperimentConfig(
+        name="tiny", scenario=1, seed=3, total_steps=256, observation_scale=True,
+        ppo={"n_steps": 64, "batch_size": 32, "n_epochs": 2, "learning_rate": 1e-3},
+        exploration={"initial": 0.1, "decrement": 0.025, "every": 64, "floor": 0.025},
+    )
+
+
+def test_scheduled_std_is_the_one_the_policy_samples_with(tiny):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    configure_torch()
+    venv = DummyVecEnv([EnvFactory(tiny.env_config_dict())])
+    try:
+        model = make_model(tiny, venv, None)
+        obs = torch.as_tensor(venv.reset())
+        assert _sampled_std(model, obs) == pytest.approx(0.1)
+        model.learn(200, callback=ExplorationSchedule(tiny.exploration))
+        # 200 steps: three decrements of 0.025 from 0.1, held at the 0.025 floor; the
+        # optimizer, having updated the networks, has not moved it
+        assert _sampled_std(model, obs) == pytest.approx(0.025)
+        actions = np.array([model.policy.get_distribution(obs).sample().item()
+                            for _ in range(2000)])
+        mean = model.policy.get_distribution(obs).distribution.mean.item()
+        assert np.std(actions - mean) == pytest.approx(0.025, rel=0.1)
+    finally:
+        venv.close()
+
+
+def _sampled_std(model, obs) -> float:
+    with torch.no_grad():
+        return float(model.policy.get_distribution(obs).distribution.stddev.mean())
+
+
+def test_log_std_is_not_trained(tiny):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    configure_torch()
+    venv = DummyVecEnv([EnvFactory(tiny.env_config_dict())])
+    try:
+        model = make_model(tiny, venv, None)
+        before = [p.detach().clone() for p in model.policy.mlp_extractor.parameters()]
+        model.learn(128)
+        assert model.policy.log_std.item() == pytest.approx(math.log(0.1))
+        after = list(model.policy.mlp_extractor.parameters())
+        assert any(not torch.equal(a, b) for a, b in zip(before, after, strict=True))
+    finally:
+        venv.close()

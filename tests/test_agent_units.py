@@ -1,0 +1,84 @@
+"""Agent pieces on constructed inputs: metrics, selection, config handling, exploration."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from agent.config import ExperimentConfig, ExplorationConfig, deviations, parse_sets
+from agent.metrics import Trace, episode_metrics
+from agent.policy import exploration_std
+from agent.selection import Candidate, choose, update_top
+from sumo_scenario.errors import UserError
+
+
+def step(t, brake, speed, gap, case="e", travelled=0.0, throttle=0.0):
+    return {"step": t, "throttle": throttle, "brake": brake, "speed": speed, "gap": gap,
+            "centre_distance": gap + 4.8, "travelled": travelled, "case": case}
+
+
+def test_metrics_from_a_known_trace():
+    trace = Trace()
+    rows = [step(1, 0.0, 2.0, 10.0, "e", 0.1), step(2, 0.5, 4.0, 6.0, "a", 0.3),
+            step(3, 0.2, 3.0, float("nan"), "a", 0.45), step(4, 0.0, 1.0, 8.0, "e", 0.5)]
+    for row, reward in zip(rows, (1.0, 2.0, 0.5, -50.0), strict=True):
+        trace.add(row, reward)
+    m = episode_metrics(trace, "collision")
+    assert m["outcome"] == "collision"
+    assert m["steps"] == 4 and m["travelled"] == 0.5
+    assert m["brake_frequency"] == 0.5          # 2 of 4 steps brake
+    assert m["mean_gap"] == pytest.approx(8.0)  # (10 + 6 + 8) / 3, the NaN step skipped
+    assert m["mean_centre_distance"] == pytest.approx(12.8)
+    assert m["mean_speed"] == pytest.approx(2.5)
+    assert m["return"] == pytest.approx(-46.5)
+    assert m["gap_in_e"] == pytest.approx(9.0) and m["gap_in_a"] == pytest.approx(6.0)
+    assert math.isnan(m["gap_in_c"])
+
+
+def test_top_k_keeps_highest_returns_and_drops_the_rest():
+    top: list[Candidate] = []
+    dropped = []
+    for episode, ret in enumerate([5.0, 9.0, 1.0, 9.0, 7.0, 2.0], start=1):
+        top, out = update_top(top, Candidate(episode, ret, f"p{episode}"), k=3)
+        dropped.append(out.episode if out else None)
+    assert [c.episode for c in top] == [2, 4, 5]  # 9 (earlier first), 9, 7
+    assert dropped == [None, None, None, 3, 1, 6]
+
+
+def test_selection_picks_highest_validation_return():
+    top = [Candidate(10, 900.0, "a"), Candidate(20, 850.0, "b"), Candidate(30, 800.0, "c")]
+    assert choose({10: 100.0, 20: 400.0, 30: 399.0}, top).episode == 20
+    # a tie in validation goes to the higher training return
+    assert choose({10: 400.0, 20: 400.0, 30: 0.0}, top).episode == 10
+    with pytest.raises(ValueError):
+        choose({}, [])
+
+
+def test_exploration_schedule_values():
+    text = ExplorationConfig()
+    assert [exploration_std(text, s) for s in (0, 499_999, 500_000, 1_000_000, 1_500_000,
+                                                5_000_000)] == pytest.approx(
+        [0.1, 0.1, 0.075, 0.05, 0.025, 0.025])
+    code = ExplorationConfig(reading="variance")
+    assert exploration_std(code, 0) == pytest.approx(math.sqrt(0.1))
+
+
+def test_set_overrides_parse_numbers_and_nesting():
+    assert parse_sets(["ppo.learning_rate=3e-5", "seed=4", "env.limits.t_max=900",
+                       "name=abc"]) == {"ppo": {"learning_rate": 3e-5}, "seed": 4,
+                                        "env": {"limits": {"t_max": 900}}, "name": "abc"}
+    with pytest.raises(UserError, match="KEY=VALUE"):
+        parse_sets(["nonsense"])
+
+
+def test_experiment_config_validates_env_and_lists_deviations():
+    with pytest.raises(Exception, match="t_max"):
+        ExperimentConfig(name="x", scenario=1, env={"limits": {"t_max": "soon"}})
+    config = ExperimentConfig(name="x", scenario=1, ppo={"learning_rate": 3e-4},
+                              reasons={"ppo.learning_rate": "learns"})
+    rows = {r["key"]: r for r in deviations(config)}
+    assert rows["ppo.learning_rate"]["reason"] == "learns"
+    assert "ppo.gamma" not in rows
+    assert np.isclose(rows["ppo.learning_rate"]["paper"], 1e-5)

@@ -1,0 +1,132 @@
+"""Whole-program tests: the real ``pudrive`` CLI as a subprocess, on tiny budgets."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "configs"
+
+
+def pudrive(*args: str, timeout: float = 900, **kwargs) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "agent.cli", *args], capture_output=True,
+                          text=True, check=False, timeout=timeout, cwd=ROOT, **kwargs)
+
+
+def test_smoke_study_end_to_end(tmp_path):
+    out = tmp_path / "smoke"
+    done = pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", f"output={out}")
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "report:" in done.stdout
+    report = (out / "report.md").read_text()
+    for figure in ("reward_progression", "boxplots", "front_distance", "mpc_episode",
+                   "outcomes"):
+        assert (out / "figures" / f"{figure}.png").stat().st_size > 1000
+        assert f"figures/{figure}.png" in report
+    for hypothesis in ("H1", "H2", "H3", "H4", "H5", "H6"):
+        assert f"| {hypothesis} |" in report
+    episodes = pd.read_parquet(out / "test" / "episodes.parquet")
+    # 3 models × 6 cases × 2 episodes, plus scenario 4 for the informed model
+    assert len(episodes) == 3 * 6 * 2 + 2
+    assert set(episodes.groupby(["experiment", "case"]).size()) == {2}
+    assert (out / "test" / "episodes.csv").is_file()
+    traces = pd.read_parquet(out / "test" / "traces.parquet")
+    assert set(traces["episode"]) == {0}
+    for name in ("exp1", "exp2", "exp3"):
+        assert (out / name / "model.zip").is_file()
+        assert len(pd.read_parquet(out / name / "train_episodes.parquet")) > 0
+        assert len(pd.read_parquet(out / name / "validation.parquet")) > 0
+        assert any((out / name / "tensorboard").rglob("events.out.tfevents.*"))
+    for saved in ("config.yaml", "command.txt", "versions.json"):
+        assert (out / saved).is_file()
+    # a second run skips every finished stage
+    again = pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", f"output={out}")
+    assert again.returncode == 0 and "already trained" in again.stderr
+
+
+def tiny_study(folder: Path, output: Path) -> Path:
+    path = folder / "tiny.yaml"
+    path.write_text(
+        f"output: {output}\n"
+        f"experiments: [{CONFIGS / 'exp3.yaml'}]\n"
+        "test: {episodes: 2, cases: [c, mpc], scenario4: false, traces: 1}\n"
+        "overrides:\n"
+        "  total_steps: 1024\n"
+        "  n_envs: 2\n"
+        "  ppo: {n_steps: 128, batch_size: 64, n_epochs: 2}\n"
+        "  validation: {every_episodes: 1, episodes: 1}\n"
+        "  env: {limits: {t_max: 600, t_bound: 200}}\n")
+    return path
+
+
+def test_same_seed_same_training_and_test_tables(tmp_path):
+    runs = []
+    for name in ("one", "two"):
+        done = pudrive("study", str(tiny_study(tmp_path, tmp_path / name)))
+        assert done.returncode == 0, done.stderr[-3000:]
+        runs.append(tmp_path / name)
+    first, second = (pd.read_parquet(r / "exp3" / "train_episodes.parquet") for r in runs)
+    assert len(first) > 2
+    pd.testing.assert_frame_equal(first, second)
+    pd.testing.assert_frame_equal(pd.read_parquet(runs[0] / "test" / "episodes.parquet"),
+                                  pd.read_parquet(runs[1] / "test" / "episodes.parquet"))
+    assert (runs[0] / "report.md").read_text().replace(str(runs[0]), "") == \
+        (runs[1] / "report.md").read_text().replace(str(runs[1]), "")
+
+
+def test_killed_training_resumes_from_its_checkpoint(tmp_path):
+    out = tmp_path / "run"
+    args = ["train", str(CONFIGS / "exp1.yaml"), "--output", str(out),
+            "--set", "total_steps=4096", "--set", "n_envs=1", "--set", "checkpoint_every=512",
+            "--set", "ppo.n_steps=256", "--set", "ppo.n_epochs=1",
+            "--set", "validation.every_episodes=1000"]
+    proc = subprocess.Popen([sys.executable, "-m", "agent.cli", *args], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    state = out / "checkpoints" / "state.json"
+    deadline = time.monotonic() + 300
+    while not state.is_file() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.2)
+    assert state.is_file(), "no checkpoint written"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (out / "model.zip").exists()
+    done = pudrive(*args)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "resuming at step" in done.stderr
+    assert (out / "model.zip").is_file()
+    episodes = pd.read_parquet(out / "train_episodes.parquet")
+    assert list(episodes["episode"]) == list(range(1, len(episodes) + 1))
+    assert episodes["timesteps"].is_monotonic_increasing
+
+
+@pytest.mark.parametrize(("content", "expected"), [
+    ("name: x\nscenario: 1\nppo: {learning_rat: 1}\n", "ppo.learning_rat: unknown key"),
+    ("name: x\nscenario: 5\n", "scenario"),
+    ("name: x\nscenario: 1\nppo: {batch_size: many}\n", "ppo.batch_size"),
+    ("name: x\nscenario: 1\nppo: [1, 2\n", "malformed YAML"),
+    ("name: x\nscenario: 1\nenv: {limits: {t_max: -1}}\n", "env.limits.t_max"),
+])
+def test_bad_experiment_config_is_one_line(tmp_path, content, expected):
+    path = tmp_path / "bad.yaml"
+    path.write_text(content)
+    done = pudrive("train", str(path), "--output", str(tmp_path / "out"), timeout=120)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(path) in lines[0] and expected in lines[0], done.stderr
+
+
+def test_missing_study_config_and_bad_set(tmp_path):
+    done = pudrive("study", str(tmp_path / "none.yaml"), timeout=120)
+    assert done.returncode == 2 and "file not found" in done.stderr
+    done = pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", "test.episodes=-3",
+                   timeout=120)
+    assert done.returncode == 2 and "test.episodes" in done.stderr
