@@ -12,7 +12,7 @@ env: {}            # EnvConfig overrides: SUMO files, limits, reward, MPC interv
 ppo:
   learning_rate: 3.0e-4
   n_steps: 512
-  batch_size: 64
+  batch_size: 128
   n_epochs: 10
   gamma: 0.999
   gae_lambda: 0.95
@@ -44,3 +44,6 @@ reasons:
   n_envs: >-
     Four envs per rollout batch the policy's forward pass and keep the 2e6-step budget
     within the runtime target; the rollout length (2048) is unchanged.
+  ppo.batch_size: >-
+    Not stated by the paper; 128 instead of SB3's 64 halves the per-minibatch overhead
+    that dominates training time here, and learned the task as fast in a 3e5-step probe.
