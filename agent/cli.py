@@ -24,7 +24,8 @@ def _scenario_build(args: argparse.Namespace) -> int:
 def _scenario_check(args: argparse.Namespace) -> int:
     from sumo_scenario.scenario_files import check_files
 
-    for line in check_files([Path(f) for f in args.files]):
+    net = Path(args.net) if args.net else None
+    for line in check_files([Path(f) for f in args.files], net):
         print(line)
     return 0
 
@@ -41,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     build.set_defaults(func=_scenario_build)
     check = scen_sub.add_parser("check", help="validate SUMO files (.sumocfg, .rou.xml, .net.xml)")
     check.add_argument("files", nargs="+", metavar="FILE")
+    check.add_argument("--net", help="net for the dry run of route files (default: shipped)")
     check.set_defaults(func=_scenario_check)
     _add_study_commands(sub)
     return parser

@@ -169,12 +169,16 @@ def _float_or_none(text: str | None) -> float | None:
         return None
 
 
-def check_files(paths: list[Path]) -> list[str]:
+def check_files(paths: list[Path], net: Path | None = None) -> list[str]:
     """Validate SUMO files as a user would hand them in; returns one summary line each.
 
     A ``.sumocfg`` is checked whole (net, routes, roles, and a one-step SUMO dry run);
-    a route file for roles; a net file for being a readable SUMO net.
+    a route file for roles and, on ``net`` (default: the shipped net), a SUMO dry run;
+    a net file for being a readable SUMO net.
     """
+    from sumo_scenario.paths import DATA_DIR
+
+    net = net or DATA_DIR / "road.net.xml"
     lines = []
     for path in paths:
         name = path.name
@@ -191,6 +195,7 @@ def check_files(paths: list[Path]) -> list[str]:
             if not any(s.role == "ego" for s in specs):
                 raise UserError("no vehicle with role 'ego' (id 'ego' or "
                                 "<param key=\"role\" value=\"ego\"/>)", path)
+            dry_run(net, (path,))
             lines.append(f"{path}: ok ({_describe(specs)})")
     return lines
 
