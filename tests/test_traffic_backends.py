@@ -68,7 +68,7 @@ def test_libsumo_and_traci_give_identical_trajectories(make_env):
         env = make_env({"scenario": 3, "sumo": {"backend": backend}})
         obs, info = env.reset(seed=9)
         rows = [(obs, info["gap"], info["speed"])]
-        for t in range(300):
+        for _ in range(300):
             action = np.array([0.6 if info["gap"] > 7 else -0.8], dtype=np.float32)
             obs, reward, terminated, truncated, info = env.step(action)
             rows.append((obs, info["gap"], info["speed"], reward))

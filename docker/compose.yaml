@@ -1,0 +1,30 @@
+# docker compose -f docker/compose.yaml run --rm study      (or: smoke, tests, sweep)
+# docker compose -f docker/compose.yaml up tensorboard      (http://localhost:6006)
+x-pudrive: &pudrive
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+  image: pudrive
+  volumes:
+    - ../runs:/runs
+
+services:
+  study:
+    <<: *pudrive
+    command: ["study", "configs/study.yaml", "--set", "output=/runs/study"]
+  smoke:
+    <<: *pudrive
+    command: ["study", "configs/smoke.yaml", "--set", "output=/runs/smoke"]
+  tests:
+    <<: *pudrive
+    volumes:
+      - ../tests:/opt/pudrive/tests:ro
+    entrypoint: ["sh", "-c", ".venv/bin/pip install -q pytest && .venv/bin/python -m pytest -q"]
+  sweep:
+    <<: *pudrive
+    command: ["sweep", "configs/sweep.yaml", "--set", "output=/runs/sweep"]
+  tensorboard:
+    <<: *pudrive
+    entrypoint: ["tensorboard", "--logdir", "/runs", "--host", "0.0.0.0", "--port", "6006"]
+    ports:
+      - "6006:6006"
