@@ -21,7 +21,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from tqdm import tqdm
 
 from agent.config import ExperimentConfig
-from agent.envs import RemoteEnv, training_env
+from agent.envs import LOST, RemoteEnv, training_env
 from agent.evaluation import model_policy, validate_policy
 from agent.policy import ExplorationSchedule, configure_torch, freeze_std, make_model
 from agent.selection import Candidate, choose, update_top
@@ -95,6 +95,14 @@ class TrainingMonitor(BaseCallback):
         self._bar.close()
 
     def _episode_done(self, env_index: int, info: dict[str, Any]) -> None:
+        if info.get("outcome") == LOST:
+            self.lost_episodes += 1
+            self._returns[env_index] = 0.0
+            self._lengths[env_index] = 0
+            self.logger.record("charts/lost_episodes", self.lost_episodes)
+            log.warning("%s: SUMO failed (%s); env restarted, %d episode(s) lost so far",
+                        self.config.name, info.get("error", "?"), self.lost_episodes)
+            return
         number = len(self.episodes) + 1
         row = {"episode": number, "timesteps": self.num_timesteps,
                "return": float(self._returns[env_index]),

@@ -91,10 +91,14 @@ class SumoKernel:
         if self._sumo is None:
             self._claim_libsumo()
         try:
+            if self._sumo is not None:
+                try:
+                    self._sumo.load(cmd[1:])
+                except self._errors:  # a dead or failed SUMO: start a fresh one
+                    self.close()
+                    self._claim_libsumo()
             if self._sumo is None:
                 self._open(cmd)
-            else:
-                self._sumo.load(cmd[1:])
         except Exception as exc:  # libsumo and TraCI raise several kinds here
             self.close()
             raise UserError(f"SUMO could not start: {_sumo_message(exc)}",
@@ -126,7 +130,7 @@ class SumoKernel:
         else:
             import traci
 
-            self._errors = (traci.TraCIException, traci.FatalTraCIError)
+            self._errors = (traci.TraCIException, traci.FatalTraCIError, OSError)
             label = f"pudrive-{next(SumoKernel._labels)}"
             traci.start(cmd, label=label)
             self._sumo = traci.getConnection(label)
@@ -149,10 +153,22 @@ class SumoKernel:
 
     def step(self) -> None:
         """Advance the simulation by one step."""
+        self.guarded(self._sumo.simulationStep)
+
+    def guarded(self, call, *args):
+        """``call(*args)``, with SUMO's errors (a failed or dead SUMO) raised as
+        :class:`SimulationError`."""
         try:
-            self._sumo.simulationStep()
+            return call(*args)
         except self._errors as exc:
-            raise SimulationError(f"SUMO failed during a step: {_sumo_message(exc)}") from exc
+            raise SimulationError(f"SUMO failed during the episode: {_sumo_message(exc)}"
+                                  ) from exc
+
+    @property
+    def pid(self) -> int | None:
+        """The SUMO process id with the TraCI backend (None in-process)."""
+        process = getattr(self._sumo, "_process", None)
+        return None if process is None else process.pid
 
     def watch(self, vid: str, radius: float) -> None:
         """From the next step on, :meth:`states` reads the vehicles within ``radius`` [m]
@@ -162,6 +178,9 @@ class SumoKernel:
 
     def states(self) -> VehicleStates:
         """The watched vehicles' state after the last step (all vehicles before ``watch``)."""
+        return self.guarded(self._read_states)
+
+    def _read_states(self) -> VehicleStates:
         if self._watched is None:
             v = self._sumo.vehicle
             results = {vid: {VAR_POSITION: v.getPosition(vid), VAR_ANGLE: v.getAngle(vid),
@@ -192,11 +211,12 @@ class SumoKernel:
 
     def collisions(self) -> list[tuple[str, str]]:
         """(collider, victim) of every collision in the last step."""
-        return [(c.collider, c.victim) for c in self._sumo.simulation.getCollisions()]
+        return [(c.collider, c.victim)
+                for c in self.guarded(self._sumo.simulation.getCollisions)]
 
     def time(self) -> float:
         """Simulation time [s]."""
-        return self._sumo.simulation.getTime()
+        return self.guarded(self._sumo.simulation.getTime)
 
     # -- commands ---------------------------------------------------------------------
 
@@ -207,7 +227,7 @@ class SumoKernel:
 
     def set_speed(self, vid: str, speed: float) -> None:
         """Command ``vid`` to drive at ``speed`` [m/s] in the next step."""
-        self._sumo.vehicle.setSpeed(vid, speed)
+        self.guarded(self._sumo.vehicle.setSpeed, vid, speed)
 
     def release(self, vid: str) -> None:
         """Hand ``vid`` back to SUMO's car-following model."""

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import shutil
-import sys
 from pathlib import Path
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
@@ -13,15 +12,18 @@ DEFAULT_SUMOCFG = DATA_DIR / "road.sumocfg"
 def sumo_binary(name: str) -> str:
     """Path of a SUMO binary (``sumo``, ``sumo-gui``, ``netconvert``).
 
-    The eclipse-sumo wheel installs them beside the Python interpreter; no ``SUMO_HOME``
-    is needed.
+    The eclipse-sumo wheel carries the binaries in its package (``sumo.SUMO_HOME/bin``);
+    no ``SUMO_HOME`` variable is needed. The wheel's console scripts of the same names
+    are Python wrappers that start the binary as a child process, so the binary itself
+    is preferred (a TraCI SUMO's process is then the simulation).
     """
-    beside = Path(sys.executable).parent / name
-    if beside.exists():
-        return str(beside)
-    found = shutil.which(name)
-    if found is None:
+    try:
         import sumo  # the eclipse-sumo wheel
 
-        found = str(Path(sumo.SUMO_HOME) / "bin" / name)
-    return found
+        binary = Path(sumo.SUMO_HOME) / "bin" / name
+        if binary.exists():
+            return str(binary)
+    except ImportError:
+        pass
+    found = shutil.which(name)
+    return found if found is not None else name
