@@ -36,7 +36,7 @@ def test_training_wrapper_restarts_and_counts_the_lost_episode(make_env):
     wrapped.reset(seed=0)
     wrapped.step(np.array([0.5], dtype=np.float32))
     kill_sumo(env)
-    obs, reward, terminated, truncated, info = wrapped.step(np.array([0.5], dtype=np.float32))
+    _, reward, terminated, truncated, info = wrapped.step(np.array([0.5], dtype=np.float32))
     assert truncated and not terminated and reward == 0.0
     assert info["outcome"] == LOST and "SUMO failed" in info["error"]
     assert wrapped.lost == 1 and info["step"] == 0
