@@ -56,7 +56,8 @@ def cmd_test(args: argparse.Namespace) -> int:
     if missing:
         raise UserError(f"no trained model for {', '.join(missing)}; run `pudrive study` first",
                         root)
-    episodes = run_test(plan(study.test, experiments, models), root / "test", default_workers())
+    episodes = run_test(plan(study.test, experiments, models), root / "test",
+                        study.test_workers or default_workers())
     print(f"tested {len(episodes)} episodes: {root / 'test' / 'episodes.parquet'}")
     return 0
 
@@ -68,6 +69,15 @@ def cmd_report(args: argparse.Namespace) -> int:
     if not (root / "test" / "episodes.parquet").is_file():
         raise UserError("no test table (test/episodes.parquet); run `pudrive test` first", root)
     print(f"report: {write_report(root)}")
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from agent.sweep import run_sweep
+
+    _setup_logging()
+    report = run_sweep(Path(args.config), _sets(args), args.executor, args.address)
+    print(f"sweep report: {report}")
     return 0
 
 
@@ -86,7 +96,12 @@ def add_to(sub: argparse._SubParsersAction) -> None:
     train = sub.add_parser("train", help="train one experiment")
     train.add_argument("config", help="experiment config, e.g. configs/exp1.yaml")
     train.add_argument("--output", help="run folder (default runs/NAME)")
-    for parser in (study, train):
+    sweep = sub.add_parser("sweep", help="run a grid of studies (local processes or Ray)")
+    sweep.add_argument("config", help="sweep config, e.g. configs/sweep.yaml")
+    sweep.add_argument("--executor", choices=["local", "ray"], help="override the config's")
+    sweep.add_argument("--address", help="Ray cluster address, e.g. 10.0.0.5:6379")
+    sweep.set_defaults(func=cmd_sweep)
+    for parser in (study, train, sweep):
         parser.add_argument("--set", action="append", metavar="KEY=VALUE",
                             help="override one config key, e.g. ppo.learning_rate=3e-5")
     study.set_defaults(func=cmd_study)

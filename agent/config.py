@@ -134,6 +134,8 @@ class StudyConfig(StrictModel):
     experiments: tuple[Path, ...] = Field(min_length=1)
     #: Experiments trained at once, each in its own process (0: one per experiment).
     workers: int = Field(0, ge=0)
+    #: Test worker processes (0: one per CPU core).
+    test_workers: int = Field(0, ge=0)
     test: TestConfig = TestConfig()
     #: Keys applied to every experiment (e.g. ``total_steps`` for a short study).
     overrides: dict[str, Any] = Field(default_factory=dict)

@@ -133,3 +133,22 @@ def outcome_rates(episodes: pd.DataFrame, path: Path) -> Path:
         ax.tick_params(axis="x", labelsize=7, rotation=45)
     axes[0][-1].legend(fontsize=8, loc="upper right")
     return save(fig, path)
+
+
+def by_point(table: pd.DataFrame, column: str, path: Path) -> Path:
+    """A sweep's points side by side: the success rate (``column="outcome"``) or the mean
+    of a metric, per case, one bar per point and experiment."""
+    values = table.assign(value=(table["outcome"] == "success") if column == "outcome"
+                          else table[column])
+    means = values.groupby(["case", "point", "experiment"])["value"].mean().unstack("case")
+    cases = [c for c in CASE_ORDER if c in means.columns]
+    fig, ax = plt.subplots(figsize=(max(6, 1.2 * len(means)), 3.8))
+    width = 0.8 / max(1, len(cases))
+    x = np.arange(len(means))
+    for i, case in enumerate(cases):
+        ax.bar(x + i * width, means[case].to_numpy(), width, label=CASE_LABELS[case],
+               color=CASE_COLOURS.get(case, "#555555"))
+    ax.set_xticks(x + 0.4 - width / 2, [f"{p}\n{e}" for p, e in means.index], fontsize=6)
+    ax.set_ylabel("success rate" if column == "outcome" else column)
+    ax.legend(fontsize=7, ncol=len(cases))
+    return save(fig, path)

@@ -83,7 +83,8 @@ def run_study(config_path: Path, sets: dict[str, Any], argv: list[str]) -> Path:
     models = train_all(study, experiments, root)
     timings["train_s"] = round(time.perf_counter() - started, 1)
     started = time.perf_counter()
-    episodes = run_test(plan(study.test, experiments, models), root / "test", default_workers())
+    episodes = run_test(plan(study.test, experiments, models), root / "test",
+                        study.test_workers or default_workers())
     timings["test_s"] = round(time.perf_counter() - started, 1)
     report = write_report(root)
     write_json(root / "timings.json", timings)

@@ -1,0 +1,231 @@
+"""Batch sweeps: a grid or list of points, each a full train-and-test study run.
+
+Two executors, one code path: ``local`` (a process pool sized to the cores) and ``ray``
+(each point a Ray task needing one CPU, with Ray's scheduling and retries). Finished
+points are skipped on a rerun; a failed point is retried and, if it fails again, reported
+with its error while the others complete. Results are gathered into one table and one
+comparison report.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import itertools
+import logging
+import multiprocessing as mp
+import os
+import re
+import traceback
+from pathlib import Path
+from typing import Any, Literal
+
+import pandas as pd
+from pydantic import Field
+
+from agent.config import _merge
+from agent.envs import START_METHOD
+from agent.tables import read_table, write_json, write_table, write_text
+from sumo_scenario.config import StrictModel, read_yaml, validate
+from sumo_scenario.errors import UserError
+
+log = logging.getLogger("pudrive")
+
+
+class SweepConfig(StrictModel):
+    """``configs/sweep.yaml``: which study, over which values."""
+
+    output: Path = Path("runs/sweep")
+    #: The study config each point runs, relative to the sweep file.
+    base: Path
+    #: Dotted key → values; the points are their cartesian product.
+    grid: dict[str, list[Any]] = Field(default_factory=dict)
+    #: Further points, each a mapping of dotted keys to values.
+    points: list[dict[str, Any]] = Field(default_factory=list)
+    executor: Literal["local", "ray"] = "local"
+    #: Ray cluster address (``ray`` executor); None starts a local Ray instance.
+    address: str | None = None
+    #: Points run at once by the local executor (0: one per core).
+    workers: int = Field(0, ge=0)
+    #: How many times a failed point is tried again.
+    retries: int = Field(1, ge=0)
+
+
+def expand(config: SweepConfig) -> list[dict[str, Any]]:
+    """The points: the grid's product, then the explicit points, as dotted mappings."""
+    keys = list(config.grid)
+    points = [dict(zip(keys, values, strict=True))
+              for values in itertools.product(*(config.grid[k] for k in keys))] if keys else []
+    points += [dict(p) for p in config.points]
+    if not points:
+        raise UserError("a sweep needs a grid or points", key="grid")
+    return points
+
+
+def point_name(index: int, point: dict[str, Any]) -> str:
+    """``p003__seed-2__env.limits.t_max-900``: the index and the values, file-safe."""
+    parts = [f"p{index:03d}"] + [f"{k}-{_text(v)}" for k, v in point.items()]
+    return re.sub(r"[^A-Za-z0-9_.=-]+", "_", "__".join(parts))[:180]
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, list | tuple):
+        return "+".join(Path(str(v)).stem for v in value)
+    return str(value)
+
+
+def nest(point: dict[str, Any]) -> dict[str, Any]:
+    """Dotted keys → the nested overrides ``--set`` would give."""
+    out: dict[str, Any] = {}
+    for key, value in point.items():
+        node = out
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    return out
+
+
+def run_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
+    """Run one point's study (skipped when its report exists); never raises."""
+    from agent.study import run_study
+
+    output = Path(sets["output"])
+    if (output / "report.md").is_file() and (output / "test" / "episodes.parquet").is_file():
+        return {"point": name, "status": "done", "error": None, "skipped": True}
+    try:
+        run_study(Path(base), sets, ["pudrive", "sweep-point", name])
+        return {"point": name, "status": "done", "error": None, "skipped": False}
+    except Exception as exc:
+        log.error("point %s failed: %s", name, exc)
+        return {"point": name, "status": "failed", "error": _one_line(exc),
+                "traceback": traceback.format_exc(), "skipped": False}
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[-1] if text else ''}"
+
+
+def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
+              address: str | None = None) -> Path:
+    """Run (or resume) a sweep; returns the comparison report's path."""
+    data = _merge(read_yaml(path), sets)
+    if executor:
+        data["executor"] = executor
+    if address:
+        data["address"] = address
+    config = validate(SweepConfig, data, path)
+    base = config.base if config.base.is_absolute() else path.parent / config.base
+    if not base.is_file():
+        raise UserError("the base study config does not exist", path, "base")
+    root = config.output
+    root.mkdir(parents=True, exist_ok=True)
+    jobs = []
+    for i, point in enumerate(expand(config)):
+        name = point_name(i, point)
+        overrides = _merge(nest(point), {"output": str(root / "points" / name),
+                                         "workers": 1, "test_workers": 1})
+        jobs.append((str(base), overrides, name, point))
+    results = _run_ray(jobs, config) if config.executor == "ray" else _run_local(jobs, config)
+    write_json(root / "points.json", [{**r, "values": p} for r, (*_, p) in
+                                     zip(results, jobs, strict=True)])
+    return write_sweep_report(root, jobs, results)
+
+
+def _run_local(jobs: list, config: SweepConfig) -> list[dict[str, Any]]:
+    workers = config.workers or os.cpu_count() or 1
+    context = mp.get_context(START_METHOD)
+    results: dict[str, dict[str, Any]] = {}
+    pending = list(jobs)
+    for attempt in range(config.retries + 1):
+        with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = {pool.submit(run_point, b, s, n): n for b, s, n, _ in pending}
+            for future in cf.as_completed(futures):
+                result = future.result()
+                results[result["point"]] = {**result, "attempts": attempt + 1}
+        pending = [j for j in jobs if results[j[2]]["status"] == "failed"]
+        if not pending:
+            break
+        log.warning("retrying %d failed point(s)", len(pending))
+    return [results[n] for _, _, n, _ in jobs]
+
+
+def _run_ray(jobs: list, config: SweepConfig) -> list[dict[str, Any]]:
+    import ray
+
+    ray.init(address=config.address, include_dashboard=False, log_to_driver=True,
+             ignore_reinit_error=True)
+    try:
+        task = ray.remote(num_cpus=1, max_retries=config.retries)(_ray_point)
+        refs = [task.options(retry_exceptions=True).remote(b, s, n) for b, s, n, _ in jobs]
+        outcomes = []
+        for ref, (_, _, name, _) in zip(refs, jobs, strict=True):
+            try:
+                outcomes.append(ray.get(ref))
+            except Exception as exc:
+                outcomes.append({"point": name, "status": "failed", "error": _one_line(exc),
+                                 "skipped": False})
+        return outcomes
+    finally:
+        ray.shutdown()
+
+
+def _ray_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
+    """A Ray task: raises on failure so that Ray retries it."""
+    result = run_point(base, sets, name)
+    if result["status"] == "failed":
+        raise RuntimeError(result["error"])
+    return result
+
+
+def gather(root: Path, jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
+    """Every finished point's test episodes, with the point and its values as columns."""
+    frames = []
+    for (_, sets, name, point), result in zip(jobs, results, strict=True):
+        if result["status"] != "done":
+            continue
+        frame = read_table(Path(sets["output"]) / "test" / "episodes")
+        frame.insert(0, "point", name)
+        for key, value in point.items():
+            frame.insert(1, f"value:{key}", _text(value))
+        frames.append(frame)
+    table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    if not table.empty:
+        write_table(table, root / "episodes")
+    return table
+
+
+def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]]) -> Path:
+    """``report.md`` comparing the points, with figures."""
+    from agent import figures
+
+    table = gather(root, jobs, results)
+    lines = ["# Sweep report", "", "| point | values | status | attempts | error |",
+             "|---|---|---|---|---|"]
+    for (_, _, name, point), r in zip(jobs, results, strict=True):
+        values = ", ".join(f"{k}={_text(v)}" for k, v in point.items())
+        lines.append(f"| {name} | {values} | {r['status']} | {r.get('attempts', '–')} | "
+                     f"{r.get('error') or ''} |")
+    if not table.empty:
+        rates = (table.assign(success=table["outcome"] == "success")
+                 .pivot_table(index=["point", "experiment"], columns="case", values="success",
+                              aggfunc="mean"))
+        write_table(rates.reset_index(), root / "success_rates")
+        lines += ["", "## Success rate by point, experiment and case", "",
+                  rates.to_markdown(floatfmt=".0%") if _has_tabulate() else
+                  "```\n" + rates.to_string(float_format=lambda v: f"{v:.0%}") + "\n```",
+                  "", "![success rates](figures/success_by_point.png)", "",
+                  "![brake frequency](figures/brake_by_point.png)", ""]
+        figures.by_point(table, "outcome", root / "figures" / "success_by_point.png")
+        figures.by_point(table, "brake_frequency", root / "figures" / "brake_by_point.png")
+    path = root / "report.md"
+    write_text(path, "\n".join(lines) + "\n")
+    return path
+
+
+def _has_tabulate() -> bool:
+    try:
+        import tabulate  # noqa: F401
+    except ImportError:
+        return False
+    return True

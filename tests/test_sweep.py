@@ -1,0 +1,94 @@
+"""Sweeps: the local and the Ray executor give the same tables; reruns skip and retry."""
+
+from __future__ import annotations
+
+import shutil
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from agent.sweep import SweepConfig, expand, nest, point_name
+from tests.test_cli_study import CONFIGS, ROOT, pudrive
+
+
+def tiny_sweep(folder: Path, output: Path, extra: str = "") -> Path:
+    study = folder / "study.yaml"
+    study.write_text(
+        f"experiments: [{CONFIGS / 'exp1.yaml'}]\n"
+        "test: {episodes: 1, cases: [a, e], scenario4: false, traces: 0}\n"
+        "overrides:\n"
+        "  total_steps: 256\n"
+        "  n_envs: 1\n"
+        "  ppo: {n_steps: 128, batch_size: 64, n_epochs: 1}\n"
+        "  validation: {every_episodes: 1000, episodes: 1, top_k: 1}\n"
+        "  env: {limits: {t_max: 400, t_bound: 200}}\n")
+    sweep = folder / "sweep.yaml"
+    sweep.write_text(f"output: {output}\nbase: study.yaml\ngrid:\n  seed: [1, 2]\n{extra}")
+    return sweep
+
+
+def test_points_expand_and_name():
+    config = SweepConfig(base=Path("s.yaml"), grid={"seed": [1, 2], "ppo.n_epochs": [3]},
+                         points=[{"seed": 9}])
+    points = expand(config)
+    assert points == [{"seed": 1, "ppo.n_epochs": 3}, {"seed": 2, "ppo.n_epochs": 3},
+                      {"seed": 9}]
+    assert point_name(0, points[0]) == "p000__seed-1__ppo.n_epochs-3"
+    assert nest(points[0]) == {"seed": 1, "ppo": {"n_epochs": 3}}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def ray_cluster():
+    ray_bin = Path(sys.executable).parent / "ray"
+    port = free_port()
+    subprocess.run([str(ray_bin), "start", "--head", "--num-cpus", "2", "--port", str(port),
+                    "--include-dashboard", "false", "--disable-usage-stats"],
+                   check=True, capture_output=True, timeout=180)
+    try:
+        yield f"127.0.0.1:{port}"
+    finally:
+        subprocess.run([str(ray_bin), "stop", "--force"], capture_output=True, timeout=120)
+
+
+def test_local_and_ray_executors_give_the_same_tables(tmp_path, ray_cluster):
+    local = tmp_path / "local"
+    done = pudrive("sweep", str(tiny_sweep(tmp_path, local)))
+    assert done.returncode == 0, done.stderr[-3000:]
+    remote = tmp_path / "ray"
+    done = pudrive("sweep", str(tiny_sweep(tmp_path, remote)), "--executor", "ray",
+                   "--address", ray_cluster)
+    assert done.returncode == 0, done.stderr[-3000:]
+    a = pd.read_parquet(local / "episodes.parquet")
+    b = pd.read_parquet(remote / "episodes.parquet")
+    assert len(a) == 2 * 2 and set(a["value:seed"]) == {"1", "2"}
+    pd.testing.assert_frame_equal(a, b)
+    assert (local / "figures" / "success_by_point.png").is_file()
+    assert "p000__seed-1" in (local / "report.md").read_text()
+
+
+def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path):
+    out = tmp_path / "out"
+    sweep = tiny_sweep(tmp_path, out, "points:\n  - {seed: 3, ppo.batch_size: 0}\n")
+    done = pudrive("sweep", str(sweep))
+    assert done.returncode == 0, done.stderr[-3000:]
+    report = (out / "report.md").read_text()
+    assert "| failed | 2 |" in report and "batch_size" in report  # tried twice, reported
+    assert report.count("| done |") == 2
+    marker = out / "points" / "p000__seed-1" / "report.md"
+    stamp = marker.stat().st_mtime_ns
+    shutil.rmtree(out / "points" / "p001__seed-2")
+    again = pudrive("sweep", str(sweep))
+    assert again.returncode == 0
+    assert marker.stat().st_mtime_ns == stamp  # finished point skipped
+    assert (out / "points" / "p001__seed-2" / "report.md").is_file()  # redone
+    assert ROOT.is_dir()
