@@ -81,6 +81,26 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_watch(args: argparse.Namespace) -> int:
+    from agent.study import load_resolved
+    from agent.watch import watch
+
+    root = _run_dir(args.run_dir)
+    _, experiments = load_resolved(root)
+    by_name = {e.name: e for e in experiments}
+    if args.experiment and args.experiment not in by_name:
+        raise UserError(f"no experiment {args.experiment!r}; have {', '.join(by_name)}", root)
+    experiment = by_name.get(args.experiment) or next(
+        (e for e in experiments if e.scenario == 3), experiments[0])
+    if not (root / experiment.name / "model.zip").is_file():
+        raise UserError(f"no trained model for {experiment.name}", root)
+    gui = {"auto": None, "yes": True, "no": False}[args.gui]
+    path = watch(root, experiment, args.case, args.seed,
+                 Path(args.output) if args.output else None, gui)
+    print(f"wrote {path}" if path else "shown in sumo-gui")
+    return 0
+
+
 def _run_dir(text: str) -> Path:
     root = Path(text)
     if not (root / "config.yaml").is_file():
@@ -101,6 +121,15 @@ def add_to(sub: argparse._SubParsersAction) -> None:
     sweep.add_argument("--executor", choices=["local", "ray"], help="override the config's")
     sweep.add_argument("--address", help="Ray cluster address, e.g. 10.0.0.5:6379")
     sweep.set_defaults(func=cmd_sweep)
+    watch = sub.add_parser("watch", help="drive a trained model in sumo-gui, or write a GIF")
+    watch.add_argument("run_dir")
+    watch.add_argument("--case", default="mpc", choices=["a", "b", "c", "d", "e", "mpc", "s4"])
+    watch.add_argument("--experiment", help="default: the informed (scenario 3) agent")
+    watch.add_argument("--seed", type=int, default=0)
+    watch.add_argument("--output", help="GIF path (default RUN_DIR/videos/EXP_CASE_SEED.gif)")
+    watch.add_argument("--gui", choices=["auto", "yes", "no"], default="auto",
+                       help="sumo-gui when a display is present (auto), always, or never")
+    watch.set_defaults(func=cmd_watch)
     for parser in (study, train, sweep):
         parser.add_argument("--set", action="append", metavar="KEY=VALUE",
                             help="override one config key, e.g. ppo.learning_rate=3e-5")

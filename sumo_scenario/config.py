@@ -43,6 +43,8 @@ class SumoConfig(StrictModel):
     route_files: tuple[Path, ...] | None = None
     step_length: float = Field(0.05, gt=0, le=1.0)  # [s]
     backend: Literal["libsumo", "traci"] = "libsumo"
+    #: Run ``sumo-gui`` (over TraCI) to watch the simulation; needs a display.
+    gui: bool = False
     collision_mingap_factor: float = Field(0.0, ge=0)
     #: Vehicles within this distance of the ego are read each step [m]; farther ones are
     #: neither drawn (the mask reaches about 41 m) nor counted as the front vehicle.

@@ -51,10 +51,10 @@ class SumoKernel:
     _libsumo_owner: ClassVar[SumoKernel | None] = None
     _labels: ClassVar[itertools.count] = itertools.count()
 
-    def __init__(self, config: SumoConfig, scenario: Scenario, gui: bool = False):
+    def __init__(self, config: SumoConfig, scenario: Scenario):
         self.config = config
         self.scenario = scenario
-        self.gui = gui
+        self.gui = config.gui
         self._sumo: Any = None
         self._errors: tuple[type[BaseException], ...] = ()
         self._sizes: dict[str, tuple[float, float]] = {}
