@@ -124,6 +124,8 @@ class TestConfig(StrictModel):
     seed: int = Field(200_000, ge=0)
     #: Per-step traces kept for this many episodes per model and case (for the figures).
     traces: int = Field(3, ge=0)
+    #: Classical drivers tested beside the agents: IDM on the true state, IDM on the mask.
+    reference_drivers: tuple[Literal["idm_true", "idm_mask"], ...] = ("idm_true", "idm_mask")
 
 
 class StudyConfig(StrictModel):

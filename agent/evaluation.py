@@ -10,7 +10,9 @@ import numpy as np
 
 from agent.metrics import Trace, episode_metrics
 
-Policy = Callable[[np.ndarray], np.ndarray]
+#: ``policy(obs, info) -> action``; learned policies use only ``obs``, the true-state
+#: reference driver reads ``info``.
+Policy = Callable[[np.ndarray, dict], np.ndarray]
 
 
 class EpisodeEnv(Protocol):
@@ -30,16 +32,18 @@ class Episode:
 
 def model_policy(model) -> Policy:
     """The deterministic action (the policy mean) of an SB3 model."""
-    return lambda obs: model.predict(obs, deterministic=True)[0]
+    return lambda obs, info: model.predict(obs, deterministic=True)[0]
 
 
 def run_episode(env: EpisodeEnv, policy: Policy, seed: int,
                 options: dict[str, Any] | None = None) -> Episode:
     """One episode from ``reset(seed=seed)`` to its end."""
     obs, info = env.reset(seed=seed, options=options)
+    if hasattr(policy, "reset"):
+        policy.reset()
     trace = Trace()
     while True:
-        obs, reward, terminated, truncated, info = env.step(policy(obs))
+        obs, reward, terminated, truncated, info = env.step(policy(obs, info))
         trace.add(info, float(reward))
         if terminated or truncated:
             return Episode(seed, episode_metrics(trace, info["outcome"]), trace,

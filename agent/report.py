@@ -18,6 +18,8 @@ from agent.tables import read_json, read_table, with_suffix, write_text
 from agent.training import Paths
 
 OUTCOMES = ("success", "collision", "timeout", "stuck")
+DRIVER_TEXT = {"idm_true": "`idm_true` (IDM on the true gap)",
+               "idm_mask": "`idm_mask` (IDM on the gap it sees in the perceived mask)"}
 
 
 def make_figures(root: Path, names: list[str], scenario_of: dict[str, int],
@@ -96,7 +98,10 @@ def write_report(root: Path) -> Path:
         f"{study.test.seed + study.test.episodes - 1}) per model and case "
         f"({', '.join(CASE_LABELS[c] for c in study.test.cases)})"
         + ("; scenario 4 (correct perception, zero information) for the informed agent."
-           if study.test.scenario4 else "."),
+           if study.test.scenario4 else ".")
+        + (" Reference drivers on the same episodes: "
+           + ", ".join(DRIVER_TEXT[d] for d in study.test.reference_drivers) + "."
+           if study.test.reference_drivers else ""),
         "",
         "## Deviations from the paper",
         "",

@@ -25,6 +25,7 @@ from sumo_scenario.config import SCENARIOS
 
 CHUNK = 10  # episodes per job
 SCENARIO4 = "s4"  # correct perception, zeros as information (scenario 4)
+DRIVER = "driver:"  # a job's model that is a reference driver, not a file
 
 
 @dataclass(frozen=True)
@@ -55,35 +56,55 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
     """Every (model, case, chunk of episodes) of the protocol."""
     jobs = []
     seeds = [test.seed + i for i in range(test.episodes)]
+    for driver in test.reference_drivers:
+        for case in test.cases:
+            config = {**experiments[0].env, "perception": case, "uncertainty_info": False}
+            jobs += _chunks(driver, f"{DRIVER}{driver}", case, config, seeds, test.traces)
     for exp in experiments:
         cases = list(test.cases)
         if test.scenario4 and SCENARIOS[exp.scenario][1]:
             cases.append(SCENARIO4)
         for case in cases:
-            config = test_env_config(exp, case)
-            for start in range(0, len(seeds), CHUNK):
-                jobs.append(TestJob(exp.name, str(models[exp.name]), case, config,
-                                    tuple(seeds[start:start + CHUNK]), start, test.traces))
+            jobs += _chunks(exp.name, str(models[exp.name]), case, test_env_config(exp, case),
+                            seeds, test.traces)
     return jobs
+
+
+def _chunks(name: str, model: str, case: str, config: dict[str, Any], seeds: list[int],
+            traces: int) -> list[TestJob]:
+    return [TestJob(name, model, case, config, tuple(seeds[start:start + CHUNK]), start, traces)
+            for start in range(0, len(seeds), CHUNK)]
+
+
+def load_policy(model: str):
+    """A trained model's deterministic policy, or a reference driver (``driver:NAME``)."""
+    if model.startswith(DRIVER):
+        from agent.drivers import IdmDriver
+
+        return IdmDriver(model.removeprefix(DRIVER).removeprefix("idm_"))
+    from stable_baselines3 import PPO
+
+    from agent.evaluation import model_policy
+
+    return model_policy(PPO.load(model, device="cpu"))
 
 
 def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """Run one chunk in this process: its metric rows and its kept trace rows."""
     import gymnasium as gym
-    from stable_baselines3 import PPO
 
     import sumo_scenario
-    from agent.evaluation import model_policy, run_episode
+    from agent.evaluation import run_episode
     from agent.policy import configure_torch
 
     configure_torch()
-    model = PPO.load(job.model, device="cpu")
+    policy = load_policy(job.model)
     env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)
     rows, traces = [], []
     try:
         for offset, seed in enumerate(job.seeds):
             number = job.first_episode + offset
-            episode = run_episode(env, model_policy(model), seed)
+            episode = run_episode(env, policy, seed)
             key = {"experiment": job.experiment, "case": job.case, "episode": number,
                    "seed": seed}
             rows.append({**key, **episode.metrics})

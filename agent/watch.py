@@ -51,7 +51,7 @@ def watch(root: Path, experiment: ExperimentConfig, case: str, seed: int,
         while True:
             if not show and info["step"] % FRAME_EVERY == 0:
                 frames.append(annotate(env.render(), info))
-            obs, _, terminated, truncated, info = env.step(policy(obs))
+            obs, _, terminated, truncated, info = env.step(policy(obs, info))
             if terminated or truncated:
                 break
     finally:

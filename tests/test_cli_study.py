@@ -34,8 +34,10 @@ def test_smoke_study_end_to_end(tmp_path):
     for hypothesis in ("H1", "H2", "H3", "H4", "H5", "H6"):
         assert f"| {hypothesis} |" in report
     episodes = pd.read_parquet(out / "test" / "episodes.parquet")
-    # 3 models × 6 cases × 2 episodes, plus scenario 4 for the informed model
-    assert len(episodes) == 3 * 6 * 2 + 2
+    # (3 models + 2 reference drivers) × 6 cases × 2 episodes, plus scenario 4 for the
+    # informed model
+    assert len(episodes) == 5 * 6 * 2 + 2
+    assert {"idm_true", "idm_mask"} <= set(episodes["experiment"])
     assert set(episodes.groupby(["experiment", "case"]).size()) == {2}
     assert (out / "test" / "episodes.csv").is_file()
     traces = pd.read_parquet(out / "test" / "traces.parquet")

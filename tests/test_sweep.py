@@ -70,7 +70,8 @@ def test_local_and_ray_executors_give_the_same_tables(tmp_path, ray_cluster):
     assert done.returncode == 0, done.stderr[-3000:]
     a = pd.read_parquet(local / "episodes.parquet")
     b = pd.read_parquet(remote / "episodes.parquet")
-    assert len(a) == 2 * 2 and set(a["value:seed"]) == {"1", "2"}
+    # 2 points × (1 model + 2 reference drivers) × 2 cases × 1 episode
+    assert len(a) == 2 * 3 * 2 and set(a["value:seed"]) == {"1", "2"}
     pd.testing.assert_frame_equal(a, b)
     assert (local / "figures" / "success_by_point.png").is_file()
     assert "p000__seed-1" in (local / "report.md").read_text()

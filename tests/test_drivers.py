@@ -1,0 +1,52 @@
+"""Reference drivers: IDM on the true state never collides in case e; IDM on the
+perceived mask collides in case a, where it cannot see the braking leader."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from agent.drivers import IdmDriver, IdmParameters, idm_acceleration
+from agent.evaluation import run_episode
+
+
+def test_idm_acceleration_values():
+    p = IdmParameters()
+    assert idm_acceleration(0.0, math.inf, 0.0, p) == pytest.approx(1.5)
+    # at the desired gap s* = 2 + 5·1.5 = 9.5 m and no closing speed: free term minus 1
+    free = 1 - (5 / 13.9) ** 4
+    assert idm_acceleration(5.0, 9.5, 0.0, p) == pytest.approx(1.5 * (free - 1))
+    assert idm_acceleration(5.0, 3.0, 2.0, p) < -3.0
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_true_state_idm_never_collides_on_correct_perception(make_env, seed):
+    env = make_env({"perception": "e"})
+    episode = run_episode(env, IdmDriver("true"), seed=300 + seed)
+    assert episode.metrics["outcome"] == "success"
+    assert episode.metrics["brake_frequency"] > 0  # it did brake for the leaders
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_mask_idm_collides_when_f1_is_invisible(make_env, seed):
+    env = make_env({"perception": "a"})
+    episode = run_episode(env, IdmDriver("mask"), seed=300 + seed)
+    assert episode.metrics["outcome"] == "collision"
+    env.close()
+    seen = make_env({"perception": "e"})
+    assert run_episode(seen, IdmDriver("mask"), seed=300 + seed).metrics["outcome"] == "success"
+
+
+def test_mask_gap_reads_the_ego_lane_column():
+    driver = IdmDriver("mask")
+    obs = np.zeros(106, dtype=np.float32)
+    mask = obs[:100].reshape(25, 4)
+    mask[:] = 90
+    mask[19:21, 2] = 42  # the ego
+    assert driver.mask_gap(obs) == math.inf
+    mask[13:15, 2] = 42  # a car whose nearest cell is row 14: its rear edge 10 m ahead
+    assert driver.mask_gap(obs) == pytest.approx(10.0 - 2.4)
+    mask[5, 0] = 42  # an oncoming car does not count
+    assert driver.mask_gap(obs) == pytest.approx(7.6)
