@@ -15,8 +15,10 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from sumo_scenario.errors import UserError
 from sumo_scenario.paths import DEFAULT_SUMOCFG
 
-Case = Literal["a", "b", "c", "d", "e"]
-Perception = Literal["a", "b", "c", "d", "e", "mpc"]
+#: a–e: the paper's removal cases; g: ghost vehicle, p: position error, x: cell dropout.
+Case = Literal["a", "b", "c", "d", "e", "g", "p", "x"]
+Perception = Literal["a", "b", "c", "d", "e", "g", "p", "x", "mpc"]
+EXTRA_CASES = ("g", "p", "x")
 
 #: Paper scenarios 1–4: (perception, uncertainty information given to the agent).
 SCENARIOS: dict[int, tuple[Perception, bool]] = {
@@ -118,6 +120,57 @@ class MpcConfig(StrictModel):
         return self
 
 
+class FailureConfig(StrictModel):
+    """Perceptual failures beyond removed vehicles (cases g, p, x)."""
+
+    #: Which of them get an entry in the uncertainty component, in this order, after
+    #: a–d. A case used by the perception or the MPC must be listed.
+    extra_cases: tuple[Literal["g", "p", "x"], ...] = ()
+    #: g: a phantom car in the ego lane, this far ahead of the ego's centre [m],
+    #: drawn per interval from U(min, max), moving with the ego.
+    ghost_distance: tuple[float, float] = (8.0, 30.0)
+    #: p: each ego-lane vehicle drawn displaced along the lane by U(−s, s) [m], per interval.
+    position_error: float = Field(4.0, ge=0)
+    #: x: each mask cell becomes road with this probability, every step.
+    dropout_rate: float = Field(0.15, ge=0, le=1)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> FailureConfig:
+        low, high = self.ghost_distance
+        if not 0 <= low <= high:
+            raise ValueError("ghost_distance must be (min, max) with 0 <= min <= max")
+        return self
+
+
+class EstimatorConfig(StrictModel):
+    """Where the uncertainty component comes from: the truth, or an imperfect estimator.
+
+    The estimator reports a case from the true case ``delay`` steps ago: a perturbed
+    case is missed (reported as e) with ``miss_rate``, a correct frame is flagged as a
+    random perturbed case with ``false_alarm_rate``. The component is the one-hot of the
+    report, or with ``confidence`` a probability vector over the perturbed cases:
+    ``calibrated`` gives the true posterior under the MPC's uniform prior and these rates;
+    a number q puts q on the reported case (and (1 − q)/K on each of the K perturbed
+    cases when e is reported): a miscalibrated estimator when q is not its accuracy.
+    """
+
+    miss_rate: float = Field(0.0, ge=0, le=1)
+    false_alarm_rate: float = Field(0.0, ge=0, le=1)
+    delay: int = Field(0, ge=0)  # [steps]
+    confidence: Literal["one_hot", "calibrated"] | float = "one_hot"
+
+    @model_validator(mode="after")
+    def _probability(self) -> EstimatorConfig:
+        if isinstance(self.confidence, float) and not 0 <= self.confidence <= 1:
+            raise ValueError("confidence must be 'one_hot', 'calibrated' or in [0, 1]")
+        return self
+
+    @property
+    def perfect(self) -> bool:
+        return (self.miss_rate == 0 and self.false_alarm_rate == 0 and self.delay == 0
+                and self.confidence == "one_hot")
+
+
 class ObservationConfig(StrictModel):
     """Scales of the non-visual observation (the paper's convention)."""
 
@@ -148,6 +201,22 @@ class EnvConfig(StrictModel):
     limits: LimitsConfig = LimitsConfig()
     mpc: MpcConfig = MpcConfig()
     observation: ObservationConfig = ObservationConfig()
+    failures: FailureConfig = FailureConfig()
+    uncertainty: EstimatorConfig = EstimatorConfig()
+
+    @model_validator(mode="after")
+    def _extra_cases_listed(self) -> EnvConfig:
+        used = {self.perception, *(self.mpc.cases if self.perception == "mpc" else ())}
+        missing = sorted((used & set(EXTRA_CASES)) - set(self.failures.extra_cases))
+        if missing and self.uncertainty_info:
+            raise ValueError(f"case(s) {', '.join(missing)} need an uncertainty entry: "
+                             "list them in failures.extra_cases")
+        return self
+
+    @property
+    def informed_cases(self) -> tuple[str, ...]:
+        """The cases with an entry in the uncertainty component, in order."""
+        return ("a", "b", "c", "d", *self.failures.extra_cases)
 
     @model_validator(mode="before")
     @classmethod

@@ -17,17 +17,18 @@ import gymnasium as gym
 import numpy as np
 
 from sumo_scenario.bev import BevRasterizer, StaticMap, heading, picture
-from sumo_scenario.config import BevConfig, EnvConfig, validate
+from sumo_scenario.config import EXTRA_CASES, BevConfig, EnvConfig, validate
 from sumo_scenario.controller import ScenarioController
 from sumo_scenario.dynamics import apply_inertia, next_speed, pedals_for_acceleration, split_action
 from sumo_scenario.errors import UserError
+from sumo_scenario.estimator import UncertaintyEstimator
+from sumo_scenario.failures import PerceptionFailures
 from sumo_scenario.kernel import SumoKernel, VehicleStates
-from sumo_scenario.perturbation import MpcSchedule, invisible, one_hot
+from sumo_scenario.perturbation import MpcSchedule, invisible
 from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
 from sumo_scenario.scenario_files import load_scenario
 
 NON_VISUAL = 6
-UNCERTAINTY = 4
 
 
 @functools.lru_cache(maxsize=4)
@@ -59,6 +60,8 @@ class EpisodeState:
     in_lane: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     offset: np.ndarray = field(default_factory=lambda: np.zeros(0))  # [m] ahead of the ego
     hidden: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    perceived: np.ndarray | None = None  # the mask the agent saw at step t
+    reported: str = "e"  # the case the uncertainty component reported at step t
 
 
 class UncertainPerceptionEnv(gym.Env):
@@ -96,6 +99,9 @@ class UncertainPerceptionEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self.observation_space = self._observation_space()
         self._cells = cfg.bev.rows * cfg.bev.cols
+        self.estimator = UncertaintyEstimator(cfg.uncertainty, cfg.informed_cases,
+                                              cfg.mpc.cases)
+        self.failures = PerceptionFailures(cfg.failures)
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float32)
         self._episode: EpisodeState | None = None
 
@@ -110,8 +116,8 @@ class UncertainPerceptionEnv(gym.Env):
                                   180.0 / cfg.observation.heading_scale,
                                   10.0 / cfg.observation.lateral_scale]
         if cfg.uncertainty_info:
-            low += [0.0] * UNCERTAINTY
-            high += [1.0] * UNCERTAINTY
+            low += [0.0] * len(cfg.informed_cases)
+            high += [1.0] * len(cfg.informed_cases)
         return gym.spaces.Box(np.array(low, np.float32), np.array(high, np.float32),
                               dtype=np.float32)
 
@@ -122,8 +128,10 @@ class UncertainPerceptionEnv(gym.Env):
         """Start an episode; ``options={"mpc_schedule": records}`` replays a schedule."""
         super().reset(seed=seed)
         episode_seed = seed if seed is not None else int(self.np_random.integers(2**31 - 1))
-        place_rng, leader_rng, mpc_rng = (
-            np.random.default_rng(s) for s in np.random.SeedSequence(episode_seed).spawn(3))
+        place_rng, leader_rng, mpc_rng, estimator_rng, failure_rng = (
+            np.random.default_rng(s) for s in np.random.SeedSequence(episode_seed).spawn(5))
+        self.estimator.reset(estimator_rng)
+        self.failures.reset(failure_rng)
         self.kernel.start(episode_seed % 2**31)
         states = self._place_vehicles(place_rng)
         ego = states.index(self.ego_id)
@@ -186,8 +194,8 @@ class UncertainPerceptionEnv(gym.Env):
         if self.render_mode != "rgb_array" or self._episode is None:
             return None
         states = self._episode.states
-        true_mask = self._mask(states, np.zeros(len(states.ids), dtype=bool))
-        return picture(true_mask, self._mask(states, self._episode.hidden))
+        true_mask = self.bev.render(*self._drawables(states, np.ones(len(states.ids), bool)))
+        return picture(true_mask, self._episode.perceived)
 
     def close(self) -> None:
         self.kernel.close()
@@ -307,25 +315,46 @@ class UncertainPerceptionEnv(gym.Env):
         ep.hidden = invisible(case, ep.in_lane, ep.offset, ego)
         ep.states = states
         obs = self._obs
-        obs[:self._cells] = self._mask(states, ep.hidden).reshape(-1)
+        ep.perceived = self._perceived_mask(states, case)
+        obs[:self._cells] = ep.perceived.reshape(-1)
         throttle, brake = split_action(ep.applied)
         kmh = ep.speed * 3.6
         obs[self._cells:self._cells + 4] = (throttle, brake, kmh,
                                             kmh / cfg.observation.speed_scale)
         if cfg.uncertainty_info:
-            obs[self._cells + NON_VISUAL:] = one_hot("e" if cfg.scenario == 4 else case)
+            ep.reported = "e" if cfg.scenario == 4 else self.estimator.report(case)
+            obs[self._cells + NON_VISUAL:] = self.estimator.vector(ep.reported)
         return obs.copy()
 
-    def _mask(self, states: VehicleStates, hidden: np.ndarray) -> np.ndarray:
+    def _drawables(self, states: VehicleStates, keep: np.ndarray) -> tuple:
+        """``BevRasterizer.render``'s arguments for the vehicles in ``keep``."""
         ego = states.index(self.ego_id)
         h = heading(states.angle)
         centres = states.position - h * (states.length / 2)
-        if hidden.any():
-            keep = ~hidden
-            return self.bev.render(centres[ego], h[ego], centres[keep], h[keep],
-                                   states.length[keep] / 2, states.width[keep] / 2)
-        return self.bev.render(centres[ego], h[ego], centres, h, states.length / 2,
-                               states.width / 2)
+        if not keep.all():
+            return (centres[ego], h[ego], centres[keep], h[keep], states.length[keep] / 2,
+                    states.width[keep] / 2)
+        return centres[ego], h[ego], centres, h, states.length / 2, states.width / 2
+
+    def _perceived_mask(self, states: VehicleStates, case: str) -> np.ndarray:
+        """The mask the agent sees: the case's vehicles removed, or its failure applied."""
+        ep = self._require_episode()
+        args = self._drawables(states, ~ep.hidden)
+        if case not in EXTRA_CASES:
+            return self.bev.render(*args)
+        self.failures.begin_step(case)
+        ego_centre, ego_heading, centres, headings, half_l, half_w = args
+        if case == "p":
+            centres = self.failures.displace(states.ids, centres, headings, ep.in_lane,
+                                             states.index(self.ego_id))
+        elif case == "g":
+            ego = states.index(self.ego_id)
+            centres = np.append(centres, self.failures.ghost(ego_centre, ego_heading))
+            headings = np.append(headings, ego_heading)
+            half_l = np.append(half_l, states.length[ego] / 2)
+            half_w = np.append(half_w, states.width[ego] / 2)
+        mask = self.bev.render(ego_centre, ego_heading, centres, headings, half_l, half_w)
+        return self.failures.dropout(mask) if case == "x" else mask
 
     def _info(self, states: VehicleStates, result: str | None,
               terms: dict[str, float]) -> dict[str, Any]:
@@ -336,6 +365,7 @@ class UncertainPerceptionEnv(gym.Env):
             "outcome": result,
             "reward_terms": terms,
             "case": ep.case,
+            "reported_case": ep.reported,
             "step": ep.t,
             "throttle": throttle,
             "brake": brake,

@@ -1,0 +1,129 @@
+"""Imperfect uncertainty information and the failure cases g, p, x."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sumo_scenario.bev import ROAD, VEHICLE
+from sumo_scenario.config import EnvConfig, EstimatorConfig
+from sumo_scenario.errors import UserError
+from sumo_scenario.estimator import UncertaintyEstimator
+from tests.conftest import env_config, vehicle, write_routes
+from tests.test_bev import EGO_FRONT, front_for, rows_covering
+
+CASES = ("a", "b", "c", "d")
+N = 20_000
+
+
+def truth(rng: np.random.Generator) -> list[str]:
+    """A long MPC-like sequence of true cases, in stretches of 50 steps."""
+    return [c for c in rng.choice(["a", "b", "c", "d", "e"], N // 50) for _ in range(50)]
+
+
+def binomial_ok(hits: int, n: int, p: float) -> bool:
+    return abs(hits - n * p) <= 4 * np.sqrt(n * p * (1 - p)) + 1
+
+
+@pytest.mark.parametrize(("miss", "false_alarm"), [(0.0, 0.0), (0.1, 0.0), (0.3, 0.05),
+                                                  (0.5, 0.2)])
+def test_estimator_rates_match_the_config(miss, false_alarm):
+    est = UncertaintyEstimator(EstimatorConfig(miss_rate=miss, false_alarm_rate=false_alarm),
+                               CASES, ("a", "b", "c", "d", "e"))
+    est.reset(np.random.default_rng(7))
+    cases = truth(np.random.default_rng(1))
+    reports = [est.report(c) for c in cases]
+    perturbed = [r for c, r in zip(cases, reports, strict=True) if c != "e"]
+    correct = [r for c, r in zip(cases, reports, strict=True) if c == "e"]
+    assert binomial_ok(perturbed.count("e"), len(perturbed), miss)
+    assert binomial_ok(sum(r != "e" for r in correct), len(correct), false_alarm)
+    # a perturbed frame that is flagged is flagged as its own case
+    assert all(r in ("e", c) for c, r in zip(cases, reports, strict=True) if c != "e")
+
+
+def test_estimator_delay_shifts_the_report():
+    est = UncertaintyEstimator(EstimatorConfig(delay=7), CASES, ("a", "b", "c", "d", "e"))
+    est.reset(np.random.default_rng(0))
+    cases = truth(np.random.default_rng(2))
+    reports = [est.report(c) for c in cases]
+    assert reports[7:] == cases[:-7]
+
+
+def test_confidence_vectors():
+    prior = ("a", "b", "c", "d", "e")
+    onehot = UncertaintyEstimator(EstimatorConfig(), CASES, prior)
+    assert onehot.vector("c").tolist() == [0, 0, 1, 0] and not onehot.vector("e").any()
+    miscal = UncertaintyEstimator(EstimatorConfig(confidence=0.8), CASES, prior)
+    assert miscal.vector("a") == pytest.approx([0.8, 0, 0, 0])
+    assert miscal.vector("e") == pytest.approx([0.05] * 4)
+    cal = UncertaintyEstimator(EstimatorConfig(miss_rate=0.3, false_alarm_rate=0.2,
+                                               confidence="calibrated"), CASES, prior)
+    # report a: P(a | a) = 0.2·0.7 / (0.2·0.7 + 0.2·0.2/4)
+    assert cal.vector("a")[0] == pytest.approx(0.14 / (0.14 + 0.01))
+    # report e: P(a | e) = 0.2·0.3 / (4·0.2·0.3 + 0.2·0.8)
+    assert cal.vector("e") == pytest.approx([0.06 / 0.4] * 4)
+
+
+def test_uncertainty_vector_in_the_observation(make_env):
+    env = make_env({"scenario": 3, "uncertainty": {"miss_rate": 1.0}})
+    obs, info = env.reset(seed=0)
+    for _ in range(300):
+        obs, *_, info = env.step(np.array([0.0], dtype=np.float32))
+        assert not obs[106:].any() and info["reported_case"] == "e"
+
+
+@pytest.fixture
+def lane(tmp_path):
+    return write_routes(tmp_path / "lane.rou.xml", [
+        vehicle("ego", EGO_FRONT, "ego", vtype="ego_car"),
+        vehicle("f1", front_for(20.0), "leader"),
+    ])
+
+
+def vehicle_rows(obs: np.ndarray) -> set[int]:
+    return {int(r) for r in np.flatnonzero(obs[:100].reshape(25, 4)[:, 2] == VEHICLE)}
+
+
+def test_ghost_adds_a_car_in_the_ego_lane(make_env, lane):
+    env = make_env(env_config(lane, perception="g", uncertainty_info=True,
+                              failures={"extra_cases": ["g"], "ghost_distance": [10.0, 10.0]}))
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (111,) and obs[106:].tolist() == [0, 0, 0, 0, 1]
+    expected = set(rows_covering(0.0)) | set(rows_covering(20.0)) | set(rows_covering(10.0))
+    assert vehicle_rows(obs) == expected
+
+
+def test_position_error_moves_ego_lane_vehicles_only(make_env, lane):
+    env = make_env(env_config(lane, perception="p", failures={"position_error": 6.0}))
+    moved = set()
+    for seed in range(4):
+        obs, _ = env.reset(seed=seed)
+        rows = vehicle_rows(obs)
+        assert set(rows_covering(0.0)) <= rows  # the ego stays where it is
+        moved.add(tuple(sorted(rows - set(rows_covering(0.0)))))
+    true_rows = tuple(rows_covering(20.0))
+    assert len(moved) > 1 and any(rows != true_rows for rows in moved)
+
+
+def test_dropout_turns_cells_into_road(make_env, lane):
+    env = make_env(env_config(lane, perception="x", failures={"dropout_rate": 0.5}))
+    obs, _ = env.reset(seed=0)
+    mask = obs[:100].reshape(25, 4)
+    assert (mask[:, 3] == ROAD).sum() > 5  # sidewalk cells turned to road
+    assert (mask == VEHICLE).sum() < 2 * 3  # some vehicle cells dropped
+    env.close()
+    none = make_env(env_config(lane, perception="x", failures={"dropout_rate": 0.0}))
+    assert not (none.reset(seed=0)[0][:100].reshape(25, 4)[:, 3] == ROAD).any()
+
+
+def test_failure_cases_in_mpc_need_an_entry():
+    with pytest.raises(ValueError, match=r"failures\.extra_cases"):
+        EnvConfig(perception="mpc", uncertainty_info=True, mpc={"cases": ["a", "g", "e"]})
+    config = EnvConfig(perception="mpc", uncertainty_info=True,
+                       mpc={"cases": ["a", "g", "x", "e"]},
+                       failures={"extra_cases": ["g", "x"]})
+    assert config.informed_cases == ("a", "b", "c", "d", "g", "x")
+    with pytest.raises(UserError):
+        from sumo_scenario.config import validate
+
+        validate(EnvConfig, {"uncertainty": {"confidence": 1.5}})
