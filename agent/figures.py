@@ -152,3 +152,52 @@ def by_point(table: pd.DataFrame, column: str, path: Path) -> Path:
     ax.set_ylabel("success rate" if column == "outcome" else column)
     ax.legend(fontsize=7, ncol=len(cases))
     return save(fig, path)
+
+
+def seed_points(table: pd.DataFrame, path: Path) -> Path:
+    """Success rate per seed (points) and its mean with a bootstrap 95 % band, by case
+    and experiment: a single run would hide the spread between seeds."""
+    from agent.seed_stats import bootstrap_ci
+
+    rates = (table.assign(success=table["outcome"] == "success")
+             .groupby(["experiment", "case", "value:seed"])["success"].mean().reset_index())
+    names = sorted(rates["experiment"].unique())
+    cases = [c for c in CASE_ORDER if c in set(rates["case"])]
+    fig, ax = plt.subplots(figsize=(max(6, 1.3 * len(cases) * len(names) / 2), 3.8))
+    rng = np.random.default_rng(0)
+    width = 0.8 / max(1, len(names))
+    for j, name in enumerate(names):
+        for i, case in enumerate(cases):
+            values = rates[(rates["experiment"] == name) & (rates["case"] == case)]["success"]
+            if values.empty:
+                continue
+            x = i + (j - (len(names) - 1) / 2) * width
+            lo, hi = bootstrap_ci(values.to_numpy(), rng)
+            ax.plot([x, x], [lo, hi], color=f"C{j}", lw=6, alpha=0.3)
+            ax.plot(np.full(len(values), x), values, "o", color=f"C{j}", ms=3,
+                    label=name if i == 0 else None)
+    ax.set_xticks(range(len(cases)), [CASE_LABELS[c] for c in cases], fontsize=7)
+    ax.set(ylabel="success rate (per seed)", ylim=(-0.05, 1.05))
+    ax.legend(fontsize=7)
+    return save(fig, path)
+
+
+def against_value(table: pd.DataFrame, key: str, path: Path) -> Path:
+    """Success rate and brake frequency against one swept numeric value (e.g. the
+    estimator's miss rate), one line per experiment and case."""
+    column = f"value:{key}"
+    data = table.assign(value=pd.to_numeric(table[column]),
+                        success=table["outcome"] == "success")
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    for (name, case), rows in data.groupby(["experiment", "case"]):
+        means = rows.groupby("value")[["success", "brake_frequency"]].mean()
+        style = {"color": CASE_COLOURS.get(case, "black"), "marker": "o", "ms": 3,
+                 "label": f"{name} {CASE_LABELS.get(case, case)}"}
+        axes[0].plot(means.index, means["success"], **style)
+        axes[1].plot(means.index, means["brake_frequency"], **style)
+    axes[0].set(xlabel=key, ylabel="success rate", ylim=(-0.05, 1.05))
+    axes[1].set(xlabel=key, ylabel="brake frequency")
+    axes[1].legend(fontsize=6, ncol=2)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return save(fig, path)

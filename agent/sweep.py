@@ -218,9 +218,50 @@ def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]]) ->
                   "![brake frequency](figures/brake_by_point.png)", ""]
         figures.by_point(table, "outcome", root / "figures" / "success_by_point.png")
         figures.by_point(table, "brake_frequency", root / "figures" / "brake_by_point.png")
+        lines += _seed_section(root, table, jobs, results)
+        lines += _value_section(root, table, jobs)
     path = root / "report.md"
     write_text(path, "\n".join(lines) + "\n")
     return path
+
+
+def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
+                  results: list[dict[str, Any]]) -> list[str]:
+    """Statistics over seeds, when the sweep varies the seed and nothing else."""
+    from agent import figures
+    from agent.seed_stats import evaluate_seeds, verdict_table
+    from agent.study import load_resolved
+
+    varied = {k for *_, point in jobs for k in point}
+    if varied != {"seed"} or table["value:seed"].nunique() < 2:
+        return []
+    done = next(Path(s["output"]) for (_, s, _, _), r in zip(jobs, results, strict=True)
+                if r["status"] == "done")
+    _, experiments = load_resolved(done)
+    scenario_of = {e.name: e.scenario for e in experiments}
+    claims = evaluate_seeds(table, scenario_of)
+    figures.seed_points(table, root / "figures" / "seed_points.png")
+    return ["## The paper's findings over seeds", "",
+            "Each seed is one full study; per-seed values are means over its paired test "
+            "episodes. CIs are bootstrap 95 % over seeds; p from a one-sample t test across "
+            "seeds (differences against 0, rates against the threshold).", "",
+            verdict_table(claims), "", "![per-seed success rates](figures/seed_points.png)",
+            ""]
+
+
+def _value_section(root: Path, table: pd.DataFrame, jobs: list) -> list[str]:
+    """Metrics against the swept value, when one numeric key (not the seed) is varied."""
+    from agent import figures
+
+    varied = sorted({k for *_, point in jobs for k in point})
+    if len(varied) != 1 or varied[0] == "seed":
+        return []
+    key = varied[0]
+    if pd.to_numeric(table[f"value:{key}"], errors="coerce").isna().any():
+        return []
+    figures.against_value(table, key, root / "figures" / "against_value.png")
+    return [f"## Success rate and brake frequency against `{key}`", "",
+            "![against the swept value](figures/against_value.png)", ""]
 
 
 def _has_tabulate() -> bool:
