@@ -12,10 +12,11 @@ import numpy as np
 import pandas as pd
 
 from agent.tables import atomic_write
+from sumo_scenario.perturbation import CASE_CODES
 
-CASE_ORDER = ("a", "b", "c", "d", "e", "mpc", "s4")
-CASE_LABELS = {"a": "VEXV", "b": "XEVV", "c": "VEXX", "d": "XEXX", "e": "VEVV", "mpc": "MPC",
-               "s4": "VEVV, info 0"}
+CASE_ORDER = ("a", "b", "c", "d", "e", "g", "p", "x", "mpc", "s4")
+CASE_LABELS = {**CASE_CODES, "g": "ghost", "p": "position error", "x": "cell dropout",
+               "mpc": "MPC", "s4": "VEVV, info 0"}
 CASE_COLOURS = {"a": "#e41a1c", "b": "#ff7f00", "c": "#984ea3", "d": "#377eb8", "e": "#4daf4a"}
 METRICS = (("travelled", "travelled distance [m]"), ("steps", "time steps"),
            ("brake_frequency", "brake frequency"), ("mean_gap", "distance to front vehicle [m]"))

@@ -12,7 +12,6 @@ import logging
 import multiprocessing as mp
 import platform
 import shlex
-import sys
 import time
 from importlib import metadata
 from pathlib import Path
@@ -99,10 +98,6 @@ def summary(root: Path, episodes, report: Path) -> str:
     lines = [f"study finished: {root}", "success rate by experiment and case:",
              table.to_string(float_format=lambda v: f"{v:.0%}"), f"report: {report}"]
     return "\n".join(lines)
-
-
-def main_argv() -> list[str]:
-    return ["pudrive", *sys.argv[1:]]
 
 
 def load_resolved(root: Path) -> tuple[StudyConfig, list[ExperimentConfig]]:

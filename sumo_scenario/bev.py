@@ -18,9 +18,6 @@ import numpy as np
 from sumo_scenario.config import BevConfig
 
 UNLABELED, VEHICLE, ROAD, SIDEWALK, ROAD_LINE = 0, 42, 90, 118, 170
-#: Grey value → class name, for reports and tests.
-CLASS_NAMES = {UNLABELED: "unlabeled", VEHICLE: "vehicle", ROAD: "road",
-               SIDEWALK: "sidewalk", ROAD_LINE: "road line"}
 #: Ego poses whose sample points are cached (see ``BevRasterizer._frame``).
 FRAME_CACHE_SIZE = 5000
 #: Ties in a supersampled cell go to the earlier class.

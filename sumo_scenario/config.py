@@ -165,11 +165,6 @@ class EstimatorConfig(StrictModel):
             raise ValueError("confidence must be 'one_hot', 'calibrated' or in [0, 1]")
         return self
 
-    @property
-    def perfect(self) -> bool:
-        return (self.miss_rate == 0 and self.false_alarm_rate == 0 and self.delay == 0
-                and self.confidence == "one_hot")
-
 
 class ObservationConfig(StrictModel):
     """Scales of the non-visual observation (the paper's convention)."""

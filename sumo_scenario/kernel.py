@@ -145,10 +145,6 @@ class SumoKernel:
             SumoKernel._libsumo_owner = None
         self._sumo = None
 
-    @property
-    def running(self) -> bool:
-        return self._sumo is not None
-
     # -- stepping and reading ---------------------------------------------------------
 
     def step(self) -> None:

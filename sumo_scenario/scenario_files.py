@@ -39,7 +39,6 @@ class VehicleSpec:
 
     id: str
     role: str
-    depart_pos: float | None  # [m], front bumper along the lane; None if not numeric
     braking: BrakingProfile | None
 
 
@@ -132,7 +131,7 @@ def parse_routes(path: Path) -> list[VehicleSpec]:
         if role not in ROLES:
             raise UserError(f"unknown role {role!r}; use one of {', '.join(ROLES)}",
                             path, f"vehicle {vid}: role")
-        specs.append(VehicleSpec(vid, role, _float_or_none(node.get("departPos")),
+        specs.append(VehicleSpec(vid, role,
                                  _braking(params, path, vid) if role == "leader" else None))
     return specs
 
