@@ -35,6 +35,7 @@ PAPER = {
     "observation_scale": False,
     "total_steps": 2_000_000,
     "n_envs": 1,
+    "validation.include_final": False,
 }
 
 
@@ -76,6 +77,9 @@ class ValidationConfig(StrictModel):
     every_episodes: int = Field(100, ge=1)
     episodes: int = Field(20, ge=1)
     top_k: int = Field(3, ge=1)
+    #: Also validate the final policy as a candidate (not the paper's rule, which picks
+    #: only among the top-k training returns; see the configs for why one may want it).
+    include_final: bool = False
     seed: int = Field(100_000, ge=0)
 
 

@@ -15,7 +15,7 @@ from agent.config import deviations
 from agent.figures import CASE_LABELS, CASE_ORDER
 from agent.study import load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
-from agent.training import Paths
+from agent.training import FINAL, Paths
 
 OUTCOMES = ("success", "collision", "timeout", "stuck")
 DRIVER_TEXT = {"idm_true": "`idm_true` (IDM on the true gap)",
@@ -142,7 +142,8 @@ def _run_table(root: Path, experiments) -> str:
         paths = Paths(root / e.name)
         chosen, count = "–", "–"
         if paths.selection.is_file():
-            chosen = f"episode {read_json(paths.selection)['chosen_episode']}"
+            episode = read_json(paths.selection)["chosen_episode"]
+            chosen = "final policy" if episode == FINAL else f"episode {episode}"
         if with_suffix(paths.train_episodes, ".parquet").is_file():
             count = str(len(read_table(paths.train_episodes)))
         lines.append(f"| {e.name} | {e.scenario} | {e.seed} | {e.total_steps:,} | {e.n_envs} "

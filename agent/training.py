@@ -28,6 +28,7 @@ from agent.selection import Candidate, choose, update_top
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
 
 log = logging.getLogger("pudrive")
+FINAL = 0  # the "episode" of the final policy among the selection's candidates
 
 
 class Paths:
@@ -226,8 +227,9 @@ def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | No
 def _select(config: ExperimentConfig, paths: Paths, model: PPO, monitor: TrainingMonitor,
             validation_env: RemoteEnv) -> None:
     """Validate each top-k checkpoint and save the best as ``model.zip``."""
-    if not monitor.top:  # no episode finished: keep the final policy
-        monitor.top = [Candidate(0, float("nan"), "")]
+    final_candidate = Candidate(FINAL, float("-inf"), "")  # path "": the policy in memory
+    if not monitor.top or config.validation.include_final:
+        monitor.top = [*monitor.top, final_candidate]
     final = {k: v.clone() for k, v in model.policy.state_dict().items()}
     validated: dict[int, float] = {}
     results = {}

@@ -32,6 +32,7 @@ validation:
   every_episodes: 100
   episodes: 20
   top_k: 3
+  include_final: true   # also validate the final policy (see reasons)
   seed: 100000
 checkpoint_every: 50000
 reasons:
@@ -47,3 +48,10 @@ reasons:
   ppo.batch_size: >-
     Not stated by the paper; 128 instead of SB3's 64 halves the per-minibatch overhead
     that dominates training time here, and learned the task as fast in a 3e5-step probe.
+  validation.include_final: >-
+    The paper's rule picks among the checkpoints of the three highest training returns.
+    Here those came from the early, std-0.1 phase, where the stochastic policy brakes by
+    its noise and the deterministic one (used for testing) drove into the leader (the
+    first full study: experiment 1's three candidates had 0 % validation success while
+    its final policy had 100 %). The final policy is validated as a fourth candidate; the
+    same validation rule then chooses.
