@@ -204,7 +204,7 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
                         progress_bar=False)
             log.info("%s: %d steps in %.0f s", config.name, remaining,
                      time.perf_counter() - started)
-        monitor.save_checkpoint()
+            monitor.save_checkpoint()
         _select(config, paths, model, monitor, validation_env)
     finally:
         venv.close()
