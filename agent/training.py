@@ -8,6 +8,7 @@ and, when done, the chosen ``model.zip`` with ``selection.json``.
 from __future__ import annotations
 
 import logging
+import math
 import sys
 import time
 from dataclasses import asdict
@@ -244,6 +245,8 @@ def _select(config: ExperimentConfig, paths: Paths, model: PPO, monitor: Trainin
     save_model(model, paths.model)
     write_json(paths.selection, {
         "chosen_episode": best.episode,
-        "candidates": [{**asdict(c), "validation": results[c.episode]} for c in monitor.top],
+        "candidates": [{**asdict(c), "validation": results[c.episode],
+                        "train_return": c.train_return if math.isfinite(c.train_return) else None}
+                       for c in monitor.top],
         "lost_episodes": monitor.lost_episodes,
     })
