@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import secrets
 import shutil
 import socket
 import subprocess
@@ -48,7 +49,12 @@ def free_port() -> int:
 
 
 @pytest.fixture
-def ray_cluster():
+def ray_cluster(tmp_path, monkeypatch):
+    """A local Ray head on loopback; Ray ≥ 2.61 wants an auth token: a fresh one here,
+    shared with the pudrive client through RAY_AUTH_TOKEN_PATH."""
+    token = tmp_path / "ray_auth_token"
+    token.write_text(secrets.token_hex(32))
+    monkeypatch.setenv("RAY_AUTH_TOKEN_PATH", str(token))
     ray_bin = Path(sys.executable).parent / "ray"
     port = free_port()
     subprocess.run([str(ray_bin), "start", "--head", "--num-cpus", "2", "--port", str(port),
