@@ -115,7 +115,7 @@ class ExperimentConfig(StrictModel):
 
     def env_config_dict(self, **overrides: Any) -> dict[str, Any]:
         """The env config of this experiment's training scenario, with ``overrides``."""
-        return _merge({**self.env, "scenario": self.scenario}, overrides)
+        return deep_merge({**self.env, "scenario": self.scenario}, overrides)
 
 
 class TestConfig(StrictModel):
@@ -147,12 +147,12 @@ class StudyConfig(StrictModel):
     overrides: dict[str, Any] = Field(default_factory=dict)
 
 
-def _merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
+def deep_merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
     """Deep-merge ``extra`` into a copy of ``base``."""
     out = dict(base)
     for key, value in extra.items():
         if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _merge(out[key], value)
+            out[key] = deep_merge(out[key], value)
         else:
             out[key] = value
     return out
@@ -180,7 +180,7 @@ def parse_sets(items: list[str] | None) -> dict[str, Any]:
 def load_experiment(path: str | Path, sets: dict[str, Any] | None = None,
                     extra: dict[str, Any] | None = None) -> ExperimentConfig:
     """Read and validate an experiment file, with ``extra`` then ``sets`` merged in."""
-    data = _merge(_merge(read_yaml(path), extra or {}), sets or {})
+    data = deep_merge(deep_merge(read_yaml(path), extra or {}), sets or {})
     return validate(ExperimentConfig, data, path)
 
 
@@ -202,8 +202,8 @@ def load_study(path: str | Path, sets: dict[str, Any] | None = None,
         names.add(Path(str(exp)).stem)
     common = {k: sets.pop(k) for k in list(sets) if k in EXPERIMENT_KEYS}
     per_exp = {k: sets.pop(k) for k in list(sets) if k in names}
-    study = validate(StudyConfig, _merge(data, sets), path)
-    extra = _merge(study.overrides, common)
+    study = validate(StudyConfig, deep_merge(data, sets), path)
+    extra = deep_merge(study.overrides, common)
     experiments = []
     for exp_path in study.experiments:
         full = exp_path if exp_path.is_absolute() else path.parent / exp_path

@@ -22,7 +22,7 @@ from typing import Any, Literal
 import pandas as pd
 from pydantic import Field
 
-from agent.config import _merge
+from agent.config import deep_merge
 from agent.envs import START_METHOD
 from agent.tables import read_table, write_json, write_table, write_text
 from sumo_scenario.config import StrictModel, read_yaml, validate
@@ -109,7 +109,7 @@ def _one_line(exc: BaseException) -> str:
 def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
               address: str | None = None) -> Path:
     """Run (or resume) a sweep; returns the comparison report's path."""
-    data = _merge(read_yaml(path), sets)
+    data = deep_merge(read_yaml(path), sets)
     if executor:
         data["executor"] = executor
     if address:
@@ -123,7 +123,7 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
     jobs = []
     for i, point in enumerate(expand(config)):
         name = point_name(i, point)
-        overrides = _merge(nest(point), {"output": str(root / "points" / name),
+        overrides = deep_merge(nest(point), {"output": str(root / "points" / name),
                                          "workers": 1, "test_workers": 1})
         jobs.append((str(base), overrides, name, point))
     results = _run_ray(jobs, config) if config.executor == "ray" else _run_local(jobs, config)
