@@ -7,7 +7,7 @@ import pytest
 
 from sumo_scenario.bev import ROAD, SIDEWALK, UNLABELED, VEHICLE, BevRasterizer, StaticMap
 from sumo_scenario.config import BevConfig
-from tests.conftest import EGO_TYPE, NET, env_config, vehicle, write_routes
+from tests.conftest import NET, env_config, vehicle, write_routes
 
 EGO_FRONT = 30.0  # [m] along ego_road
 LENGTH = 4.8
@@ -98,4 +98,3 @@ def test_edited_net_is_rasterised(tmp_path):
     mask = bev.render(100.0 - 3.0j, 1.0 + 0j, empty.astype(complex), empty.astype(complex),
                       empty, empty)
     assert set(mask[:, 3]) == {ROAD}
-    assert EGO_TYPE  # the shared fixtures module is importable

@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from agent.sweep import SweepConfig, expand, nest, point_name
-from tests.test_cli_study import CONFIGS, ROOT, pudrive
+from tests.test_cli_study import CONFIGS, pudrive
 
 
 def tiny_sweep(folder: Path, output: Path, extra: str = "") -> Path:
@@ -98,4 +98,3 @@ def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path):
     assert again.returncode == 0
     assert marker.stat().st_mtime_ns == stamp  # finished point skipped
     assert (out / "points" / "p001__seed-2" / "report.md").is_file()  # redone
-    assert ROOT.is_dir()
