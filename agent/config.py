@@ -37,6 +37,14 @@ PAPER = {
     "n_envs": 1,
     "validation.include_final": False,
 }
+#: Values the paper does not state, against Stable-Baselines3's defaults.
+SB3_DEFAULTS = {
+    "ppo.n_steps": 2048,
+    "ppo.batch_size": 64,
+    "ppo.n_epochs": 10,
+    "ppo.gae_lambda": 0.95,
+    "ppo.max_grad_norm": 0.5,
+}
 
 
 class PPOConfig(StrictModel):
@@ -217,15 +225,19 @@ def load_study(path: str | Path, sets: dict[str, Any] | None = None,
 
 
 def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
-    """Every value that differs from the paper's, with the reason the config gives."""
+    """Every value that differs from the paper's (or, where the paper is silent, from
+    SB3's default), with the reason the config gives."""
     flat = _flatten(config.model_dump(mode="json"))
+    references = [(key, value, value) for key, value in PAPER.items()]
+    references += [(key, value, f"not stated (SB3 default {value})")
+                   for key, value in SB3_DEFAULTS.items()]
     rows = []
-    for key, paper in PAPER.items():
+    for key, reference, shown in references:
         used = flat.get(key)
-        if isinstance(paper, list):
+        if isinstance(reference, list):
             used = list(used)
-        if used != paper:
-            rows.append({"key": key, "paper": paper, "used": used,
+        if used != reference:
+            rows.append({"key": key, "paper": shown, "used": used,
                          "reason": config.reasons.get(key, "(no reason given in the config)")})
     return rows
 

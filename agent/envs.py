@@ -1,7 +1,9 @@
-"""Environments as the agent sees them: through Gymnasium only, each SUMO in a process.
+"""Environments as the agent sees them: through Gymnasium only.
 
-libsumo holds one simulation per process, so training envs run in ``SubprocVecEnv``
-workers and validation or test envs in a worker of their own.
+libsumo holds one simulation per process. A single training env runs in the trainer's
+own process (no inter-process round trip per step); several run in ``SubprocVecEnv``
+workers. Validation and test episodes run in worker processes of their own
+(:mod:`agent.evaluation`).
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env import SubprocVecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
 log = logging.getLogger("pudrive")
 ENV_ID = "UncertainPerception-v0"
@@ -60,29 +62,42 @@ class RestartOnFailure(gym.Wrapper):
             return obs, 0.0, False, True, {**info, "outcome": LOST, "error": str(exc)}
 
 
-def training_env(config: dict[str, Any], n_envs: int, seed: int) -> SubprocVecEnv:
-    """``n_envs`` training envs in worker processes, seeded ``seed``, ``seed + 1``, …"""
-    venv = SubprocVecEnv([EnvFactory(config, restart=True) for _ in range(n_envs)],
-                         start_method=START_METHOD)
+class InProcessVecEnv(DummyVecEnv):
+    """``DummyVecEnv`` without its per-step deep copies: the env builds a fresh info dict
+    every step, so nothing the caller keeps is overwritten later, and a Box observation
+    buffer needs a plain array copy."""
+
+    def step_wait(self):
+        for i, env in enumerate(self.envs):
+            obs, reward, terminated, truncated, info = env.step(self.actions[i])
+            self.buf_rews[i] = reward
+            self.buf_dones[i] = terminated or truncated
+            info["TimeLimit.truncated"] = truncated and not terminated
+            if self.buf_dones[i]:
+                info["terminal_observation"] = obs
+                obs, self.reset_infos[i] = env.reset()
+            self.buf_infos[i] = info
+            self._save_obs(i, obs)
+        return (self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones),
+                list(self.buf_infos))
+
+    def _obs_from_buf(self):
+        if self.keys == [None]:
+            return self.buf_obs[None].copy()
+        return super()._obs_from_buf()
+
+
+def training_env(config: dict[str, Any], n_envs: int, seed: int) -> VecEnv:
+    """``n_envs`` training envs seeded ``seed``, ``seed + 1``, …"""
+    return vectorize([EnvFactory(config, restart=True) for _ in range(n_envs)], seed)
+
+
+def vectorize(factories: list, seed: int) -> VecEnv:
+    """A vector env of ``factories``' envs: one runs in this process, more each in a
+    worker process. Seeded ``seed``, ``seed + 1``, …"""
+    if len(factories) == 1:
+        venv: VecEnv = InProcessVecEnv(factories)
+    else:
+        venv = SubprocVecEnv(factories, start_method=START_METHOD)
     venv.seed(seed)
     return venv
-
-
-class RemoteEnv:
-    """One env in a worker process, with the plain Gymnasium ``reset``/``step`` calls
-    (no auto-reset), for validation and test episodes."""
-
-    def __init__(self, config: dict[str, Any]):
-        self._venv = SubprocVecEnv([EnvFactory(config)], start_method=START_METHOD)
-        self.observation_space = self._venv.observation_space
-        self.action_space = self._venv.action_space
-
-    def reset(self, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
-        return self._venv.env_method("reset", seed=seed, options=options)[0]
-
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
-        return self._venv.env_method("step", action)[0]
-
-    def close(self) -> None:
-        self._venv.close()

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import concurrent.futures as cf
+import multiprocessing as mp
+import pickle
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
+import torch
 
 from agent.metrics import Trace, episode_metrics
 
@@ -32,7 +36,22 @@ class Episode:
 
 def model_policy(model) -> Policy:
     """The deterministic action (the policy mean) of an SB3 model."""
-    return lambda obs, info: model.predict(obs, deterministic=True)[0]
+    return deterministic_policy(model.policy)
+
+
+def deterministic_policy(policy) -> Policy:
+    """The mean action of an SB3 actor-critic policy for one observation, clipped to the
+    action space: what ``model.predict(obs, deterministic=True)`` returns, without its
+    input checks (a third of its cost per step)."""
+    low, high = policy.action_space.low, policy.action_space.high
+
+    def act(obs: np.ndarray, info: dict) -> np.ndarray:
+        with torch.no_grad():
+            batch = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
+            mean = policy.get_distribution(batch).get_actions(deterministic=True)
+        return np.clip(mean.numpy()[0], low, high)
+
+    return act
 
 
 def run_episode(env: EpisodeEnv, policy: Policy, seed: int,
@@ -59,3 +78,44 @@ def validate_policy(env: EpisodeEnv, policy: Policy, seeds: list[int]) -> dict[s
         "success_rate": outcomes.count("success") / len(outcomes),
         "collision_rate": outcomes.count("collision") / len(outcomes),
     }
+
+
+class Validator:
+    """Validation episodes in a worker process of their own (libsumo holds one simulation
+    per process), the policy running there too, so a step costs no round trip.
+
+    :param env_config: the env config dict of the validation episodes
+    :param start_method: multiprocessing start method of the worker
+    """
+
+    def __init__(self, env_config: dict[str, Any], start_method: str):
+        self._pool = cf.ProcessPoolExecutor(max_workers=1,
+                                            mp_context=mp.get_context(start_method),
+                                            initializer=_open_worker_env,
+                                            initargs=(env_config,))
+
+    def validate(self, policy, seeds: list[int]) -> dict[str, float]:
+        """:func:`validate_policy` of the deterministic ``policy`` (an SB3 policy, sent to
+        the worker as a pickled copy: plain bytes, not torch's shared-memory tensors)."""
+        return self._pool.submit(_validate_in_worker, pickle.dumps(policy), seeds).result()
+
+    def close(self) -> None:
+        self._pool.shutdown(cancel_futures=True)
+
+
+_worker_env = None
+
+
+def _open_worker_env(env_config: dict[str, Any]) -> None:
+    import gymnasium as gym
+
+    import sumo_scenario
+    from agent.policy import configure_torch
+
+    global _worker_env
+    configure_torch()
+    _worker_env = gym.make(sumo_scenario.ENV_ID, config=env_config)
+
+
+def _validate_in_worker(policy: bytes, seeds: list[int]) -> dict[str, float]:
+    return validate_policy(_worker_env, deterministic_policy(pickle.loads(policy)), seeds)

@@ -14,6 +14,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import VecEnv
 
 from agent.config import ExperimentConfig, ExplorationConfig
+from agent.ppo import DeferredValuePPO, FixedStdPolicy
 
 #: Mask cells, then throttle, brake, speed [km/h], speed/22, heading, lateral, information.
 VISION = 100
@@ -92,8 +93,8 @@ def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -
         "share_features_extractor": True,
         "optimizer_kwargs": {"fused": True} if p.fused_adam else {},
     }
-    model = PPO(
-        "MlpPolicy", env, learning_rate=p.learning_rate, n_steps=p.n_steps,
+    model = DeferredValuePPO(
+        FixedStdPolicy, env, learning_rate=p.learning_rate, n_steps=p.n_steps,
         batch_size=p.batch_size, n_epochs=p.n_epochs, gamma=p.gamma, gae_lambda=p.gae_lambda,
         clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
         max_grad_norm=p.max_grad_norm, policy_kwargs=policy_kwargs, seed=config.seed,

@@ -158,10 +158,10 @@ def _deviation_table(experiments) -> str:
             lines.append(f"| {e.name} | `{row['key']}` | {row['paper']} | {row['used']} | "
                          f"{row['reason']} |")
     p = experiments[0].ppo
-    lines += ["", f"SB3 settings the paper does not state: n_steps {p.n_steps} per env, "
-              f"batch {p.batch_size}, {p.n_epochs} epochs, GAE λ {p.gae_lambda}, "
-              f"max grad norm {p.max_grad_norm}. Exploration std read as "
-              f"'{experiments[0].exploration.reading}'."]
+    lines += ["", f"SB3 settings the paper does not state: {experiments[0].n_envs} env(s) × "
+              f"n_steps {p.n_steps} per rollout, batch {p.batch_size}, {p.n_epochs} epochs, "
+              f"GAE λ {p.gae_lambda}, max grad norm {p.max_grad_norm}. Exploration std read "
+              f"as '{experiments[0].exploration.reading}'."]
     return "\n".join(lines)
 
 

@@ -22,9 +22,10 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from tqdm import tqdm
 
 from agent.config import ExperimentConfig
-from agent.envs import LOST, RemoteEnv, training_env
-from agent.evaluation import model_policy, validate_policy
+from agent.envs import LOST, START_METHOD, training_env
+from agent.evaluation import Validator
 from agent.policy import ExplorationSchedule, configure_torch, freeze_std, make_model
+from agent.ppo import DeferredValuePPO
 from agent.selection import Candidate, choose, update_top
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
 
@@ -56,12 +57,12 @@ class TrainingMonitor(BaseCallback):
     """Per-episode bookkeeping: tables, TensorBoard scalars, top-k checkpoints,
     validation every N episodes, resumable checkpoints, and a progress bar."""
 
-    def __init__(self, config: ExperimentConfig, paths: Paths, validation_env: RemoteEnv,
+    def __init__(self, config: ExperimentConfig, paths: Paths, validator: Validator,
                  state: dict[str, Any] | None, position: int = 0):
         super().__init__()
         self.config = config
         self.paths = paths
-        self.validation_env = validation_env
+        self.validator = validator
         state = state or {}
         self.episodes: list[dict[str, Any]] = state.get("episodes", [])
         self.validations: list[dict[str, Any]] = state.get("validations", [])
@@ -135,8 +136,7 @@ class TrainingMonitor(BaseCallback):
             Path(dropped.path).unlink(missing_ok=True)
 
     def _validate(self, episode: int) -> None:
-        result = validate_policy(self.validation_env, model_policy(self.model),
-                                 validation_seeds(self.config))
+        result = self.validator.validate(self.model.policy, validation_seeds(self.config))
         self.validations.append({"episode": episode, "timesteps": self.num_timesteps, **result})
         for key, value in result.items():
             self.logger.record(f"validation/{key}", value)
@@ -192,10 +192,10 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
     write_text(paths.config, yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False))
     env_config = config.env_config_dict()
     venv = training_env(env_config, config.n_envs, config.seed)
-    validation_env = RemoteEnv(env_config)
+    validator = Validator(env_config, START_METHOD)
     try:
         model, state = _model(config, paths, venv)
-        monitor = TrainingMonitor(config, paths, validation_env, state, position)
+        monitor = TrainingMonitor(config, paths, validator, state, position)
         remaining = config.total_steps - model.num_timesteps
         if remaining > 0:
             started = time.perf_counter()
@@ -206,10 +206,10 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
             log.info("%s: %d steps in %.0f s", config.name, remaining,
                      time.perf_counter() - started)
             monitor.save_checkpoint()
-        _select(config, paths, model, monitor, validation_env)
+        _select(config, paths, model, monitor, validator)
     finally:
         venv.close()
-        validation_env.close()
+        validator.close()
     return paths.model
 
 
@@ -217,7 +217,7 @@ def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | No
     """A resumed model and its bookkeeping, or a fresh model and None."""
     if paths.checkpoint.is_file() and paths.state.is_file():
         state = read_json(paths.state)
-        model = PPO.load(paths.checkpoint, env=venv, device="cpu",
+        model = DeferredValuePPO.load(paths.checkpoint, env=venv, device="cpu",
                          tensorboard_log=str(paths.tensorboard))
         freeze_std(model)
         log.info("%s: resuming at step %d", config.name, model.num_timesteps)
@@ -226,7 +226,7 @@ def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | No
 
 
 def _select(config: ExperimentConfig, paths: Paths, model: PPO, monitor: TrainingMonitor,
-            validation_env: RemoteEnv) -> None:
+            validator: Validator) -> None:
     """Validate each top-k checkpoint and save the best as ``model.zip``."""
     final_candidate = Candidate(FINAL, float("-inf"), "")  # path "": the policy in memory
     if not monitor.top or config.validation.include_final:
@@ -237,8 +237,7 @@ def _select(config: ExperimentConfig, paths: Paths, model: PPO, monitor: Trainin
     for candidate in monitor.top:
         weights = torch.load(candidate.path, weights_only=True) if candidate.path else final
         model.policy.load_state_dict(weights)
-        results[candidate.episode] = validate_policy(validation_env, model_policy(model),
-                                                     validation_seeds(config))
+        results[candidate.episode] = validator.validate(model.policy, validation_seeds(config))
         validated[candidate.episode] = results[candidate.episode]["mean_return"]
     best = choose(validated, monitor.top)
     model.policy.load_state_dict(torch.load(best.path, weights_only=True) if best.path else final)

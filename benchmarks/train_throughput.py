@@ -1,8 +1,9 @@
 """PPO training throughput on the real env against a null env with identical spaces.
 
-Both runs use the experiment's network, hyperparameters and number of envs (each env in
-its own process, as in training); the null env returns zeros and ends an episode every
-800 steps. The ratio says how much of training time the simulation costs.
+Both runs use the experiment's network, hyperparameters and number of envs (vectorised as
+in training: one env in the trainer's process, more each in a worker process); the null
+env returns zeros and ends an episode every 800 steps. The ratio says how much of training
+time the simulation costs.
 
 Usage: python benchmarks/train_throughput.py [--config configs/exp3.yaml] [--steps N]
        [--repeats R]
@@ -16,10 +17,9 @@ import time
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from agent.config import load_experiment
-from agent.envs import START_METHOD, EnvFactory
+from agent.envs import EnvFactory, vectorize
 from agent.policy import configure_torch, make_model
 
 
@@ -51,8 +51,7 @@ class NullFactory:
 
 
 def rate(config, factory, steps: int) -> float:
-    venv = SubprocVecEnv([factory for _ in range(config.n_envs)], start_method=START_METHOD)
-    venv.seed(config.seed)
+    venv = vectorize([factory for _ in range(config.n_envs)], config.seed)
     model = make_model(config, venv, None)
     model.learn(config.ppo.n_steps * config.n_envs)  # warm-up: one rollout and update
     start = time.perf_counter()

@@ -4,16 +4,17 @@ name: exp2
 scenario: 2
 seed: 2
 total_steps: 2000000
-# Training envs, each SUMO in its own process; a rollout is n_envs x ppo.n_steps steps.
-n_envs: 4
+# Training envs: 1 runs SUMO in the trainer's process (fastest); more run each SUMO in a
+# worker process. A rollout is n_envs x ppo.n_steps steps.
+n_envs: 1
 # Scale the mask to [0, 1] inside the policy; the env's observation space stays raw.
 observation_scale: true
 env: {}            # EnvConfig overrides: SUMO files, limits, reward, MPC intervals, ...
 ppo:
   learning_rate: 3.0e-4
-  n_steps: 512
+  n_steps: 2048
   batch_size: 128
-  n_epochs: 10
+  n_epochs: 5
   gamma: 0.999
   gae_lambda: 0.95
   clip_range: 0.2
@@ -42,12 +43,15 @@ reasons:
   observation_scale: >-
     With the raw 0-255 mask the networks saturate; scaling inside the policy keeps the
     env's observation space as the paper's.
-  n_envs: >-
-    Four envs per rollout batch the policy's forward pass and keep the 2e6-step budget
-    within the runtime target; the rollout length (2048) is unchanged.
   ppo.batch_size: >-
-    Not stated by the paper; 128 instead of SB3's 64 halves the per-minibatch overhead
-    that dominates training time here, and learned the task as fast in a 3e5-step probe.
+    Not stated by the paper; 128 instead of SB3's 64 halves the per-minibatch overhead,
+    and learned the task as fast in a 3e5-step probe.
+  ppo.n_epochs: >-
+    Not stated by the paper; 5 instead of SB3's 10. The update's forward and backward
+    passes through the 500-300-100 networks are compute-bound and cost about as much as
+    simulating and acting; halving the epochs keeps the study within an hour on two
+    cores. The agents reached their success plateau within the first quarter of the
+    budget with 10 epochs, so the budget absorbs the slower learning per step.
   validation.include_final: >-
     The paper's rule picks among the checkpoints of the three highest training returns.
     Here those came from the early, std-0.1 phase, where the stochastic policy brakes by

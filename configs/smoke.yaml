@@ -11,8 +11,7 @@ test:
   traces: 1
 overrides:
   total_steps: 2048
-  n_envs: 2
-  ppo: {n_steps: 256, batch_size: 64, n_epochs: 2}
+  ppo: {n_steps: 512, batch_size: 64, n_epochs: 2}
   validation: {every_episodes: 2, episodes: 2}
   checkpoint_every: 1024
   env:

@@ -35,10 +35,12 @@ def test_scheduled_std_is_the_one_the_policy_samples_with(tiny):
         # 200 steps: three decrements of 0.025 from 0.1, held at the 0.025 floor; the
         # optimizer, having updated the networks, has not moved it
         assert _sampled_std(model, obs) == pytest.approx(0.025)
-        actions = np.array([model.policy.get_distribution(obs).sample().item()
-                            for _ in range(2000)])
-        mean = model.policy.get_distribution(obs).distribution.mean.item()
+        # the rollout samples through the policy's forward pass
+        with torch.no_grad():
+            actions = np.array([model.policy(obs)[0].item() for _ in range(2000)])
+            mean = model.policy(obs, deterministic=True)[0].item()
         assert np.std(actions - mean) == pytest.approx(0.025, rel=0.1)
+        assert mean == pytest.approx(model.policy.get_distribution(obs).distribution.mean.item())
     finally:
         venv.close()
 

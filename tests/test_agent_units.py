@@ -76,9 +76,12 @@ def test_set_overrides_parse_numbers_and_nesting():
 def test_experiment_config_validates_env_and_lists_deviations():
     with pytest.raises(Exception, match="t_max"):
         ExperimentConfig(name="x", scenario=1, env={"limits": {"t_max": "soon"}})
-    config = ExperimentConfig(name="x", scenario=1, ppo={"learning_rate": 3e-4},
+    config = ExperimentConfig(name="x", scenario=1, ppo={"learning_rate": 3e-4, "n_epochs": 5},
                               reasons={"ppo.learning_rate": "learns"})
     rows = {r["key"]: r for r in deviations(config)}
     assert rows["ppo.learning_rate"]["reason"] == "learns"
-    assert "ppo.gamma" not in rows
+    assert "ppo.gamma" not in rows and "ppo.n_steps" not in rows
     assert np.isclose(rows["ppo.learning_rate"]["paper"], 1e-5)
+    # where the paper is silent, SB3's default is the reference
+    assert rows["ppo.n_epochs"]["paper"] == "not stated (SB3 default 10)"
+    assert rows["ppo.n_epochs"]["reason"] == "(no reason given in the config)"

@@ -1,0 +1,90 @@
+"""The actor-only rollout with deferred critic values computes what SB3's PPO would."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from agent.config import ExperimentConfig
+from agent.envs import training_env
+from agent.policy import configure_torch, make_model
+from agent.ppo import gaussian_log_prob
+
+
+@pytest.fixture
+def rollout():
+    """A model and its first full rollout on the real env (the networks not yet updated)."""
+    config = ExperimentConfig(name="rollout", scenario=3, seed=5, total_steps=128,
+                              observation_scale=True, ppo={"n_steps": 128, "batch_size": 32})
+    configure_torch()
+    venv = training_env(config.env_config_dict(), 1, config.seed)
+    model = make_model(config, venv, None)
+    _, callback = model._setup_learn(128, None)
+    assert model.collect_rollouts(venv, callback, model.rollout_buffer, 128)
+    yield model, model.rollout_buffer
+    venv.close()
+
+
+def test_values_are_the_critics_values_of_the_rollout(rollout):
+    model, buffer = rollout
+    obs = torch.as_tensor(buffer.observations.reshape(128, -1))
+    with torch.no_grad():
+        expected = model.policy.predict_values(obs).numpy().reshape(128, 1)
+    assert not np.isnan(buffer.values).any()
+    np.testing.assert_allclose(buffer.values, expected, rtol=1e-5, atol=1e-5)
+
+
+def test_log_probs_are_the_distributions_log_probs(rollout):
+    model, buffer = rollout
+    obs = torch.as_tensor(buffer.observations.reshape(128, -1))
+    actions = torch.as_tensor(buffer.actions.reshape(128, -1))
+    with torch.no_grad():
+        _, log_prob, _ = model.policy.evaluate_actions(obs, actions)
+    np.testing.assert_allclose(buffer.log_probs.reshape(-1), log_prob.numpy(), rtol=1e-5,
+                               atol=1e-5)
+
+
+def test_advantages_are_gae_of_the_filled_values(rollout):
+    """Generalised advantage estimation written out here, on the buffer's values."""
+    model, buffer = rollout
+    gamma, lam = model.gamma, model.gae_lambda
+    values, rewards = buffer.values[:, 0], buffer.rewards[:, 0]
+    starts = buffer.episode_starts[:, 0]
+    with torch.no_grad():
+        last_value = model.policy.predict_values(
+            torch.as_tensor(model._last_obs)).item()
+    last_start = float(model._last_episode_starts[0])
+    advantages = np.zeros(128)
+    running = 0.0
+    for t in reversed(range(128)):
+        next_value = last_value if t == 127 else values[t + 1]
+        next_live = 1.0 - (last_start if t == 127 else starts[t + 1])
+        delta = rewards[t] + gamma * next_value * next_live - values[t]
+        running = delta + gamma * lam * next_live * running
+        advantages[t] = running
+    np.testing.assert_allclose(buffer.advantages[:, 0], advantages, rtol=1e-4, atol=1e-3)
+    np.testing.assert_allclose(buffer.returns[:, 0], advantages + values, rtol=1e-4, atol=1e-3)
+
+
+def test_gaussian_log_prob_matches_torch():
+    mean, log_std = torch.tensor([[0.3], [-0.2]]), torch.tensor([-2.0])
+    actions = torch.tensor([[0.25], [0.1]])
+    expected = torch.distributions.Normal(mean, log_std.exp()).log_prob(actions).sum(-1)
+    torch.testing.assert_close(gaussian_log_prob(actions, mean, log_std), expected)
+
+
+def test_envs_in_worker_processes_train_too():
+    """More than one env: each SUMO in a worker process, the same PPO."""
+    config = ExperimentConfig(name="sub", scenario=1, seed=2, total_steps=128, n_envs=2,
+                              ppo={"n_steps": 64, "batch_size": 64, "n_epochs": 1})
+    configure_torch()
+    venv = training_env(config.env_config_dict(), 2, config.seed)
+    try:
+        model = make_model(config, venv, None)
+        model.learn(128)
+        assert model.num_timesteps == 128
+        assert not np.isnan(model.rollout_buffer.values).any()
+    finally:
+        venv.close()
+
