@@ -65,8 +65,9 @@ def run_episode(env: EpisodeEnv, policy: Policy, seed: int,
         obs, reward, terminated, truncated, info = env.step(policy(obs, info))
         trace.add(info, float(reward))
         if terminated or truncated:
-            return Episode(seed, episode_metrics(trace, info["outcome"]), trace,
-                           info.get("mpc_schedule", []))
+            metrics = {**episode_metrics(trace, info["outcome"]),
+                       "collision_with": info.get("collision_with") or ""}
+            return Episode(seed, metrics, trace, info.get("mpc_schedule", []))
 
 
 def validate_policy(env: EpisodeEnv, policy: Policy, seeds: list[int]) -> dict[str, float]:

@@ -156,30 +156,39 @@ def by_point(table: pd.DataFrame, column: str, path: Path) -> Path:
 
 
 def seed_points(table: pd.DataFrame, path: Path) -> Path:
-    """Success rate per seed (points) and its mean with a bootstrap 95 % band, by case
-    and experiment: a single run would hide the spread between seeds."""
+    """Per seed (points) the success rate and the mean of each boxplot metric, with the
+    mean over seeds and its bootstrap 95 % band, by case and experiment: a single run
+    would hide the spread between seeds."""
     from agent.seed_stats import bootstrap_ci
 
-    rates = (table.assign(success=table["outcome"] == "success")
-             .groupby(["experiment", "case", "value:seed"])["success"].mean().reset_index())
-    names = sorted(rates["experiment"].unique())
-    cases = [c for c in CASE_ORDER if c in set(rates["case"])]
-    fig, ax = plt.subplots(figsize=(max(6, 1.3 * len(cases) * len(names) / 2), 3.8))
+    data = table.assign(success=(table["outcome"] == "success").astype(float))
+    panels = (("success", "success rate"), *METRICS)
+    per_seed = data.groupby(["experiment", "case", "value:seed"])[
+        [c for c, _ in panels]].mean().reset_index()
+    names = sorted(per_seed["experiment"].unique())
+    cases = [c for c in CASE_ORDER if c in set(per_seed["case"])]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(max(6, 0.7 * len(cases) * len(names)),
+                                                      2.6 * len(panels)), sharex=True)
     rng = np.random.default_rng(0)
     width = 0.8 / max(1, len(names))
-    for j, name in enumerate(names):
-        for i, case in enumerate(cases):
-            values = rates[(rates["experiment"] == name) & (rates["case"] == case)]["success"]
-            if values.empty:
-                continue
-            x = i + (j - (len(names) - 1) / 2) * width
-            lo, hi = bootstrap_ci(values.to_numpy(), rng)
-            ax.plot([x, x], [lo, hi], color=f"C{j}", lw=6, alpha=0.3)
-            ax.plot(np.full(len(values), x), values, "o", color=f"C{j}", ms=3,
-                    label=name if i == 0 else None)
-    ax.set_xticks(range(len(cases)), [CASE_LABELS[c] for c in cases], fontsize=7)
-    ax.set(ylabel="success rate (per seed)", ylim=(-0.05, 1.05))
-    ax.legend(fontsize=7)
+    for ax, (column, label) in zip(axes, panels, strict=True):
+        for j, name in enumerate(names):
+            for i, case in enumerate(cases):
+                values = per_seed[(per_seed["experiment"] == name)
+                                  & (per_seed["case"] == case)][column].dropna().to_numpy()
+                if values.size == 0:
+                    continue
+                x = i + (j - (len(names) - 1) / 2) * width
+                lo, hi = bootstrap_ci(values, rng)
+                ax.plot([x, x], [lo, hi], color=f"C{j}", lw=6, alpha=0.3)
+                ax.plot([x - width / 3, x + width / 3], [values.mean()] * 2, color=f"C{j}")
+                ax.plot(np.full(values.size, x), values, "o", color=f"C{j}", ms=3,
+                        label=name if i == 0 else None)
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylim(-0.05, 1.05)
+    axes[0].legend(fontsize=7, ncol=len(names))
+    axes[-1].set_xticks(range(len(cases)), [CASE_LABELS[c] for c in cases], fontsize=7)
     return save(fig, path)
 
 

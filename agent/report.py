@@ -74,6 +74,22 @@ def metric_table(episodes: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+def collision_table(episodes: pd.DataFrame) -> str | None:
+    """Markdown: who the ego collided with (vehicle ids of the route file), per experiment
+    and case; None when the table has no collisions or predates the column."""
+    if "collision_with" not in episodes.columns:
+        return None
+    hits = episodes[episodes["outcome"] == "collision"]
+    if hits.empty:
+        return None
+    counts = hits.groupby(["experiment", "case"])["collision_with"].value_counts()
+    lines = ["| experiment | case | collisions | with (vehicle: count) |", "|---|---|---|---|"]
+    for (name, case), rows in counts.groupby(level=[0, 1]):
+        partners = ", ".join(f"{vid or 'unknown'}: {n}" for (_, _, vid), n in rows.items())
+        lines.append(f"| {name} | {CASE_LABELS[case]} | {rows.sum()} | {partners} |")
+    return "\n".join(lines)
+
+
 def write_report(root: Path) -> Path:
     """Write ``report.md`` (and the figures) for the study in ``root``."""
     study, experiments = load_resolved(root)
@@ -113,6 +129,7 @@ def write_report(root: Path) -> Path:
         "",
         "![outcome shares](figures/outcomes.png)",
         "",
+        *_collision_section(episodes),
         "## Behaviour",
         "",
         metric_table(episodes),
@@ -133,6 +150,14 @@ def write_report(root: Path) -> Path:
     path = root / "report.md"
     write_text(path, "\n".join(parts))
     return path
+
+
+def _collision_section(episodes: pd.DataFrame) -> list[str]:
+    table = collision_table(episodes)
+    if table is None:
+        return []
+    return ["Collision partners (ids of the route file; in the shipped scenario `f1`, `f2` are "
+            "the leaders ahead and `b` the follower behind):", "", table, ""]
 
 
 def _run_table(root: Path, experiments) -> str:

@@ -245,7 +245,8 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
             "Each seed is one full study; per-seed values are means over its paired test "
             "episodes. CIs are bootstrap 95 % over seeds; p from a one-sample t test across "
             "seeds (differences against 0, rates against the threshold).", "",
-            verdict_table(claims), "", "![per-seed success rates](figures/seed_points.png)",
+            verdict_table(claims), "",
+            "![per-seed values: points, mean and bootstrap 95 % band](figures/seed_points.png)",
             ""]
 
 

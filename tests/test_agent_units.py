@@ -85,3 +85,22 @@ def test_experiment_config_validates_env_and_lists_deviations():
     # where the paper is silent, SB3's default is the reference
     assert rows["ppo.n_epochs"]["paper"] == "not stated (SB3 default 10)"
     assert rows["ppo.n_epochs"]["reason"] == "(no reason given in the config)"
+
+
+def test_collision_table_counts_partners_per_experiment_and_case():
+    import pandas as pd
+
+    from agent.report import collision_table
+
+    episodes = pd.DataFrame({
+        "experiment": ["exp3"] * 4 + ["exp1"] * 2,
+        "case": ["b", "b", "b", "e", "a", "a"],
+        "outcome": ["collision", "collision", "success", "collision", "collision", "timeout"],
+        "collision_with": ["b", "f1", "", "b", "f1", ""],
+    })
+    lines = collision_table(episodes).splitlines()
+    assert lines[2:] == ["| exp1 | VEXV | 1 | f1: 1 |",
+                         "| exp3 | XEVV | 2 | b: 1, f1: 1 |",
+                         "| exp3 | VEVV | 1 | b: 1 |"]
+    assert collision_table(episodes[episodes["outcome"] != "collision"]) is None
+    assert collision_table(episodes.drop(columns="collision_with")) is None

@@ -34,9 +34,11 @@ def test_mask_idm_collides_when_f1_is_invisible(make_env, seed):
     env = make_env({"perception": "a"})
     episode = run_episode(env, IdmDriver("mask"), seed=300 + seed)
     assert episode.metrics["outcome"] == "collision"
+    assert episode.metrics["collision_with"] == "f1"  # it drove into the hidden leader
     env.close()
     seen = make_env({"perception": "e"})
-    assert run_episode(seen, IdmDriver("mask"), seed=300 + seed).metrics["outcome"] == "success"
+    safe = run_episode(seen, IdmDriver("mask"), seed=300 + seed).metrics
+    assert (safe["outcome"], safe["collision_with"]) == ("success", "")
 
 
 def test_mask_gap_reads_the_ego_lane_column():

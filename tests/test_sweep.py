@@ -80,7 +80,10 @@ def test_local_and_ray_executors_give_the_same_tables(tmp_path, ray_cluster):
     assert len(a) == 2 * 3 * 2 and set(a["value:seed"]) == {"1", "2"}
     pd.testing.assert_frame_equal(a, b)
     assert (local / "figures" / "success_by_point.png").is_file()
-    assert "p000__seed-1" in (local / "report.md").read_text()
+    report = (local / "report.md").read_text()
+    assert "p000__seed-1" in report
+    assert "## The paper's findings over seeds" in report and "| H1 |" in report
+    assert (local / "figures" / "seed_points.png").is_file()
 
 
 def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path):
