@@ -1,4 +1,6 @@
-# Experiment 3 alone (and the reference drivers), for sweeps over its settings.
+# Experiment 3 alone, for sweeps over its settings. No reference drivers: they do not
+# read the uncertainty component, so every point would test them again on the same episodes
+# (the default study has them).
 output: runs/study-exp3
 experiments: [exp3.yaml]
 workers: 0
@@ -8,4 +10,5 @@ test:
   scenario4: true
   seed: 200000
   traces: 3
+  reference_drivers: []
 overrides: {}
