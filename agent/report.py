@@ -90,6 +90,33 @@ def collision_table(episodes: pd.DataFrame) -> str | None:
     return "\n".join(lines)
 
 
+def reach_note(episodes: pd.DataFrame, experiments) -> str | None:
+    """A sentence per learned agent that kept its front vehicle, on average over correct
+    perception (case e), beyond the mask's reach ahead: such an agent barely sees the
+    leaders, so removing them from the mask cannot change how it drives."""
+    from sumo_scenario.config import EnvConfig
+
+    correct = episodes[episodes["case"] == "e"]
+    far = []
+    for e in experiments:
+        rows = correct[correct["experiment"] == e.name]
+        reach = EnvConfig.model_validate(e.env_config_dict()).bev.ahead
+        if not rows.empty and rows["mean_gap"].mean() > reach:
+            far.append(f"{e.name} ({rows['mean_speed'].mean():.1f} m/s, front vehicle "
+                       f"{rows['mean_gap'].mean():.0f} m ahead on average, beyond it in "
+                       f"{(rows['mean_gap'] > reach).mean():.0%} of the episodes)")
+    if not far:
+        return None
+    leaders = correct[correct["experiment"] == "idm_true"]
+    contrast = (f" For contrast, `idm_true`, which follows the leaders, drives "
+                f"{leaders['mean_speed'].mean():.1f} m/s at {leaders['mean_gap'].mean():.0f} "
+                "m." if not leaders.empty else "")
+    return ("**Reading the verdicts.** On correct perception these agents hang back beyond "
+            f"the mask's {reach:.0f} m reach ahead: " + "; ".join(far) + ". Whatever the "
+            "mask shows or hides of the leaders then barely reaches their decisions, so "
+            "the findings that depend on perception (H2–H6) cannot show in this run." + contrast)
+
+
 def write_report(root: Path) -> Path:
     """Write ``report.md`` (and the figures) for the study in ``root``."""
     study, experiments = load_resolved(root)
@@ -146,7 +173,8 @@ def write_report(root: Path) -> Path:
     parts += ["## The paper's findings", "",
               "| | claim | verdict | evidence |", "|---|---|---|---|"]
     parts += [f"| {v.id} | {v.claim} | **{v.verdict}** | {v.evidence} |" for v in verdicts]
-    parts += ["", _thresholds(), ""]
+    note = reach_note(episodes, experiments)
+    parts += ["", *([note, ""] if note else []), _thresholds(), ""]
     path = root / "report.md"
     write_text(path, "\n".join(parts))
     return path

@@ -104,3 +104,23 @@ def test_collision_table_counts_partners_per_experiment_and_case():
                          "| exp3 | VEVV | 1 | b: 1 |"]
     assert collision_table(episodes[episodes["outcome"] != "collision"]) is None
     assert collision_table(episodes.drop(columns="collision_with")) is None
+
+
+def test_reach_note_names_agents_that_hang_back_beyond_the_mask():
+    import pandas as pd
+
+    from agent.report import reach_note
+
+    exp1, exp2 = (ExperimentConfig(name=n, scenario=s) for n, s in (("exp1", 1), ("exp2", 2)))
+    episodes = pd.DataFrame({
+        "experiment": ["exp1", "exp1", "exp2", "exp2", "idm_true", "exp1"],
+        "case": ["e", "e", "e", "e", "e", "a"],
+        "mean_gap": [50.0, 38.0, 10.0, 12.0, 7.0, 5.0],
+        "mean_speed": [2.0, 2.2, 3.0, 3.0, 2.8, 9.0],
+    })
+    note = reach_note(episodes, [exp1, exp2])
+    assert "exp1 (2.1 m/s, front vehicle 44 m ahead on average, beyond it in 50% " in note
+    assert "exp2" not in note and "`idm_true`, which follows the leaders, drives 2.8 m/s at 7 m" \
+        in note
+    close = episodes.assign(mean_gap=episodes["mean_gap"].clip(upper=30))
+    assert reach_note(close, [exp1, exp2]) is None
