@@ -69,7 +69,7 @@ def boxplots(episodes: pd.DataFrame, path: Path) -> Path:
     cases = [c for c in CASE_ORDER if c in set(episodes["case"])]
     names = sorted(episodes["experiment"].unique())
     fig, axes = plt.subplots(len(METRICS), len(cases), figsize=(2.3 * len(cases), 9),
-                             squeeze=False, sharey="row")
+                             squeeze=False, sharex="col", sharey="row")
     for row, (column, label) in enumerate(METRICS):
         for col, case in enumerate(cases):
             ax = axes[row][col]
@@ -78,7 +78,7 @@ def boxplots(episodes: pd.DataFrame, path: Path) -> Path:
             shown = [(n, d) for n, d in zip(names, data, strict=True) if d.size]
             if shown:
                 ax.boxplot([d for _, d in shown], tick_labels=[n for n, _ in shown])
-            ax.tick_params(axis="x", labelsize=7)
+            ax.tick_params(axis="x", labelsize=7, rotation=50)
             if row == 0:
                 ax.set_title(CASE_LABELS[case], fontsize=9)
             if col == 0:
