@@ -18,6 +18,7 @@ CASE_ORDER = ("a", "b", "c", "d", "e", "g", "p", "x", "mpc", "s4")
 CASE_LABELS = {**CASE_CODES, "g": "ghost", "p": "position error", "x": "cell dropout",
                "mpc": "MPC", "s4": "VEVV, info 0"}
 CASE_COLOURS = {"a": "#e41a1c", "b": "#ff7f00", "c": "#984ea3", "d": "#377eb8", "e": "#4daf4a"}
+SWEEP_COLOURS = {**CASE_COLOURS, "mpc": "black", "s4": "grey"}
 METRICS = (("travelled", "travelled distance [m]"), ("steps", "time steps"),
            ("brake_frequency", "brake frequency"), ("mean_gap", "distance to front vehicle [m]"))
 
@@ -193,21 +194,25 @@ def seed_points(table: pd.DataFrame, path: Path) -> Path:
 
 
 def against_value(table: pd.DataFrame, key: str, path: Path) -> Path:
-    """Success rate and brake frequency against one swept numeric value (e.g. the
-    estimator's miss rate), one line per experiment and case."""
+    """Success rate, brake frequency and mean distance to the front vehicle against one
+    swept numeric value (e.g. the estimator's miss rate), one line per experiment and
+    case."""
     column = f"value:{key}"
     data = table.assign(value=pd.to_numeric(table[column]),
                         success=table["outcome"] == "success")
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    panels = (("success", "success rate"), ("brake_frequency", "brake frequency"),
+              ("mean_gap", "distance to front vehicle [m]"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(15, 3.6))
     for (name, case), rows in data.groupby(["experiment", "case"]):
-        means = rows.groupby("value")[["success", "brake_frequency"]].mean()
-        style = {"color": CASE_COLOURS.get(case, "black"), "marker": "o", "ms": 3,
+        means = rows.groupby("value")[[c for c, _ in panels]].mean()
+        style = {"color": SWEEP_COLOURS.get(case, "black"), "marker": "o", "ms": 3,
+                 "ls": "--" if case == "s4" else "-",
                  "label": f"{name} {CASE_LABELS.get(case, case)}"}
-        axes[0].plot(means.index, means["success"], **style)
-        axes[1].plot(means.index, means["brake_frequency"], **style)
-    axes[0].set(xlabel=key, ylabel="success rate", ylim=(-0.05, 1.05))
-    axes[1].set(xlabel=key, ylabel="brake frequency")
-    axes[1].legend(fontsize=6, ncol=2)
-    for ax in axes:
+        for ax, (column_name, _) in zip(axes, panels, strict=True):
+            ax.plot(means.index, means[column_name], **style)
+    for ax, (_, label) in zip(axes, panels, strict=True):
+        ax.set(xlabel=key, ylabel=label)
         ax.grid(alpha=0.3)
+    axes[0].set_ylim(-0.05, 1.05)
+    axes[-1].legend(fontsize=6, ncol=2)
     return save(fig, path)

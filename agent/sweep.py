@@ -261,7 +261,8 @@ def _value_section(root: Path, table: pd.DataFrame, jobs: list) -> list[str]:
     if pd.to_numeric(table[f"value:{key}"], errors="coerce").isna().any():
         return []
     figures.against_value(table, key, root / "figures" / "against_value.png")
-    return [f"## Success rate and brake frequency against `{key}`", "",
+    return [f"## Success rate, brake frequency and distance to the front vehicle against "
+            f"`{key}`", "",
             "![against the swept value](figures/against_value.png)", ""]
 
 

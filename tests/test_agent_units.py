@@ -124,3 +124,20 @@ def test_reach_note_names_agents_that_hang_back_beyond_the_mask():
         in note
     close = episodes.assign(mean_gap=episodes["mean_gap"].clip(upper=30))
     assert reach_note(close, [exp1, exp2]) is None
+
+
+def test_against_value_draws_the_swept_value(tmp_path):
+    import pandas as pd
+
+    from agent.figures import against_value
+
+    table = pd.DataFrame({"value:env.uncertainty.miss_rate": ["0.0", "0.5", "0.0", "0.5"],
+                          "experiment": "exp3", "case": ["a", "a", "s4", "s4"],
+                          "outcome": ["success", "collision", "success", "success"],
+                          "brake_frequency": [0.0, 0.3, 0.0, 0.1],
+                          "mean_gap": [70.0, 12.0, 72.0, 25.0]})
+    path = against_value(table, "env.uncertainty.miss_rate", tmp_path / "f.png")
+    assert path.stat().st_size > 10_000
+    with pytest.raises(ValueError):  # a swept value that is not a number
+        against_value(table.assign(**{"value:env.uncertainty.miss_rate": "high"}),
+                      "env.uncertainty.miss_rate", tmp_path / "g.png")
