@@ -103,8 +103,9 @@ def reach_note(episodes: pd.DataFrame, experiments) -> str | None:
         reach = EnvConfig.model_validate(e.env_config_dict()).bev.ahead
         if not rows.empty and rows["mean_gap"].mean() > reach:
             far.append(f"{e.name} ({rows['mean_speed'].mean():.1f} m/s, front vehicle "
-                       f"{rows['mean_gap'].mean():.0f} m ahead on average, beyond it in "
-                       f"{(rows['mean_gap'] > reach).mean():.0%} of the episodes)")
+                       f"{rows['mean_gap'].mean():.0f} m ahead on average, beyond the "
+                       f"mask's {reach:.0f} m in {(rows['mean_gap'] > reach).mean():.0%} "
+                       "of the episodes)")
     if not far:
         return None
     leaders = correct[correct["experiment"] == "idm_true"]
@@ -112,9 +113,9 @@ def reach_note(episodes: pd.DataFrame, experiments) -> str | None:
                 f"{leaders['mean_speed'].mean():.1f} m/s at {leaders['mean_gap'].mean():.0f} "
                 "m." if not leaders.empty else "")
     return ("**Reading the verdicts.** On correct perception these agents hang back beyond "
-            f"the mask's {reach:.0f} m reach ahead: " + "; ".join(far) + ". Whatever the "
-            "mask shows or hides of the leaders then barely reaches their decisions, so "
-            "the findings that depend on perception (H2–H6) cannot show in this run." + contrast)
+            "the mask's reach ahead: " + "; ".join(far) + ". Whatever the mask shows or "
+            "hides of the leaders then barely reaches their decisions, so the findings that "
+            "depend on perception (H2–H6) cannot show in this run." + contrast)
 
 
 def write_report(root: Path) -> Path:

@@ -119,7 +119,8 @@ def test_reach_note_names_agents_that_hang_back_beyond_the_mask():
         "mean_speed": [2.0, 2.2, 3.0, 3.0, 2.8, 9.0],
     })
     note = reach_note(episodes, [exp1, exp2])
-    assert "exp1 (2.1 m/s, front vehicle 44 m ahead on average, beyond it in 50% " in note
+    assert ("exp1 (2.1 m/s, front vehicle 44 m ahead on average, beyond the mask's 40 m in "
+            "50% of the episodes)") in note
     assert "exp2" not in note and "`idm_true`, which follows the leaders, drives 2.8 m/s at 7 m" \
         in note
     close = episodes.assign(mean_gap=episodes["mean_gap"].clip(upper=30))
@@ -137,7 +138,7 @@ def test_against_value_draws_the_swept_value(tmp_path):
                           "brake_frequency": [0.0, 0.3, 0.0, 0.1],
                           "mean_gap": [70.0, 12.0, 72.0, 25.0]})
     path = against_value(table, "env.uncertainty.miss_rate", tmp_path / "f.png")
-    assert path.stat().st_size > 10_000
-    with pytest.raises(ValueError):  # a swept value that is not a number
-        against_value(table.assign(**{"value:env.uncertainty.miss_rate": "high"}),
-                      "env.uncertainty.miss_rate", tmp_path / "g.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(KeyError, match="mean_gap"):  # the gap panel reads its column
+        against_value(table.drop(columns="mean_gap"), "env.uncertainty.miss_rate",
+                      tmp_path / "g.png")
