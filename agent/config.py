@@ -32,6 +32,9 @@ PAPER = {
     "exploration.every": 500_000,
     "exploration.floor": 0.025,
     "exploration.reading": "std",
+    "exploration.schedule": "steps",
+    "exploration.reset_optimizer": False,
+    "validation.validated_k": 0,
     "observation_scale": False,
     "total_steps": 2_000_000,
     "n_envs": 1,
@@ -77,6 +80,20 @@ class ExplorationConfig(StrictModel):
     #: ``std``: the values are standard deviations (the paper's text); ``variance``: they
     #: are variances, so the policy samples with their square root (the paper's code).
     reading: Literal["std", "variance"] = "std"
+    #: ``steps``: lowered by ``decrement`` every ``every`` steps (the paper's text);
+    #: ``linear``: the same line without the steps, ``initial − decrement·t/every`` down
+    #: to the floor, set at the start of each rollout.
+    schedule: Literal["steps", "linear"] = "steps"
+    #: Clear Adam's running moments whenever the std changes (the scale of the
+    #: log-probability gradients changes with it).
+    reset_optimizer: bool = False
+
+    @model_validator(mode="after")
+    def _reset_with_steps(self) -> ExplorationConfig:
+        if self.reset_optimizer and self.schedule != "steps":
+            raise ValueError("reset_optimizer goes with schedule 'steps' (a linear schedule "
+                             "changes the std every rollout)")
+        return self
 
 
 class ValidationConfig(StrictModel):
@@ -85,6 +102,9 @@ class ValidationConfig(StrictModel):
     every_episodes: int = Field(100, ge=1)
     episodes: int = Field(20, ge=1)
     top_k: int = Field(3, ge=1)
+    #: Also keep as candidates the checkpoints of this many best periodic validations
+    #: (by their mean validation return; the paper validates every 100 episodes).
+    validated_k: int = Field(0, ge=0)
     #: Also validate the final policy as a candidate (not the paper's rule, which picks
     #: only among the top-k training returns; see the configs for why one may want it).
     include_final: bool = False
@@ -130,7 +150,9 @@ class TestConfig(StrictModel):
     """The test protocol: paired episodes per case and model (SPEC section 8)."""
 
     episodes: int = Field(60, ge=1)
-    cases: tuple[Literal["a", "b", "c", "d", "e", "mpc"], ...] = ("a", "b", "c", "d", "e", "mpc")
+    #: ``blind``: the control case, every vehicle but the ego removed from the mask.
+    cases: tuple[Literal["a", "b", "c", "d", "e", "mpc", "blind"], ...] = (
+        "a", "b", "c", "d", "e", "mpc", "blind")
     #: Also test the scenario-3 agent on correct perception with zero information.
     scenario4: bool = True
     seed: int = Field(200_000, ge=0)

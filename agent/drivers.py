@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sumo_scenario.config import BevConfig, DynamicsConfig
-from sumo_scenario.dynamics import pedals_for_acceleration
+from sumo_scenario.dynamics import encode_action, pedals_for_acceleration
 
 VEHICLE = 42  # the mask's vehicle grey value
 DT = 0.05  # [s], the env's step (for the closing speed from successive gaps)
@@ -46,6 +46,7 @@ def idm_acceleration(speed: float, gap: float, closing: float, p: IdmParameters)
 class IdmDriver:
     """IDM as a policy ``(obs, info) -> action``.
 
+    :param action: the env's action mode (``EnvConfig.action``)
     :param source: ``"true"`` reads the true bumper gap from ``info``; ``"mask"`` estimates
         it from the vehicle cells it sees ahead of the ego in the ego-lane column of the
         (perhaps perturbed) mask, and so brakes for nothing it cannot see
@@ -53,7 +54,7 @@ class IdmDriver:
 
     def __init__(self, source: str, parameters: IdmParameters = IdmParameters(),
                  dynamics: DynamicsConfig | None = None, bev: BevConfig | None = None,
-                 ego_length: float = 4.8):
+                 ego_length: float = 4.8, action: str = "signed"):
         if source not in ("true", "mask"):
             raise ValueError(f"source must be 'true' or 'mask', got {source!r}")
         self.source = source
@@ -61,6 +62,7 @@ class IdmDriver:
         self.dynamics = dynamics or DynamicsConfig()
         self.bev = bev or BevConfig()
         self.ego_half = ego_length / 2
+        self.action = action  # the env's action mode: "signed" or "pedals"
         self._previous_gap = math.inf
 
     def reset(self) -> None:
@@ -75,7 +77,7 @@ class IdmDriver:
         self._previous_gap = gap
         throttle, brake = pedals_for_acceleration(
             idm_acceleration(speed, gap, closing, self.p), speed, self.dynamics)
-        return np.array([throttle - brake], dtype=np.float32)
+        return encode_action(throttle - brake, self.action)
 
     @staticmethod
     def _true_gap(info: dict) -> float:

@@ -14,11 +14,11 @@ import pandas as pd
 from agent.tables import atomic_write
 from sumo_scenario.perturbation import CASE_CODES
 
-CASE_ORDER = ("a", "b", "c", "d", "e", "g", "p", "x", "mpc", "s4")
+CASE_ORDER = ("a", "b", "c", "d", "e", "g", "p", "x", "mpc", "s4", "blind")
 CASE_LABELS = {**CASE_CODES, "g": "ghost", "p": "position error", "x": "cell dropout",
-               "mpc": "MPC", "s4": "VEVV, info 0"}
+               "mpc": "MPC", "s4": "VEVV, info 0", "blind": "blind"}
 CASE_COLOURS = {"a": "#e41a1c", "b": "#ff7f00", "c": "#984ea3", "d": "#377eb8", "e": "#4daf4a"}
-SWEEP_COLOURS = {**CASE_COLOURS, "mpc": "black", "s4": "grey"}
+SWEEP_COLOURS = {**CASE_COLOURS, "mpc": "black", "s4": "grey", "blind": "#a65628"}
 METRICS = (("travelled", "travelled distance [m]"), ("steps", "time steps"),
            ("brake_frequency", "brake frequency"), ("mean_gap", "distance to front vehicle [m]"))
 
@@ -215,4 +215,31 @@ def against_value(table: pd.DataFrame, key: str, path: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0].set_ylim(-0.05, 1.05)
     axes[-1].legend(fontsize=6, ncol=2)
+    return save(fig, path)
+
+
+def criterion(seeds: pd.DataFrame, settings: pd.DataFrame, keys: list[str],
+              limits: dict[str, float], path: Path) -> Path:
+    """The calibration criterion's three quantities per setting: each training seed a
+    point, the value over all seeds a bar (green where the setting passes), the
+    threshold a dashed line."""
+    from agent.calibration import label
+
+    panels = (("success", "success rate on e"), ("reach", "share of steps in reach"),
+              ("speed_ratio", "speed / reference speed"))
+    names = [label(r, keys).replace(", ", "\n") for _, r in settings.iterrows()]
+    fig, axes = plt.subplots(1, len(panels), figsize=(max(9, 1.6 * len(names) * 3), 4))
+    x = np.arange(len(names))
+    for ax, (column, title) in zip(axes, panels, strict=True):
+        colours = ["#4daf4a" if ok else "#bbbbbb" for ok in settings["passes"]]
+        ax.bar(x, settings[column].to_numpy(), 0.6, color=colours)
+        for i, (_, row) in enumerate(settings.iterrows()):
+            mine = seeds
+            for k in keys:
+                mine = mine[mine[k] == row[k]]
+            ax.plot(np.full(len(mine), i), mine[column], "o", color="black", ms=4)
+        ax.axhline(limits[column], ls="--", color="#e41a1c", lw=1)
+        ax.set_xticks(x, names, fontsize=6)
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3, axis="y")
     return save(fig, path)

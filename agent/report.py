@@ -90,6 +90,56 @@ def collision_table(episodes: pd.DataFrame) -> str | None:
     return "\n".join(lines)
 
 
+#: An agent within this many points of its e success and collision rates when blind
+#: "does as well blind as on e".
+BLIND_MARGIN = 0.10
+
+
+def perception_rows(episodes: pd.DataFrame) -> list[dict]:
+    """Per agent and reference driver tested on both e and blind: success and collision
+    rates on each, and the differences e − blind (the value of perception)."""
+    rows = []
+    for name in sorted(episodes["experiment"].unique()):
+        sub = episodes[episodes["experiment"] == name]
+        on = {c: sub[sub["case"] == c]["outcome"] for c in ("e", "blind")}
+        if on["e"].empty or on["blind"].empty:
+            continue
+        rates = {f"{o}_{c}": float((on[c] == o).mean()) for c in on
+                 for o in ("success", "collision")}
+        rows.append({"experiment": name, **rates,
+                     "success_gain": rates["success_e"] - rates["success_blind"],
+                     "collision_gain": rates["collision_blind"] - rates["collision_e"]})
+    return rows
+
+
+def perception_section(episodes: pd.DataFrame, agents: list[str]) -> list[str]:
+    """The blind control: what the mask alone contributes, per agent and driver."""
+    rows = perception_rows(episodes)
+    if not rows:
+        return ["The blind control (case `blind`, every vehicle but the ego removed from "
+                "the mask) was not run: add `blind` to `test.cases` to measure what "
+                "perception contributes.", ""]
+    lines = ["| experiment | success e | success blind | collisions e | collisions blind | "
+             "value of perception (success e − blind) |", "|---|---|---|---|---|---|"]
+    blind_ok = []
+    for r in rows:
+        lines.append(f"| {r['experiment']} | {r['success_e']:.0%} | {r['success_blind']:.0%} "
+                     f"| {r['collision_e']:.0%} | {r['collision_blind']:.0%} | "
+                     f"{r['success_gain']:+.0%} |")
+        if (r["experiment"] in agents and r["success_gain"] <= BLIND_MARGIN
+                and r["collision_gain"] <= BLIND_MARGIN):
+            blind_ok.append(r["experiment"])
+    lines += ["", "In case `blind` every vehicle but the ego is removed from the mask (an "
+              "informed agent is told its perception is correct), so the difference is what "
+              "the mask alone contributes to each driver."]
+    if blind_ok:
+        lines += ["", f"**{', '.join(blind_ok)} did as well blind as on correct perception** "
+                  f"(within {BLIND_MARGIN:.0%} in success and collision rate): "
+                  "what the mask shows or hides cannot change how such an agent drives, so "
+                  "its findings (H2–H6) cannot depend on perception in this run."]
+    return [*lines, ""]
+
+
 def reach_note(episodes: pd.DataFrame, experiments) -> str | None:
     """A sentence per learned agent that kept its front vehicle, on average over correct
     perception (case e), beyond the mask's reach ahead: such an agent barely sees the
@@ -134,6 +184,9 @@ def write_report(root: Path) -> Path:
         "This run reproduces on SUMO the study of the paper (CARLA). "
         "All numbers below come from this run folder's tables.",
         "",
+        "## The value of perception: the blind control",
+        "",
+        *perception_section(episodes, names),
         "## What was run",
         "",
         _run_table(root, experiments),

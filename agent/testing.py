@@ -76,12 +76,13 @@ def _chunks(name: str, model: str, case: str, config: dict[str, Any], seeds: lis
             for start in range(0, len(seeds), CHUNK)]
 
 
-def load_policy(model: str):
-    """A trained model's deterministic policy, or a reference driver (``driver:NAME``)."""
+def load_policy(model: str, action: str = "signed"):
+    """A trained model's deterministic policy, or a reference driver (``driver:NAME``)
+    acting in the env's ``action`` mode."""
     if model.startswith(DRIVER):
         from agent.drivers import IdmDriver
 
-        return IdmDriver(model.removeprefix(DRIVER).removeprefix("idm_"))
+        return IdmDriver(model.removeprefix(DRIVER).removeprefix("idm_"), action=action)
     from stable_baselines3 import PPO
 
     from agent.evaluation import model_policy
@@ -98,8 +99,8 @@ def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     from agent.policy import configure_torch
 
     configure_torch()
-    policy = load_policy(job.model)
     env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)
+    policy = load_policy(job.model, env.unwrapped.config.action)
     rows, traces = [], []
     try:
         for offset, seed in enumerate(job.seeds):

@@ -5,7 +5,7 @@ experiments: [exp1.yaml, exp2.yaml, exp3.yaml]
 workers: 0
 test:
   episodes: 2
-  cases: [a, b, c, d, e, mpc]
+  cases: [a, b, c, d, e, mpc, blind]
   scenario4: true
   seed: 200000
   traces: 1

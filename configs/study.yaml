@@ -5,7 +5,7 @@ experiments: [exp1.yaml, exp2.yaml, exp3.yaml]   # relative to this file
 workers: 0          # experiments trained side by side (0: all at once)
 test:
   episodes: 60
-  cases: [a, b, c, d, e, mpc]
+  cases: [a, b, c, d, e, mpc, blind]
   scenario4: true   # the informed agent on correct perception with zero information
   seed: 200000
   traces: 3         # per-step traces kept per model and case, for the figures

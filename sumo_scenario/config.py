@@ -17,8 +17,10 @@ from sumo_scenario.paths import DEFAULT_SUMOCFG
 
 #: a–e: the paper's removal cases; g: ghost vehicle, p: position error, x: cell dropout.
 Case = Literal["a", "b", "c", "d", "e", "g", "p", "x"]
-Perception = Literal["a", "b", "c", "d", "e", "g", "p", "x", "mpc"]
+#: ``blind``: the control case, every vehicle but the ego removed (not drawn by the MPC).
+Perception = Literal["a", "b", "c", "d", "e", "g", "p", "x", "blind", "mpc"]
 EXTRA_CASES = ("g", "p", "x")
+BLIND = "blind"
 
 #: Paper scenarios 1–4: (perception, uncertainty information given to the agent).
 SCENARIOS: dict[int, tuple[Perception, bool]] = {
@@ -166,6 +168,24 @@ class EstimatorConfig(StrictModel):
         return self
 
 
+class LeaderOverrides(StrictModel):
+    """Values that replace the route file's ``brake.*`` parameters of every scripted
+    leader (None keeps the file's); for sweeps over the braking profile. Units as
+    ``scenario_files.BrakingProfile``: [m/s], [s], [m/s²]."""
+
+    cruise_speed: float | None = Field(None, gt=0)
+    period: float | None = Field(None, gt=0)
+    period_jitter: float | None = Field(None, ge=0)
+    decel: float | None = Field(None, gt=0)
+    min_speed: float | None = Field(None, ge=0)
+    hold: float | None = Field(None, ge=0)
+    accel: float | None = Field(None, gt=0)
+
+    def given(self) -> dict[str, float]:
+        """The overridden fields only."""
+        return {k: v for k, v in self.model_dump().items() if v is not None}
+
+
 class ObservationConfig(StrictModel):
     """Scales of the non-visual observation (the paper's convention)."""
 
@@ -187,9 +207,14 @@ class EnvConfig(StrictModel):
     #: ``agent``: the action drives the ego; ``sumo``: SUMO's car-following model drives
     #: it and the action is ignored (a reference driver that shows the scene is drivable).
     ego_driver: Literal["agent", "sumo"] = "agent"
+    #: ``signed``: one value in [−1, 1], throttle ≥ 0, brake < 0 (the paper's text);
+    #: ``pedals``: two values in [−1, 1], throttle and brake, each mapped to [0, 1], the
+    #: larger applied (the paper's code). Both then pass the same inertia model.
+    action: Literal["signed", "pedals"] = "signed"
     #: Each start gap (bumper to bumper) is shifted by U(−j, j) per episode [m].
     start_gap_jitter: float = Field(2.0, ge=0)
     sumo: SumoConfig = SumoConfig()
+    leaders: LeaderOverrides = LeaderOverrides()
     bev: BevConfig = BevConfig()
     dynamics: DynamicsConfig = DynamicsConfig()
     reward: RewardConfig = RewardConfig()

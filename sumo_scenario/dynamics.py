@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from sumo_scenario.config import DynamicsConfig
 
 
@@ -17,6 +19,34 @@ def apply_inertia(action: float, previous: float, weight: float = 0.9) -> float:
 
 def _sign(x: float) -> int:
     return (x > 0) - (x < 0)
+
+
+def signed_action(action: np.ndarray, mode: str) -> float:
+    """The agent's action as one signed value ``ã`` in [−1, 1] (throttle ≥ 0, brake < 0).
+
+    ``signed``: the single value, clipped. ``pedals``: throttle and brake, each mapped
+    from [−1, 1] to [0, 1]; the larger is applied (a tie applies the throttle).
+    """
+    values = np.asarray(action, dtype=float).reshape(-1)
+    if mode == "signed":
+        return min(max(float(values[0]), -1.0), 1.0)
+    throttle, brake = (min(max((float(v) + 1.0) / 2.0, 0.0), 1.0) for v in values[:2])
+    return throttle if throttle >= brake else -brake
+
+
+def encode_action(signed: float, mode: str) -> np.ndarray:
+    """The action that :func:`signed_action` reads as ``signed`` rounded to float32 (for
+    scripted drivers): both modes then apply exactly the same value."""
+    rounded = np.array([signed], dtype=np.float32)
+    if mode == "signed":
+        return rounded
+    throttle, brake = split_action(float(rounded[0]))
+    return np.array([2.0 * throttle - 1.0, 2.0 * brake - 1.0])  # float64: exact
+
+
+def action_size(mode: str) -> int:
+    """Values in the action of ``mode``."""
+    return 1 if mode == "signed" else 2
 
 
 def split_action(applied: float) -> tuple[float, float]:

@@ -8,6 +8,7 @@ computes the reward and the outcome (SPEC sections 1–6).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,9 +18,16 @@ import gymnasium as gym
 import numpy as np
 
 from sumo_scenario.bev import BevRasterizer, StaticMap, heading, picture
-from sumo_scenario.config import EXTRA_CASES, BevConfig, EnvConfig, validate
+from sumo_scenario.config import BLIND, EXTRA_CASES, BevConfig, EnvConfig, validate
 from sumo_scenario.controller import ScenarioController
-from sumo_scenario.dynamics import apply_inertia, next_speed, pedals_for_acceleration, split_action
+from sumo_scenario.dynamics import (
+    action_size,
+    apply_inertia,
+    next_speed,
+    pedals_for_acceleration,
+    signed_action,
+    split_action,
+)
 from sumo_scenario.errors import UserError
 from sumo_scenario.estimator import UncertaintyEstimator
 from sumo_scenario.failures import PerceptionFailures
@@ -93,10 +101,13 @@ class UncertainPerceptionEnv(gym.Env):
                             f"{self.bev.reach + 5.0:.1f} m), got {cfg.sumo.observe_range}",
                             "env config", "sumo.observe_range")
         self.kernel = SumoKernel(cfg.sumo, self.scenario)
+        overrides = cfg.leaders.given()
         self.controller = ScenarioController(
-            {v.id: v.braking for v in self.scenario.leaders if v.braking is not None})
+            {v.id: dataclasses.replace(v.braking, **overrides)
+             for v in self.scenario.leaders if v.braking is not None})
         self.ego_id = self.scenario.ego.id
-        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(action_size(cfg.action),),
+                                           dtype=np.float32)
         self.observation_space = self._observation_space()
         self._cells = cfg.bev.rows * cfg.bev.cols
         self.estimator = UncertaintyEstimator(cfg.uncertainty, cfg.informed_cases,
@@ -156,7 +167,7 @@ class UncertainPerceptionEnv(gym.Env):
         ep = self._require_episode()
         cfg = self.config
         dt = cfg.sumo.step_length
-        requested = min(max(float(np.asarray(action).reshape(-1)[0]), -1.0), 1.0)
+        requested = signed_action(action, cfg.action)
         if cfg.ego_driver == "agent":
             ep.applied = apply_inertia(requested, ep.applied, cfg.dynamics.inertia)
             throttle, brake = split_action(ep.applied)
@@ -322,7 +333,9 @@ class UncertainPerceptionEnv(gym.Env):
         obs[self._cells:self._cells + 4] = (throttle, brake, kmh,
                                             kmh / cfg.observation.speed_scale)
         if cfg.uncertainty_info:
-            ep.reported = "e" if cfg.scenario == 4 else self.estimator.report(case)
+            # scenario 4 and the blind control tell the agent its perception is correct
+            told_correct = cfg.scenario == 4 or case == BLIND
+            ep.reported = "e" if told_correct else self.estimator.report(case)
             obs[self._cells + NON_VISUAL:] = self.estimator.vector(ep.reported)
         return obs.copy()
 
@@ -361,17 +374,21 @@ class UncertainPerceptionEnv(gym.Env):
         ep = self._require_episode()
         gap, centre = self._front_distances(states)
         throttle, brake = split_action(ep.applied)
+        ego_half = states.length[states.index(self.ego_id)] / 2
         return {
             "outcome": result,
             "reward_terms": terms,
             "case": ep.case,
             "reported_case": ep.reported,
             "step": ep.t,
+            "time": ep.t * self.config.sumo.step_length,
             "throttle": throttle,
             "brake": brake,
             "travelled": ep.travelled,
             "gap": gap,
             "centre_distance": centre,
+            # the true front vehicle's rear lies within the mask's reach ahead
+            "front_in_reach": bool(gap + ego_half < self.config.bev.ahead),
             "speed": ep.speed,
             "episode_seed": ep.seed,
         }

@@ -1,7 +1,8 @@
 """Perception perturbation: which vehicles the agent does not see, case by case.
 
-Removal is object-level and restricted to the ego lane. Roles are recomputed every step
-from lane positions: ``f1`` is the nearest vehicle ahead of the ego, the front vehicles
+Removal is object-level and restricted to the ego lane, except in the blind control,
+which removes every vehicle but the ego. Roles are recomputed every step from lane
+positions: ``f1`` is the nearest vehicle ahead of the ego, the front vehicles
 all those ahead, the rear vehicles all those behind.
 """
 
@@ -12,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sumo_scenario.config import Case, MpcConfig
+from sumo_scenario.config import BLIND, Case, MpcConfig
 
 #: Case letter → the paper's code (V visible, X invisible, E ego; order b, E, f1, f2).
 CASE_CODES: dict[str, str] = {"a": "VEXV", "b": "XEVV", "c": "VEXX", "d": "XEXX", "e": "VEVV"}
@@ -30,7 +31,8 @@ def one_hot(case: str) -> np.ndarray:
 
 def invisible(case: str, in_ego_lane: np.ndarray, offset: np.ndarray,
               ego_index: int) -> np.ndarray:
-    """Which vehicles ``case`` removes from the mask.
+    """Which vehicles ``case`` removes from the mask: a–d only ego-lane vehicles,
+    ``blind`` every vehicle but the ego, in any lane.
 
     :param in_ego_lane: per vehicle, whether it is in the ego's lane
     :param offset: per vehicle, lane position minus the ego's [m] (> 0 ahead)
@@ -39,6 +41,10 @@ def invisible(case: str, in_ego_lane: np.ndarray, offset: np.ndarray,
     """
     if case == "e":
         return np.zeros(len(in_ego_lane), dtype=bool)
+    if case == BLIND:
+        hidden = np.ones(len(in_ego_lane), dtype=bool)
+        hidden[ego_index] = False
+        return hidden
     others = in_ego_lane.copy()
     others[ego_index] = False
     ahead = others & (offset > 0)

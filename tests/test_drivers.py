@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from agent.drivers import IdmDriver, IdmParameters, idm_acceleration
@@ -52,3 +53,27 @@ def test_mask_gap_reads_the_ego_lane_column():
     assert driver.mask_gap(obs) == pytest.approx(10.0 - 2.4)
     mask[5, 0] = 42  # an oncoming car does not count
     assert driver.mask_gap(obs) == pytest.approx(7.6)
+
+
+def test_pedal_actions_drive_the_same_episode_as_signed_ones(make_env):
+    """The two action modes are one model: a driver that encodes its signed action as
+    pedals drives the same episode, step for step."""
+    runs = {}
+    for mode in ("signed", "pedals"):
+        env = make_env({"perception": "e", "action": mode, "leaders": {"cruise_speed": 2.1}})
+        assert env.action_space.shape == ((1,) if mode == "signed" else (2,))
+        episode = run_episode(env, IdmDriver("true", action=mode), seed=301)
+        runs[mode] = episode.trace.column("speed"), episode.metrics
+        env.close()
+    np.testing.assert_array_equal(runs["signed"][0], runs["pedals"][0])
+    assert pd.Series(runs["signed"][1]).equals(pd.Series(runs["pedals"][1]))  # NaN == NaN
+    # the leaders' cruise override took effect: IDM cannot average more than 2.1 m/s
+    assert runs["signed"][1]["mean_speed"] < 2.1
+
+
+def test_leader_override_replaces_the_route_files_profile(make_env):
+    env = make_env({"perception": "e", "leaders": {"cruise_speed": 2.1, "hold": 0.5}})
+    profiles = env.controller.profiles
+    assert {p.cruise_speed for p in profiles.values()} == {2.1}
+    assert {p.hold for p in profiles.values()} == {0.5}
+    assert {p.decel for p in profiles.values()} == {3.0}  # the file's value stays

@@ -2,10 +2,18 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from sumo_scenario.config import DynamicsConfig, LimitsConfig, RewardConfig
-from sumo_scenario.dynamics import apply_inertia, next_speed, split_action
+from sumo_scenario.dynamics import (
+    action_size,
+    apply_inertia,
+    encode_action,
+    next_speed,
+    signed_action,
+    split_action,
+)
 from sumo_scenario.reward import outcome, progress_reward, reward_terms
 
 
@@ -23,6 +31,27 @@ def test_inertia(action, previous, expected):
 def test_split_action():
     assert split_action(0.4) == (0.4, 0.0)
     assert split_action(-0.3) == (0.0, 0.3)
+
+
+@pytest.mark.parametrize(("action", "mode", "expected"), [
+    ([0.4], "signed", 0.4),
+    ([-1.7], "signed", -1.0),           # clipped
+    ([0.0, -1.0], "pedals", 0.5),       # throttle (0 + 1)/2, no brake
+    ([-1.0, 0.6], "pedals", -0.8),      # brake (0.6 + 1)/2 beats no throttle
+    ([0.2, 0.4], "pedals", -0.7),       # the larger pedal wins: brake 0.7 > throttle 0.6
+    ([0.4, 0.4], "pedals", 0.7),        # a tie applies the throttle
+    ([-3.0, -3.0], "pedals", 0.0),      # both clipped to 0
+])
+def test_signed_action(action, mode, expected):
+    assert signed_action(np.array(action), mode) == pytest.approx(expected)
+
+
+@pytest.mark.parametrize("signed", [0.0, 0.35, 1.0, -0.25, -1.0])
+@pytest.mark.parametrize("mode", ["signed", "pedals"])
+def test_encode_action_round_trips(signed, mode):
+    encoded = encode_action(signed, mode)
+    assert encoded.shape == (action_size(mode),)
+    assert signed_action(encoded, mode) == pytest.approx(signed)
 
 
 def test_longitudinal_model():

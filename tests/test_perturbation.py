@@ -97,3 +97,37 @@ def test_mpc_schedule_draws_cases_and_intervals():
     assert MpcSchedule.from_records(schedule.records()).records() == schedule.records()
     with pytest.raises(ValueError):
         MpcSchedule.from_records([(0, 50, "a"), (60, 50, "b")])
+
+
+@pytest.mark.parametrize("info", [False, True])
+def test_blind_hides_every_vehicle_but_the_ego(make_env, crowded, info):
+    # an estimator that flags every correct frame: the blind control still tells the
+    # informed agent its perception is correct (zeros)
+    config = env_config(crowded, perception="blind", uncertainty_info=info,
+                        uncertainty={"false_alarm_rate": 1.0})
+    env = make_env(config)
+    obs, reset_info = env.reset(seed=3)
+    for _ in range(3):
+        mask = obs[:100].reshape(25, 4)
+        assert (mask == VEHICLE).sum() == (mask[rows_covering(0.0), 2] == VEHICLE).sum() == 2
+        for vid, ahead in PLACES.items():
+            assert not drawn(mask, ahead), vid
+        assert not drawn(mask, 15.0, col=0), "the oncoming car is hidden too"
+        if info:
+            assert not obs[106:].any()
+        obs, _, _, _, step_info = env.step(np.zeros(1))
+        assert step_info["case"] == "blind" and step_info["reported_case"] == "e"
+    assert reset_info["case"] == "blind"
+
+
+def test_invisible_blind_keeps_only_the_ego():
+    in_lane = np.array([True, True, False, True])
+    offset = np.array([5.0, 0.0, 3.0, -8.0])
+    assert invisible("blind", in_lane, offset, 1).tolist() == [True, False, True, True]
+
+
+def test_blind_is_a_fixed_case_not_an_mpc_case():
+    from sumo_scenario.config import EnvConfig
+
+    with pytest.raises(ValueError):
+        EnvConfig.model_validate({"perception": "mpc", "mpc": {"cases": ["a", "blind"]}})
