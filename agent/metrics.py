@@ -10,8 +10,11 @@ import numpy as np
 #: Per-step fields kept from ``info`` (plus ``active_case``, the perturbation case in
 #: force, and the reward).
 CASES = ("a", "b", "c", "d", "e")
-TRACE_FIELDS = ("step", "throttle", "brake", "speed", "gap", "centre_distance",
-                "travelled")
+TRACE_FIELDS = ("step", "time", "throttle", "brake", "speed", "gap", "centre_distance",
+                "front_in_reach", "travelled")
+#: [s] the start-up the reach count leaves out (the calibration criterion's "after the
+#: first 20 s": the ego needs a few seconds to close up from standstill).
+REACH_AFTER = 20.0
 
 
 @dataclass
@@ -31,8 +34,10 @@ class Trace:
 def episode_metrics(trace: Trace, outcome: str) -> dict[str, Any]:
     """Outcome, travelled distance [m], time steps, brake frequency (share of steps with
     brake > 0), mean bumper gap and centre distance to the true front vehicle [m] (over
-    the steps that have one), mean speed [m/s], the return, and the mean gap during the
-    steps of each perturbation case (``gap_in_a`` …; NaN for a case the episode lacks)."""
+    the steps that have one), mean speed [m/s], the return, the mean gap during the
+    steps of each perturbation case (``gap_in_a`` …; NaN for a case the episode lacks),
+    and how many steps after :data:`REACH_AFTER` there were (``late_steps``) and had the
+    true front vehicle inside the mask's reach (``late_in_reach``)."""
     if not trace.rows:
         raise ValueError("an episode has at least one step")
     gap = trace.column("gap").astype(float)
@@ -49,7 +54,14 @@ def episode_metrics(trace: Trace, outcome: str) -> dict[str, Any]:
         "mean_speed": float(np.mean(trace.column("speed"))),
         "return": float(np.sum(trace.column("reward"))),
         **by_case,
+        **_late_reach(trace),
     }
+
+
+def _late_reach(trace: Trace) -> dict[str, int]:
+    late = trace.column("time").astype(float) > REACH_AFTER
+    in_reach = trace.column("front_in_reach").astype(bool)
+    return {"late_steps": int(late.sum()), "late_in_reach": int((late & in_reach).sum())}
 
 
 def _nanmean(values: np.ndarray) -> float:

@@ -47,7 +47,8 @@ class ScaledObservation(BaseFeaturesExtractor):
 
 def exploration_std(config: ExplorationConfig, steps: int) -> float:
     """The policy's standard deviation after ``steps`` training steps."""
-    value = max(config.initial - config.decrement * (steps // config.every), config.floor)
+    periods = steps // config.every if config.schedule == "steps" else steps / config.every
+    value = max(config.initial - config.decrement * periods, config.floor)
     return math.sqrt(value) if config.reading == "variance" else value
 
 
@@ -58,7 +59,9 @@ def set_std(model: PPO, std: float) -> None:
 
 
 class ExplorationSchedule(BaseCallback):
-    """Applies :func:`exploration_std` before every rollout step."""
+    """Applies :func:`exploration_std` before every rollout step (the ``steps``
+    schedule) or at the start of every rollout (``linear``, which changes a little each
+    step: one std per rollout keeps a rollout's log-probabilities consistent)."""
 
     def __init__(self, config: ExplorationConfig):
         super().__init__()
@@ -69,12 +72,15 @@ class ExplorationSchedule(BaseCallback):
         self._apply()
 
     def _on_step(self) -> bool:
-        self._apply()
+        if self.config.schedule == "steps":
+            self._apply()
         return True
 
     def _apply(self) -> None:
         std = exploration_std(self.config, self.num_timesteps)
         if std != self._current:
+            if self.config.reset_optimizer and math.isfinite(self._current):
+                self.model.policy.optimizer.state.clear()
             set_std(self.model, std)
             self._current = std
             self.logger.record("train/exploration_std", std)

@@ -1,9 +1,11 @@
 """Model selection (SPEC section 8): of the checkpoints taken during the training episodes
-with the highest returns, the one with the highest mean validation return."""
+with the highest returns (and, optionally, the best periodically validated ones), the one
+with the highest mean validation return."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 
 @dataclass(frozen=True)
@@ -13,17 +15,29 @@ class Candidate:
     episode: int
     train_return: float
     path: str
+    #: The mean return of its periodic validation, for a periodically validated one.
+    validation_return: float | None = None
 
 
-def update_top(top: list[Candidate], new: Candidate, k: int) -> tuple[list[Candidate],
-                                                                       Candidate | None]:
-    """Keep the ``k`` highest training returns; an earlier episode wins a tie.
+def update_top(top: list[Candidate], new: Candidate, k: int,
+               by: Literal["train_return", "validation_return"] = "train_return",
+               ) -> tuple[list[Candidate], Candidate | None]:
+    """Keep the ``k`` highest values of ``by``; an earlier episode wins a tie.
 
     :return: the new list (best first) and the candidate that dropped out (maybe ``new``),
         or None
     """
-    ranked = sorted([*top, new], key=lambda c: (-c.train_return, c.episode))
+    ranked = sorted([*top, new], key=lambda c: (-getattr(c, by), c.episode))
     return ranked[:k], (ranked[k] if len(ranked) > k else None)
+
+
+def merge(*lists: list[Candidate]) -> list[Candidate]:
+    """The candidates of several lists, each episode once (the first list's entry wins)."""
+    seen: dict[int, Candidate] = {}
+    for candidates in lists:
+        for c in candidates:
+            seen.setdefault(c.episode, c)
+    return list(seen.values())
 
 
 def choose(validated: dict[int, float], top: list[Candidate]) -> Candidate:

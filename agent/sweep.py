@@ -22,6 +22,7 @@ from typing import Any, Literal
 import pandas as pd
 from pydantic import Field
 
+from agent.calibration import CriterionConfig
 from agent.config import deep_merge
 from agent.envs import START_METHOD
 from agent.tables import read_table, write_json, write_table, write_text
@@ -48,6 +49,8 @@ class SweepConfig(StrictModel):
     workers: int = Field(0, ge=0)
     #: How many times a failed point is tried again.
     retries: int = Field(1, ge=0)
+    #: The calibration criterion, evaluated in the report (``agent.calibration``).
+    criterion: CriterionConfig | None = None
 
 
 def expand(config: SweepConfig) -> list[dict[str, Any]]:
@@ -129,7 +132,7 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
     results = _run_ray(jobs, config) if config.executor == "ray" else _run_local(jobs, config)
     write_json(root / "points.json", [{**r, "values": p} for r, (*_, p) in
                                      zip(results, jobs, strict=True)])
-    return write_sweep_report(root, jobs, results)
+    return write_sweep_report(root, jobs, results, config.criterion)
 
 
 def _run_local(jobs: list, config: SweepConfig) -> list[dict[str, Any]]:
@@ -195,8 +198,10 @@ def gather(root: Path, jobs: list, results: list[dict[str, Any]]) -> pd.DataFram
     return table
 
 
-def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]]) -> Path:
-    """``report.md`` comparing the points, with figures."""
+def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]],
+                       criterion: CriterionConfig | None = None) -> Path:
+    """``report.md`` comparing the points, with figures (and the calibration criterion
+    when the sweep has one)."""
     from agent import figures
 
     table = gather(root, jobs, results)
@@ -218,11 +223,32 @@ def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]]) ->
                   "![brake frequency](figures/brake_by_point.png)", ""]
         figures.by_point(table, "outcome", root / "figures" / "success_by_point.png")
         figures.by_point(table, "brake_frequency", root / "figures" / "brake_by_point.png")
+        if criterion is not None:
+            lines += _criterion_section(root, table, criterion)
         lines += _seed_section(root, table, jobs, results)
         lines += _value_section(root, table, jobs)
     path = root / "report.md"
     write_text(path, "\n".join(lines) + "\n")
     return path
+
+
+def _criterion_section(root: Path, table: pd.DataFrame, c: CriterionConfig) -> list[str]:
+    """The calibration criterion per setting, its table and figure."""
+    from agent import calibration, figures
+
+    result = calibration.evaluate(table, c)
+    if result.empty:
+        return ["## Calibration criterion", "", f"No test episodes of {c.experiment} on "
+                f"case {c.case} beside {c.reference}: the criterion cannot be computed.", ""]
+    keys = calibration.setting_columns(table)
+    seeds = calibration.per_seed(table, c)
+    write_table(result, root / "criterion")
+    write_table(seeds, root / "criterion_per_seed")
+    figures.criterion(seeds, result, keys, {"success": c.min_success, "reach": c.min_reach,
+                                            "speed_ratio": c.min_speed_ratio},
+                      root / "figures" / "criterion.png")
+    return ["## Calibration criterion", "", *calibration.summary_lines(result, c, keys), "",
+            "![criterion per setting, seeds as points](figures/criterion.png)", ""]
 
 
 def _seed_section(root: Path, table: pd.DataFrame, jobs: list,

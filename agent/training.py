@@ -26,7 +26,7 @@ from agent.envs import LOST, START_METHOD, training_env
 from agent.evaluation import Validator
 from agent.policy import ExplorationSchedule, configure_torch, freeze_std, make_model
 from agent.ppo import DeferredValuePPO
-from agent.selection import Candidate, choose, update_top
+from agent.selection import Candidate, choose, merge, update_top
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
 
 log = logging.getLogger("pudrive")
@@ -67,6 +67,7 @@ class TrainingMonitor(BaseCallback):
         self.episodes: list[dict[str, Any]] = state.get("episodes", [])
         self.validations: list[dict[str, Any]] = state.get("validations", [])
         self.top = [Candidate(**c) for c in state.get("top", [])]
+        self.validated_top = [Candidate(**c) for c in state.get("validated_top", [])]
         self.lost_episodes = state.get("lost_episodes", 0)
         self.position = position
         self._next_checkpoint = 0
@@ -128,23 +129,41 @@ class TrainingMonitor(BaseCallback):
         path = self.paths.top / f"episode_{episode}.pt"
         candidate = Candidate(episode, ret, str(path))
         self.top, dropped = update_top(self.top, candidate, self.config.validation.top_k)
+        self._store(candidate, dropped)
+
+    def _keep_if_validated_top(self, episode: int, validation_return: float) -> None:
+        k = self.config.validation.validated_k
+        if k == 0:
+            return
+        path = self.paths.top / f"validated_{episode}.pt"
+        candidate = Candidate(episode, self.episodes[-1]["return"], str(path),
+                              validation_return)
+        self.validated_top, dropped = update_top(self.validated_top, candidate, k,
+                                                 by="validation_return")
+        self._store(candidate, dropped)
+
+    def _store(self, candidate: Candidate, dropped: Candidate | None) -> None:
+        """Save the current policy as ``candidate`` and delete the one that dropped out."""
         if dropped is candidate:
             return
         state = {k: v.clone() for k, v in self.model.policy.state_dict().items()}
-        atomic_write(path, lambda tmp: torch.save(state, tmp))
+        atomic_write(Path(candidate.path), lambda tmp: torch.save(state, tmp))
         if dropped is not None:
             Path(dropped.path).unlink(missing_ok=True)
 
     def _validate(self, episode: int) -> None:
         result = self.validator.validate(self.model.policy, validation_seeds(self.config))
         self.validations.append({"episode": episode, "timesteps": self.num_timesteps, **result})
+        self._keep_if_validated_top(episode, result["mean_return"])
         for key, value in result.items():
             self.logger.record(f"validation/{key}", value)
         self.logger.dump(self.num_timesteps)
 
     def state(self) -> dict[str, Any]:
         return {"episodes": self.episodes, "validations": self.validations,
-                "top": [asdict(c) for c in self.top], "lost_episodes": self.lost_episodes,
+                "top": [asdict(c) for c in self.top],
+                "validated_top": [asdict(c) for c in self.validated_top],
+                "lost_episodes": self.lost_episodes,
                 "timesteps": self.num_timesteps}
 
     def save_checkpoint(self) -> None:
@@ -227,25 +246,27 @@ def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | No
 
 def _select(config: ExperimentConfig, paths: Paths, model: PPO, monitor: TrainingMonitor,
             validator: Validator) -> None:
-    """Validate each top-k checkpoint and save the best as ``model.zip``."""
+    """Validate each candidate (the top-k checkpoints by training return, the best
+    periodically validated ones, the final policy) and save the best as ``model.zip``."""
     final_candidate = Candidate(FINAL, float("-inf"), "")  # path "": the policy in memory
-    if not monitor.top or config.validation.include_final:
-        monitor.top = [*monitor.top, final_candidate]
+    candidates = merge(monitor.top, monitor.validated_top)
+    if not candidates or config.validation.include_final:
+        candidates.append(final_candidate)
     final = {k: v.clone() for k, v in model.policy.state_dict().items()}
     validated: dict[int, float] = {}
     results = {}
-    for candidate in monitor.top:
+    for candidate in candidates:
         weights = torch.load(candidate.path, weights_only=True) if candidate.path else final
         model.policy.load_state_dict(weights)
         results[candidate.episode] = validator.validate(model.policy, validation_seeds(config))
         validated[candidate.episode] = results[candidate.episode]["mean_return"]
-    best = choose(validated, monitor.top)
+    best = choose(validated, candidates)
     model.policy.load_state_dict(torch.load(best.path, weights_only=True) if best.path else final)
     save_model(model, paths.model)
     write_json(paths.selection, {
         "chosen_episode": best.episode,
         "candidates": [{**asdict(c), "validation": results[c.episode],
                         "train_return": c.train_return if math.isfinite(c.train_return) else None}
-                       for c in monitor.top],
+                       for c in candidates],
         "lost_episodes": monitor.lost_episodes,
     })

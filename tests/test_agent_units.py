@@ -10,13 +10,14 @@ import pytest
 from agent.config import ExperimentConfig, ExplorationConfig, deviations, parse_sets
 from agent.metrics import Trace, episode_metrics
 from agent.policy import exploration_std
-from agent.selection import Candidate, choose, update_top
+from agent.selection import Candidate, choose, merge, update_top
 from sumo_scenario.errors import UserError
 
 
-def step(t, brake, speed, gap, case="e", travelled=0.0, throttle=0.0):
-    return {"step": t, "throttle": throttle, "brake": brake, "speed": speed, "gap": gap,
-            "centre_distance": gap + 4.8, "travelled": travelled, "case": case}
+def step(t, brake, speed, gap, case="e", travelled=0.0, throttle=0.0, time=None):
+    return {"step": t, "time": t * 0.05 if time is None else time, "throttle": throttle,
+            "brake": brake, "speed": speed, "gap": gap, "centre_distance": gap + 4.8,
+            "front_in_reach": bool(gap + 2.4 < 40.0), "travelled": travelled, "case": case}
 
 
 def test_metrics_from_a_known_trace():
@@ -35,6 +36,17 @@ def test_metrics_from_a_known_trace():
     assert m["return"] == pytest.approx(-46.5)
     assert m["gap_in_e"] == pytest.approx(9.0) and m["gap_in_a"] == pytest.approx(6.0)
     assert math.isnan(m["gap_in_c"])
+    assert m["late_steps"] == 0  # all four steps lie inside the first 20 s
+
+
+def test_reach_counts_only_steps_after_the_start_up():
+    trace = Trace()
+    # 20.0 s is not after the start-up; a NaN gap (no front vehicle) is out of reach
+    for t, time, gap in [(1, 19.0, 5.0), (2, 20.0, 5.0), (3, 21.0, 5.0), (4, 22.0, 39.0),
+                         (5, 23.0, float("nan")), (6, 24.0, 30.0)]:
+        trace.add(step(t, 0.0, 1.0, gap, time=time), 0.0)
+    m = episode_metrics(trace, "success")
+    assert (m["late_steps"], m["late_in_reach"]) == (4, 2)
 
 
 def test_top_k_keeps_highest_returns_and_drops_the_rest():
@@ -63,6 +75,39 @@ def test_exploration_schedule_values():
         [0.1, 0.1, 0.075, 0.05, 0.025, 0.025])
     code = ExplorationConfig(reading="variance")
     assert exploration_std(code, 0) == pytest.approx(math.sqrt(0.1))
+    smooth = ExplorationConfig(schedule="linear")
+    assert [exploration_std(smooth, s) for s in (0, 250_000, 499_999, 1_000_000, 1_500_000,
+                                                  2_000_000)] == pytest.approx(
+        [0.1, 0.0875, 0.1 - 0.025 * 499_999 / 500_000, 0.05, 0.025, 0.025])
+    with pytest.raises(ValueError, match="reset_optimizer"):
+        ExplorationConfig(schedule="linear", reset_optimizer=True)
+
+
+def test_selection_with_validated_checkpoints_as_candidates():
+    """The best periodic validations join the top-k by training return; one rule picks."""
+    by_return: list[Candidate] = []
+    validated: list[Candidate] = []
+    # (episode, training return, periodic validation return or None)
+    history = [(100, 700.0, 300.0), (150, 950.0, None), (200, 800.0, 820.0),
+               (250, 940.0, None), (300, 600.0, 500.0), (350, 930.0, None),
+               (400, 650.0, 810.0)]
+    for episode, ret, val in history:
+        by_return, _ = update_top(by_return, Candidate(episode, ret, f"r{episode}"), k=3)
+        if val is not None:
+            validated, _ = update_top(validated, Candidate(episode, ret, f"v{episode}", val),
+                                      k=2, by="validation_return")
+    assert [c.episode for c in by_return] == [150, 250, 350]
+    assert [c.episode for c in validated] == [200, 400]
+    candidates = merge(by_return, validated)
+    assert [c.episode for c in candidates] == [150, 250, 350, 200, 400]
+    # validation at selection: the periodically validated episode 200 is the best
+    scores = {150: 100.0, 250: 90.0, 350: 80.0, 200: 820.0, 400: 810.0}
+    assert choose(scores, candidates).episode == 200
+    # without the validated candidates the rule picks among the top-3 by return only
+    assert choose(scores, by_return).episode == 150
+    # an episode in both lists is one candidate, with the first list's checkpoint
+    both = merge([Candidate(5, 1.0, "top")], [Candidate(5, 1.0, "val", 3.0)])
+    assert [c.path for c in both] == ["top"]
 
 
 def test_set_overrides_parse_numbers_and_nesting():

@@ -1,0 +1,121 @@
+"""The calibration criterion: does an agent drive with the leaders, inside the mask's reach?
+
+Computed from a sweep's test table, never from H2–H6, so a calibration on it cannot tune
+the findings. A setting (a sweep point's values other than the training seed) passes
+when, over all its seeds' test episodes of the criterion's experiment on correct
+perception: the success rate is at least ``min_success``; the true front vehicle is
+inside the mask's reach in at least ``min_reach`` of the steps after the start-up
+(``agent.metrics.REACH_AFTER``); and the mean speed is at least ``min_speed_ratio`` of
+the reference driver's on the same episodes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from pydantic import Field
+
+from sumo_scenario.config import StrictModel
+
+SEED = "value:seed"
+QUANTITIES = ("success", "reach", "speed_ratio")
+
+
+class CriterionConfig(StrictModel):
+    """Thresholds of the calibration criterion (issue 9's values as defaults)."""
+
+    experiment: str = "exp1"
+    case: str = "e"
+    reference: str = "idm_true"
+    min_success: float = Field(0.8, ge=0, le=1)
+    min_reach: float = Field(0.9, ge=0, le=1)
+    min_speed_ratio: float = Field(0.85, ge=0)
+
+
+def setting_columns(table: pd.DataFrame) -> list[str]:
+    """The swept-value columns that define a setting: all but the training seed."""
+    return [c for c in table.columns if c.startswith("value:") and c != SEED]
+
+
+def _paired(table: pd.DataFrame, c: CriterionConfig) -> pd.DataFrame:
+    """The criterion experiment's episodes on ``c.case``, with the reference driver's
+    speed on the same episode of the same point as ``reference_speed``."""
+    on_case = table[table["case"] == c.case]
+    agent = on_case[on_case["experiment"] == c.experiment]
+    reference = (on_case[on_case["experiment"] == c.reference][["point", "episode", "mean_speed"]]
+                 .rename(columns={"mean_speed": "reference_speed"}))
+    return agent.merge(reference, on=["point", "episode"], how="left")
+
+
+def _quantities(rows: pd.DataFrame) -> pd.Series:
+    late = rows["late_steps"].sum()
+    return pd.Series({
+        "episodes": len(rows),
+        "success": float((rows["outcome"] == "success").mean()),
+        "reach": float(rows["late_in_reach"].sum() / late) if late else float("nan"),
+        "speed": float(rows["mean_speed"].mean()),
+        "reference_speed": float(rows["reference_speed"].mean()),
+        "speed_ratio": float(rows["mean_speed"].mean() / rows["reference_speed"].mean()),
+    })
+
+
+def per_seed(table: pd.DataFrame, c: CriterionConfig) -> pd.DataFrame:
+    """The three quantities per setting and training seed (one row per sweep point)."""
+    paired = _paired(table, c)
+    keys = [*setting_columns(table), *([SEED] if SEED in table.columns else []), "point"]
+    return paired.groupby(keys, sort=False).apply(_quantities, include_groups=False).reset_index()
+
+
+def evaluate(table: pd.DataFrame, c: CriterionConfig) -> pd.DataFrame:
+    """The three quantities per setting over all its seeds, each with its pass flag,
+    and ``passes`` (all three) and ``shortfall`` (the largest relative miss, 0 when it
+    passes: how close a failing setting comes)."""
+    paired = _paired(table, c)
+    keys = setting_columns(table)
+    grouped = paired.groupby(keys, sort=False) if keys else [((), paired)]
+    rows = []
+    for values, group in grouped:
+        values = values if isinstance(values, tuple) else (values,)
+        q = _quantities(group)
+        q["seeds"] = group["point"].nunique()
+        rows.append({**dict(zip(keys, values, strict=True)), **q.to_dict()})
+    out = pd.DataFrame(rows)
+    limits = {"success": c.min_success, "reach": c.min_reach, "speed_ratio": c.min_speed_ratio}
+    misses = []
+    for name, limit in limits.items():
+        out[f"{name}_ok"] = out[name] >= limit
+        misses.append(np.clip((limit - out[name].fillna(0.0)) / limit, 0.0, None))
+    out["passes"] = out[[f"{n}_ok" for n in limits]].all(axis=1)
+    out["shortfall"] = np.max(np.vstack(misses), axis=0)
+    return out
+
+
+def label(row: pd.Series, keys: list[str]) -> str:
+    """``env.action=pedals, seed…``: a setting's values, for tables and axes."""
+    return ", ".join(f"{k.removeprefix('value:')}={row[k]}" for k in keys) or "(one setting)"
+
+
+def summary_lines(result: pd.DataFrame, c: CriterionConfig, keys: list[str]) -> list[str]:
+    """Markdown: the criterion table and which settings pass (or the closest one)."""
+    lines = [f"Criterion (never H2–H6): {c.experiment} on case {c.case}, over each "
+             f"setting's seeds: success ≥ {c.min_success:.0%}; the true front vehicle "
+             f"inside the mask's reach in ≥ {c.min_reach:.0%} of the steps after the first "
+             f"20 s; mean speed ≥ {c.min_speed_ratio:.2f} of {c.reference}'s on the same "
+             "episodes.", "",
+             "| setting | seeds | episodes | success | in reach | speed [m/s] | "
+             f"{c.reference} [m/s] | speed ratio | passes |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for _, r in result.iterrows():
+        lines.append(f"| {label(r, keys)} | {r['seeds']} | {r['episodes']} | "
+                     f"{r['success']:.0%} | {r['reach']:.0%} | {r['speed']:.2f} | "
+                     f"{r['reference_speed']:.2f} | {r['speed_ratio']:.2f} | "
+                     f"{'**yes**' if r['passes'] else 'no'} |")
+    passing = result[result["passes"]]
+    if not passing.empty:
+        names = "; ".join(label(r, keys) for _, r in passing.iterrows())
+        lines += ["", f"Passing: {names}."]
+    else:
+        closest = result.loc[result["shortfall"].idxmin()]
+        lines += ["", f"No setting passes. The closest: {label(closest, keys)} (largest "
+                  f"relative shortfall {closest['shortfall']:.0%})."]
+    return lines

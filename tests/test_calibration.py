@@ -1,0 +1,67 @@
+"""The calibration criterion on constructed test tables with known answers."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+from agent.calibration import CriterionConfig, evaluate, per_seed, summary_lines
+
+
+def episodes(setting: str, seed: int, successes: int, in_reach: int, speed: float,
+             reference_speed: float = 2.0, n: int = 10) -> list[dict]:
+    """``n`` paired episodes of exp1 and idm_true on case e of one sweep point: the
+    first ``successes`` succeed, each has 100 late steps of which ``in_reach`` in reach."""
+    point = f"{setting}-s{seed}"
+    rows = []
+    for i in range(n):
+        common = {"point": point, "value:setting": setting, "value:seed": seed, "case": "e",
+                  "episode": i, "seed": 200_000 + i, "late_steps": 100}
+        rows.append({**common, "experiment": "exp1", "mean_speed": speed,
+                     "outcome": "success" if i < successes else "collision",
+                     "late_in_reach": in_reach})
+        rows.append({**common, "experiment": "idm_true", "mean_speed": reference_speed,
+                     "outcome": "success", "late_in_reach": 100})
+    # noise the criterion must ignore: another case, another experiment
+    rows.append({**common, "experiment": "exp1", "case": "blind", "mean_speed": 9.0,
+                 "outcome": "collision", "late_in_reach": 0})
+    rows.append({**common, "experiment": "exp2", "mean_speed": 0.1,
+                 "outcome": "collision", "late_in_reach": 0})
+    return rows
+
+
+@pytest.fixture
+def table() -> pd.DataFrame:
+    rows = []
+    for seed in (1, 2):
+        rows += episodes("good", seed, successes=9 if seed == 1 else 7, in_reach=95,
+                         speed=1.8)                                   # 80 %, 95 %, 0.90
+        rows += episodes("crash", seed, successes=7, in_reach=95, speed=1.8)   # 70 %
+        rows += episodes("far", seed, successes=10, in_reach=89, speed=1.8)    # 89 %
+        rows += episodes("slow", seed, successes=10, in_reach=95, speed=1.68)  # 0.84
+    return pd.DataFrame(rows)
+
+
+def test_one_setting_passes_and_each_condition_fails_one(table):
+    result = evaluate(table, CriterionConfig()).set_index("value:setting")
+    assert result.loc["good", "success"] == pytest.approx(0.8)
+    assert result.loc["good", "reach"] == pytest.approx(0.95)
+    assert result.loc["good", "speed_ratio"] == pytest.approx(0.9)
+    assert result["passes"].to_dict() == {"good": True, "crash": False, "far": False,
+                                          "slow": False}
+    assert not result.loc["crash", "success_ok"] and result.loc["crash", "reach_ok"]
+    assert not result.loc["far", "reach_ok"] and result.loc["far", "success_ok"]
+    assert not result.loc["slow", "speed_ratio_ok"] and result.loc["slow", "reach_ok"]
+    assert (result["seeds"] == 2).all() and (result["episodes"] == 20).all()
+
+
+def test_per_seed_rows_and_the_closest_failing_setting(table):
+    seeds = per_seed(table, CriterionConfig())
+    good = seeds[seeds["value:setting"] == "good"].set_index("value:seed")
+    assert good.loc[1, "success"] == pytest.approx(0.9)
+    assert good.loc[2, "success"] == pytest.approx(0.7)
+    failing = table[table["value:setting"] != "good"]
+    lines = summary_lines(evaluate(failing, CriterionConfig()), CriterionConfig(),
+                          ["value:setting"])
+    # far misses 0.9 by 1 %, slow 0.85 by 1.2 %, crash 0.8 by 12.5 %
+    assert lines[-1].startswith("No setting passes. The closest: setting=far")
