@@ -207,10 +207,27 @@ def parse_sets(items: list[str] | None) -> dict[str, Any]:
     return out
 
 
+def read_experiment(path: str | Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """An experiment file's keys, merged over those of its ``base:`` file (relative to
+    it; a base may have a base of its own)."""
+    path = Path(path)
+    data = read_yaml(path)
+    base = data.pop("base", None)
+    if base is None:
+        return data
+    if not isinstance(base, str):
+        raise UserError(f"must be a file name, got {base!r}", path, "base")
+    full = path.parent / base
+    if full.resolve() in chain:
+        raise UserError("base files refer to each other in a loop", path, "base")
+    return deep_merge(read_experiment(full, (*chain, path.resolve())), data)
+
+
 def load_experiment(path: str | Path, sets: dict[str, Any] | None = None,
                     extra: dict[str, Any] | None = None) -> ExperimentConfig:
-    """Read and validate an experiment file, with ``extra`` then ``sets`` merged in."""
-    data = deep_merge(deep_merge(read_yaml(path), extra or {}), sets or {})
+    """Read and validate an experiment file (over its base), with ``extra`` then ``sets``
+    merged in."""
+    data = deep_merge(deep_merge(read_experiment(path), extra or {}), sets or {})
     return validate(ExperimentConfig, data, path)
 
 

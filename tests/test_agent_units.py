@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -187,3 +188,23 @@ def test_against_value_draws_the_swept_value(tmp_path):
     with pytest.raises(KeyError, match="mean_gap"):  # the gap panel reads its column
         against_value(table.drop(columns="mean_gap"), "env.uncertainty.miss_rate",
                       tmp_path / "g.png")
+
+
+def test_experiment_files_share_one_base(tmp_path):
+    from agent.config import load_experiment
+    from sumo_scenario.errors import UserError
+
+    configs = Path(__file__).resolve().parents[1] / "configs"
+    loaded = [load_experiment(configs / f"exp{i}.yaml") for i in (1, 2, 3)]
+    assert [(e.name, e.scenario, e.seed) for e in loaded] == [("exp1", 1, 1), ("exp2", 2, 2),
+                                                              ("exp3", 3, 3)]
+    assert loaded[0].ppo == loaded[1].ppo == loaded[2].ppo
+    assert loaded[0].ppo.learning_rate == 3e-4  # from base.yaml, not the model's default
+    (tmp_path / "a.yaml").write_text("base: b.yaml\nname: x\nscenario: 1\n"
+                                     "ppo: {n_epochs: 3}\n")
+    (tmp_path / "b.yaml").write_text("ppo: {n_epochs: 7, batch_size: 32}\nseed: 9\n")
+    merged = load_experiment(tmp_path / "a.yaml")
+    assert (merged.ppo.n_epochs, merged.ppo.batch_size, merged.seed) == (3, 32, 9)
+    (tmp_path / "b.yaml").write_text("base: a.yaml\n")
+    with pytest.raises(UserError, match="loop"):
+        load_experiment(tmp_path / "a.yaml")
