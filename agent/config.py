@@ -9,6 +9,8 @@ overrides single keys; every resolved config is saved with its run.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any, Literal
 
@@ -17,6 +19,7 @@ from pydantic import Field, model_validator
 
 from sumo_scenario.config import EnvConfig, StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError
+from sumo_scenario.scenario_files import BrakingProfile, load_scenario
 
 #: The paper's values (SPEC section 7), against which the report lists deviations.
 PAPER = {
@@ -39,6 +42,7 @@ PAPER = {
     "total_steps": 2_000_000,
     "n_envs": 1,
     "validation.include_final": False,
+    "env.action": "signed",  # the text's one value (the paper's code had two pedals)
 }
 #: Values the paper does not state, against Stable-Baselines3's defaults.
 SB3_DEFAULTS = {
@@ -263,13 +267,35 @@ def load_study(path: str | Path, sets: dict[str, Any] | None = None,
     return study, experiments
 
 
+#: The scenario as the SPEC decided it (section 1), where the paper leaves it open:
+#: the scripted leaders' braking profile (``leaders.*``, read from the route file with
+#: the env's overrides), against which a calibrated scenario is listed.
+SPEC_SCENARIO = {f"leaders.{k}": v for k, v in asdict(BrakingProfile()).items()}
+
+
+def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
+    """The action mode and the leaders' braking values this experiment's env uses (a
+    value the leaders do not share is listed as their sorted list)."""
+    env = EnvConfig.model_validate(config.env_config_dict())
+    profiles = [dataclasses.replace(v.braking, **env.leaders.given())
+                for v in load_scenario(env.sumo).leaders if v.braking is not None]
+    out: dict[str, Any] = {"env.action": env.action}
+    for key in SPEC_SCENARIO:
+        values = sorted({getattr(p, key.removeprefix("leaders.")) for p in profiles})
+        if values:
+            out[key] = values[0] if len(values) == 1 else values
+    return out
+
+
 def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
     """Every value that differs from the paper's (or, where the paper is silent, from
-    SB3's default), with the reason the config gives."""
-    flat = _flatten(config.model_dump(mode="json"))
+    SB3's default or the SPEC's scenario), with the reason the config gives."""
+    flat = {**_flatten(config.model_dump(mode="json")), **scenario_values(config)}
     references = [(key, value, value) for key, value in PAPER.items()]
     references += [(key, value, f"not stated (SB3 default {value})")
                    for key, value in SB3_DEFAULTS.items()]
+    references += [(key, value, f"not stated (SPEC {value})")
+                   for key, value in SPEC_SCENARIO.items()]
     rows = []
     for key, reference, shown in references:
         used = flat.get(key)

@@ -259,11 +259,16 @@ def _run_table(root: Path, experiments) -> str:
 
 
 def _deviation_table(experiments) -> str:
-    lines = ["| experiment | key | paper | used | reason |", "|---|---|---|---|---|"]
+    """Each deviation once, with the experiments it applies to."""
+    lines = ["| experiments | key | paper | used | reason |", "|---|---|---|---|---|"]
+    grouped: dict[tuple, list[str]] = {}
     for e in experiments:
         for row in deviations(e):
-            lines.append(f"| {e.name} | `{row['key']}` | {row['paper']} | {row['used']} | "
-                         f"{row['reason']} |")
+            key = (row["key"], str(row["paper"]), str(row["used"]), row["reason"])
+            grouped.setdefault(key, []).append(e.name)
+    for (key, paper, used, reason), names in grouped.items():
+        who = "all" if len(names) == len(experiments) > 1 else ", ".join(names)
+        lines.append(f"| {who} | `{key}` | {paper} | {used} | {reason} |")
     p = experiments[0].ppo
     lines += ["", f"SB3 settings the paper does not state: {experiments[0].n_envs} env(s) × "
               f"n_steps {p.n_steps} per rollout, batch {p.batch_size}, {p.n_epochs} epochs, "

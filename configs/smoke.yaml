@@ -16,3 +16,8 @@ overrides:
   checkpoint_every: 1024
   env:
     limits: {t_max: 1200, t_bound: 300}
+  reasons:
+    total_steps: A smoke run of the pipeline, not a result; a budget that finishes in minutes.
+    ppo.n_steps: A smoke run's tiny budget (see total_steps).
+    ppo.batch_size: A smoke run's tiny budget (see total_steps).
+    ppo.n_epochs: A smoke run's tiny budget (see total_steps).

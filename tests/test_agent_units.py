@@ -131,6 +131,25 @@ def test_experiment_config_validates_env_and_lists_deviations():
     # where the paper is silent, SB3's default is the reference
     assert rows["ppo.n_epochs"]["paper"] == "not stated (SB3 default 10)"
     assert rows["ppo.n_epochs"]["reason"] == "(no reason given in the config)"
+    assert "env.action" not in rows and not any(k.startswith("leaders.") for k in rows)
+
+
+def test_scenario_deviations_come_from_the_effective_env_and_are_listed_once():
+    from agent.report import _deviation_table
+
+    exps = [ExperimentConfig(name=n, scenario=s, env={"action": "pedals",
+                                                      "leaders": {"cruise_speed": 2.1}},
+                             reasons={"leaders.cruise_speed": "the paper's code"})
+            for n, s in (("x", 1), ("y", 2))]
+    rows = {r["key"]: r for r in deviations(exps[0])}
+    assert rows["env.action"]["used"] == "pedals" and rows["env.action"]["paper"] == "signed"
+    assert rows["leaders.cruise_speed"]["used"] == 2.1
+    assert rows["leaders.cruise_speed"]["paper"] == "not stated (SPEC 4.0)"
+    assert rows["leaders.cruise_speed"]["reason"] == "the paper's code"
+    assert "leaders.decel" not in rows  # the route file's 3 m/s², the SPEC's
+    table = _deviation_table(exps)
+    assert table.count("`leaders.cruise_speed`") == 1
+    assert "| all | `leaders.cruise_speed` | not stated (SPEC 4.0) | 2.1 |" in table
 
 
 def test_collision_table_counts_partners_per_experiment_and_case():
