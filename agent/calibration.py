@@ -37,6 +37,11 @@ def setting_columns(table: pd.DataFrame) -> list[str]:
     return [c for c in table.columns if c.startswith("value:") and c != SEED]
 
 
+def varying(result: pd.DataFrame, keys: list[str]) -> list[str]:
+    """The setting columns whose value differs between settings (for labels)."""
+    return [k for k in keys if result[k].nunique() > 1]
+
+
 def _paired(table: pd.DataFrame, c: CriterionConfig) -> pd.DataFrame:
     """The criterion experiment's episodes on ``c.case``, with the reference driver's
     speed on the same episode of the same point as ``reference_speed``."""
@@ -97,16 +102,19 @@ def label(row: pd.Series, keys: list[str]) -> str:
 
 def summary_lines(result: pd.DataFrame, c: CriterionConfig, keys: list[str]) -> list[str]:
     """Markdown: the criterion table and which settings pass (or the closest one)."""
+    fixed = [k for k in keys if k not in varying(result, keys)]
+    keys = varying(result, keys)
+    common = (f"Common to every setting: {label(result.iloc[0], fixed)}." if fixed else "")
     lines = [f"Criterion (never H2–H6): {c.experiment} on case {c.case}, over each "
              f"setting's seeds: success ≥ {c.min_success:.0%}; the true front vehicle "
              f"inside the mask's reach in ≥ {c.min_reach:.0%} of the steps after the first "
              f"20 s; mean speed ≥ {c.min_speed_ratio:.2f} of {c.reference}'s on the same "
-             "episodes.", "",
+             f"episodes. {common}", "",
              "| setting | seeds | episodes | success | in reach | speed [m/s] | "
              f"{c.reference} [m/s] | speed ratio | passes |",
              "|---|---|---|---|---|---|---|---|---|"]
     for _, r in result.iterrows():
-        lines.append(f"| {label(r, keys)} | {r['seeds']} | {r['episodes']} | "
+        lines.append(f"| {label(r, keys)} | {int(r['seeds'])} | {int(r['episodes'])} | "
                      f"{r['success']:.0%} | {r['reach']:.0%} | {r['speed']:.2f} | "
                      f"{r['reference_speed']:.2f} | {r['speed_ratio']:.2f} | "
                      f"{'**yes**' if r['passes'] else 'no'} |")

@@ -1,4 +1,5 @@
-"""The study's subcommands of ``pudrive``: study, train, test, report."""
+"""The study's subcommands of ``pudrive``: study, train, test, report, sweep, watch,
+export."""
 
 from __future__ import annotations
 
@@ -76,7 +77,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from agent.sweep import run_sweep
 
     _setup_logging()
-    report = run_sweep(Path(args.config), _sets(args), args.executor, args.address)
+    report = run_sweep(Path(args.config), _sets(args), args.executor, args.address,
+                       args.report_only)
     print(f"sweep report: {report}")
     return 0
 
@@ -101,6 +103,14 @@ def cmd_watch(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    from agent.export import export_run
+
+    written = export_run(Path(args.run_dir), Path(args.dest))
+    print(f"exported {len(written)} files to {args.dest}")
+    return 0
+
+
 def _run_dir(text: str) -> Path:
     root = Path(text)
     if not (root / "config.yaml").is_file():
@@ -120,10 +130,13 @@ def add_to(sub: argparse._SubParsersAction) -> None:
     sweep.add_argument("config", help="sweep config, e.g. configs/sweep.yaml")
     sweep.add_argument("--executor", choices=["local", "ray"], help="override the config's")
     sweep.add_argument("--address", help="Ray cluster address, e.g. 10.0.0.5:6379")
+    sweep.add_argument("--report-only", action="store_true",
+                       help="run nothing; rewrite the report from the finished points")
     sweep.set_defaults(func=cmd_sweep)
     watch = sub.add_parser("watch", help="drive a trained model in sumo-gui, or write a GIF")
     watch.add_argument("run_dir")
-    watch.add_argument("--case", default="mpc", choices=["a", "b", "c", "d", "e", "mpc", "s4"])
+    watch.add_argument("--case", default="mpc",
+                       choices=["a", "b", "c", "d", "e", "mpc", "s4", "blind"])
     watch.add_argument("--experiment", help="default: the informed (scenario 3) agent")
     watch.add_argument("--seed", type=int, default=0)
     watch.add_argument("--output", help="GIF path (default RUN_DIR/videos/EXP_CASE_SEED.gif)")
@@ -141,3 +154,8 @@ def add_to(sub: argparse._SubParsersAction) -> None:
     report = sub.add_parser("report", help="write figures and report.md of a study run")
     report.add_argument("run_dir")
     report.set_defaults(func=cmd_report)
+    export = sub.add_parser("export", help="copy a run's report, figures and tables (no "
+                            "models) to a folder to commit, e.g. results/study")
+    export.add_argument("run_dir")
+    export.add_argument("dest")
+    export.set_defaults(func=cmd_export)

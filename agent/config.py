@@ -51,6 +51,8 @@ SB3_DEFAULTS = {
     "ppo.n_epochs": 10,
     "ppo.gae_lambda": 0.95,
     "ppo.max_grad_norm": 0.5,
+    "ppo.lr_schedule": "constant",
+    "ppo.target_kl": None,
 }
 
 
@@ -72,6 +74,10 @@ class PPOConfig(StrictModel):
     activation: Literal["tanh", "relu"] = "tanh"
     #: Torch's fused CPU Adam: the same algorithm, about 30 % faster training here.
     fused_adam: bool = True
+    #: ``constant``, or ``linear``: from learning_rate down to 0 over the budget.
+    lr_schedule: Literal["constant", "linear"] = "constant"
+    #: Stop a rollout's epochs early once the approximate KL exceeds 1.5 × this (SB3).
+    target_kl: float | None = Field(None, gt=0)
 
 
 class ExplorationConfig(StrictModel):
@@ -290,7 +296,8 @@ def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
 def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
     """Every value that differs from the paper's (or, where the paper is silent, from
     SB3's default or the SPEC's scenario), with the reason the config gives."""
-    flat = {**_flatten(config.model_dump(mode="json")), **scenario_values(config)}
+    flat = {**flatten(config.model_dump(mode="json"), keep=("env", "reasons")),
+            **scenario_values(config)}
     references = [(key, value, value) for key, value in PAPER.items()]
     references += [(key, value, f"not stated (SB3 default {value})")
                    for key, value in SB3_DEFAULTS.items()]
@@ -307,12 +314,14 @@ def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
     return rows
 
 
-def _flatten(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+def flatten(data: dict[str, Any], prefix: str = "", keep: tuple[str, ...] = ()
+            ) -> dict[str, Any]:
+    """Nested mappings → dotted keys; mappings under a key in ``keep`` stay whole."""
     out: dict[str, Any] = {}
     for key, value in data.items():
         name = f"{prefix}{key}"
-        if isinstance(value, dict) and key not in ("env", "reasons"):
-            out.update(_flatten(value, f"{name}."))
+        if isinstance(value, dict) and key not in keep:
+            out.update(flatten(value, f"{name}.", keep))
         else:
             out[name] = value
     return out

@@ -223,11 +223,12 @@ def criterion(seeds: pd.DataFrame, settings: pd.DataFrame, keys: list[str],
     """The calibration criterion's three quantities per setting: each training seed a
     point, the value over all seeds a bar (green where the setting passes), the
     threshold a dashed line."""
-    from agent.calibration import label
+    from agent.calibration import label, varying
 
+    shown = varying(settings, keys)
     panels = (("success", "success rate on e"), ("reach", "share of steps in reach"),
               ("speed_ratio", "speed / reference speed"))
-    names = [label(r, keys).replace(", ", "\n") for _, r in settings.iterrows()]
+    names = [label(r, shown).replace(", ", "\n") for _, r in settings.iterrows()]
     fig, axes = plt.subplots(1, len(panels), figsize=(max(9, 1.6 * len(names) * 3), 4))
     x = np.arange(len(names))
     for ax, (column, title) in zip(axes, panels, strict=True):

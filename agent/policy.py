@@ -99,8 +99,10 @@ def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -
         "share_features_extractor": True,
         "optimizer_kwargs": {"fused": True} if p.fused_adam else {},
     }
+    rate = p.learning_rate
+    learning_rate = (lambda remaining: rate * remaining) if p.lr_schedule == "linear" else rate
     model = DeferredValuePPO(
-        FixedStdPolicy, env, learning_rate=p.learning_rate, n_steps=p.n_steps,
+        FixedStdPolicy, env, learning_rate=learning_rate, n_steps=p.n_steps, target_kl=p.target_kl,
         batch_size=p.batch_size, n_epochs=p.n_epochs, gamma=p.gamma, gae_lambda=p.gae_lambda,
         clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
         max_grad_norm=p.max_grad_norm, policy_kwargs=policy_kwargs, seed=config.seed,

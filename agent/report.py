@@ -126,8 +126,8 @@ def perception_section(episodes: pd.DataFrame, agents: list[str]) -> list[str]:
         lines.append(f"| {r['experiment']} | {r['success_e']:.0%} | {r['success_blind']:.0%} "
                      f"| {r['collision_e']:.0%} | {r['collision_blind']:.0%} | "
                      f"{r['success_gain']:+.0%} |")
-        if (r["experiment"] in agents and r["success_gain"] <= BLIND_MARGIN
-                and r["collision_gain"] <= BLIND_MARGIN):
+        if (r["experiment"] in agents and round(r["success_gain"], 9) <= BLIND_MARGIN
+                and round(r["collision_gain"], 9) <= BLIND_MARGIN):
             blind_ok.append(r["experiment"])
     lines += ["", "In case `blind` every vehicle but the ego is removed from the mask (an "
               "informed agent is told its perception is correct), so the difference is what "

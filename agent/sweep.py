@@ -104,14 +104,23 @@ def run_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
                 "traceback": traceback.format_exc(), "skipped": False}
 
 
+def _finished(sets: dict[str, Any], name: str) -> dict[str, Any]:
+    """A point's status without running it."""
+    output = Path(sets["output"])
+    done = (output / "report.md").is_file() and (output / "test" / "episodes.parquet").is_file()
+    return {"point": name, "status": "done" if done else "not run", "error": None,
+            "skipped": True}
+
+
 def _one_line(exc: BaseException) -> str:
     text = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {text[-1] if text else ''}"
 
 
 def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
-              address: str | None = None) -> Path:
-    """Run (or resume) a sweep; returns the comparison report's path."""
+              address: str | None = None, report_only: bool = False) -> Path:
+    """Run (or resume) a sweep; returns the comparison report's path. ``report_only``
+    runs nothing: the report of the points finished so far."""
     data = deep_merge(read_yaml(path), sets)
     if executor:
         data["executor"] = executor
@@ -129,7 +138,12 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
         overrides = deep_merge(nest(point), {"output": str(root / "points" / name),
                                          "workers": 1, "test_workers": 1})
         jobs.append((str(base), overrides, name, point))
-    results = _run_ray(jobs, config) if config.executor == "ray" else _run_local(jobs, config)
+    if report_only:
+        results = [_finished(sets, name) for _, sets, name, _ in jobs]
+    elif config.executor == "ray":
+        results = _run_ray(jobs, config)
+    else:
+        results = _run_local(jobs, config)
     write_json(root / "points.json", [{**r, "values": p} for r, (*_, p) in
                                      zip(results, jobs, strict=True)])
     return write_sweep_report(root, jobs, results, config.criterion)

@@ -21,13 +21,14 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from tqdm import tqdm
 
-from agent.config import ExperimentConfig
+from agent.config import ExperimentConfig, flatten
 from agent.envs import LOST, START_METHOD, training_env
 from agent.evaluation import Validator
 from agent.policy import ExplorationSchedule, configure_torch, freeze_std, make_model
 from agent.ppo import DeferredValuePPO
 from agent.selection import Candidate, choose, merge, update_top
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
+from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
 FINAL = 0  # the "episode" of the final policy among the selection's candidates
@@ -204,11 +205,13 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
 
     configure_torch()
     paths = Paths(root)
+    resolved = config.model_dump(mode="json")
+    check_same_config(paths.config, resolved)
     if paths.done:
         log.info("%s: already trained, skipping", config.name)
         return paths.model
     root.mkdir(parents=True, exist_ok=True)
-    write_text(paths.config, yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False))
+    write_text(paths.config, yaml.safe_dump(resolved, sort_keys=False))
     env_config = config.env_config_dict()
     venv = training_env(env_config, config.n_envs, config.seed)
     validator = Validator(env_config, START_METHOD)
@@ -230,6 +233,25 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
         venv.close()
         validator.close()
     return paths.model
+
+
+def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
+    """Refuse to resume or reuse a run folder whose training had another config."""
+    import yaml
+
+    if not path.is_file():
+        return
+    try:
+        saved = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError:
+        raise UserError("unreadable saved config; delete the run folder", path) from None
+    if saved != resolved:
+        flat_saved, flat_now = flatten(saved or {}), flatten(resolved)
+        key = next((k for k in sorted(set(flat_saved) | set(flat_now))
+                    if flat_saved.get(k) != flat_now.get(k)), "?")
+        raise UserError(f"this folder holds a training with another config ({key}: "
+                        f"{flat_saved.get(key)!r} there, {flat_now.get(key)!r} now); use "
+                        "another output folder or delete this one", path, key)
 
 
 def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | None]:

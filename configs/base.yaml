@@ -1,13 +1,17 @@
 # What the experiments share: the budget, the PPO settings, exploration, validation and
 # selection. Each configs/expN.yaml names this file as its base and says only what differs.
 # Keys: agent/config.py (ExperimentConfig). Paper values: SPEC section 7.
+seed: 1            # every experiment's; `--set seed=N` (and configs/study-seeds.yaml) varies it
 total_steps: 2000000
 # Training envs: 1 runs SUMO in the trainer's process (fastest); more run each SUMO in a
 # worker process. A rollout is n_envs x ppo.n_steps steps.
 n_envs: 1
 # Scale the mask to [0, 1] inside the policy; the env's observation space stays raw.
 observation_scale: true
-env: {}            # EnvConfig overrides: SUMO files, limits, reward, MPC intervals, ...
+# EnvConfig overrides (SUMO files, limits, reward, MPC intervals, ...). The calibration
+# (configs/calibration.yaml, README) chose the paper's code's two-pedal action.
+env:
+  action: pedals
 ppo:
   learning_rate: 3.0e-4
   n_steps: 2048
@@ -27,11 +31,13 @@ exploration:       # fixed Gaussian std, lowered on a schedule, never learned
   every: 500000
   floor: 0.025
   reading: std     # 'variance' reproduces the paper's code (std = sqrt(0.1))
+  schedule: linear # the paper's line 0.1 - 0.025 per 5e5 steps, without the steps
 validation:
   every_episodes: 100
   episodes: 20
   top_k: 3
   include_final: true   # also validate the final policy (see reasons)
+  validated_k: 3        # and the checkpoints of the 3 best periodic validations
   seed: 100000
 checkpoint_every: 50000
 reasons:
@@ -57,3 +63,22 @@ reasons:
     first full study: experiment 1's three candidates had 0 % validation success while
     its final policy had 100 %). The final policy is validated as a fourth candidate; the
     same validation rule then chooses.
+  env.action: >-
+    The paper's code, not its text: two outputs, throttle and brake, each mapped to
+    [0, 1], the larger applied. With the text's one value a policy that holds its speed
+    sits near 0, where symmetric noise brakes (8 m/s2) harder than it throttles
+    (3.5 m/s2), so the stochastic policy that training shapes drives slower than the
+    deterministic one that is validated and tested (issue 9's probes: deterministic
+    validations collided while training episodes succeeded).
+  exploration.schedule: >-
+    The paper's values on a line instead of steps: with steps, one seed's training
+    collapsed at the 1.5e6-step drop from 0.05 to 0.025 (a four-fold change in the scale
+    of the log-probability gradients; issue 9's probes).
+  validation.validated_k: >-
+    The paper validates every 100 episodes; those validated checkpoints are candidates
+    beside the top-3 by training return, whose deterministic policies validated at 0 %
+    in issue 9's probes.
+  leaders.cruise_speed: >-
+    The paper's code drove the vehicles ahead at 25 % of Town 2's 30 km/h (about
+    2.1 m/s); at the SPEC's 4 m/s the agents crawled 44-84 m behind, beyond the mask's
+    40 m, so perception could not matter (the calibration, README).

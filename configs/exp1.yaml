@@ -3,4 +3,3 @@
 base: base.yaml
 name: exp1
 scenario: 1
-seed: 1

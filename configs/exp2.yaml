@@ -3,4 +3,3 @@
 base: base.yaml
 name: exp2
 scenario: 2
-seed: 2

@@ -3,4 +3,3 @@
 base: base.yaml
 name: exp3
 scenario: 3
-seed: 3

@@ -64,3 +64,49 @@ def test_log_std_is_not_trained(tiny):
         assert any(not torch.equal(a, b) for a, b in zip(before, after, strict=True))
     finally:
         venv.close()
+
+
+def test_linear_std_is_set_per_rollout_and_optimizer_reset_clears_moments(tiny):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    configure_torch()
+    venv = DummyVecEnv([EnvFactory(tiny.env_config_dict(action="pedals"))])
+    try:
+        smooth = tiny.model_copy(update={"exploration": tiny.exploration.model_copy(
+            update={"schedule": "linear", "every": 256})})
+        model = make_model(smooth, venv, None)
+        assert model.action_space.shape == (2,)
+        obs = torch.as_tensor(venv.reset())
+        model.learn(128, callback=ExplorationSchedule(smooth.exploration))
+        # set at the start of the second 64-step rollout: 0.1 − 0.025·64/256
+        assert _sampled_std(model, obs) == pytest.approx(0.09375)
+        stepped = tiny.model_copy(update={"exploration": tiny.exploration.model_copy(
+            update={"reset_optimizer": True})})
+        model = make_model(stepped, venv, None)
+        schedule = ExplorationSchedule(stepped.exploration)
+        model.learn(64, callback=schedule)  # one rollout, 2 epochs × 2 minibatches
+        assert _adam_steps(model) == {4}
+        model.learn(1, callback=schedule, reset_num_timesteps=False)  # std drops at 64
+        assert _adam_steps(model) == {4}  # counted again from the reset, not 8
+    finally:
+        venv.close()
+
+
+def _adam_steps(model) -> set[int]:
+    return {int(state["step"]) for state in model.policy.optimizer.state.values()}
+
+
+def test_learning_rate_schedule_and_target_kl(tiny):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    configure_torch()
+    venv = DummyVecEnv([EnvFactory(tiny.env_config_dict())])
+    try:
+        config = tiny.model_copy(update={"ppo": tiny.ppo.model_copy(
+            update={"lr_schedule": "linear", "target_kl": 0.02})})
+        model = make_model(config, venv, None)
+        assert model.lr_schedule(1.0) == pytest.approx(1e-3)
+        assert model.lr_schedule(0.25) == pytest.approx(2.5e-4)
+        assert model.target_kl == 0.02
+    finally:
+        venv.close()

@@ -131,7 +131,10 @@ def test_experiment_config_validates_env_and_lists_deviations():
     # where the paper is silent, SB3's default is the reference
     assert rows["ppo.n_epochs"]["paper"] == "not stated (SB3 default 10)"
     assert rows["ppo.n_epochs"]["reason"] == "(no reason given in the config)"
-    assert "env.action" not in rows and not any(k.startswith("leaders.") for k in rows)
+    assert "env.action" not in rows
+    # the shipped route file's leaders cruise at 2.1 m/s, the SPEC decided 4 m/s
+    assert rows["leaders.cruise_speed"]["used"] == 2.1
+    assert not any(k.startswith("leaders.") and k != "leaders.cruise_speed" for k in rows)
 
 
 def test_scenario_deviations_come_from_the_effective_env_and_are_listed_once():
@@ -215,8 +218,9 @@ def test_experiment_files_share_one_base(tmp_path):
 
     configs = Path(__file__).resolve().parents[1] / "configs"
     loaded = [load_experiment(configs / f"exp{i}.yaml") for i in (1, 2, 3)]
-    assert [(e.name, e.scenario, e.seed) for e in loaded] == [("exp1", 1, 1), ("exp2", 2, 2),
-                                                              ("exp3", 3, 3)]
+    # one seed for all: seed s of configs/study-seeds.yaml is the default study at seed s
+    assert [(e.name, e.scenario, e.seed) for e in loaded] == [("exp1", 1, 1), ("exp2", 2, 1),
+                                                              ("exp3", 3, 1)]
     assert loaded[0].ppo == loaded[1].ppo == loaded[2].ppo
     assert loaded[0].ppo.learning_rate == 3e-4  # from base.yaml, not the model's default
     (tmp_path / "a.yaml").write_text("base: b.yaml\nname: x\nscenario: 1\n"
@@ -227,3 +231,45 @@ def test_experiment_files_share_one_base(tmp_path):
     (tmp_path / "b.yaml").write_text("base: a.yaml\n")
     with pytest.raises(UserError, match="loop"):
         load_experiment(tmp_path / "a.yaml")
+
+
+def test_a_run_folder_is_reused_only_for_the_same_config(tmp_path):
+    import yaml
+
+    from agent.training import check_same_config
+    from sumo_scenario.errors import UserError
+
+    config = ExperimentConfig(name="x", scenario=1).model_dump(mode="json")
+    check_same_config(tmp_path / "config.yaml", config)  # nothing saved yet: fine
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    check_same_config(tmp_path / "config.yaml", config)
+    changed = ExperimentConfig(name="x", scenario=1, env={"action": "pedals"}
+                               ).model_dump(mode="json")
+    with pytest.raises(UserError, match="another config") as err:
+        check_same_config(tmp_path / "config.yaml", changed)
+    assert err.value.key == "env.action"
+
+
+def test_blind_control_table_and_the_does_as_well_blind_statement():
+    import pandas as pd
+
+    from agent.report import perception_rows, perception_section
+
+    def rows(name, case, outcomes):
+        return [{"experiment": name, "case": case, "outcome": o} for o in outcomes]
+
+    table = pd.DataFrame(
+        rows("seer", "e", ["success"] * 10) + rows("seer", "blind", ["collision"] * 10)
+        + rows("numb", "e", ["success"] * 9 + ["collision"])
+        + rows("numb", "blind", ["success"] * 8 + ["collision"] * 2)
+        + rows("idm_true", "e", ["success"] * 10) + rows("idm_true", "blind", ["collision"] * 10)
+        + rows("untested", "e", ["success"] * 10))
+    by_name = {r["experiment"]: r for r in perception_rows(table)}
+    assert set(by_name) == {"seer", "numb", "idm_true"}  # no blind test: no row
+    assert by_name["seer"]["success_gain"] == 1.0 and by_name["seer"]["collision_gain"] == 1.0
+    assert by_name["numb"]["success_gain"] == pytest.approx(0.1)  # at the margin: as well
+    text = "\n".join(perception_section(table, ["seer", "numb"]))
+    assert "| seer | 100% | 0% | 0% | 100% | +100% |" in text
+    assert "**numb did as well blind" in text and "seer did" not in text
+    assert "idm_true did" not in text  # reference drivers are not agents
+    assert "was not run" in "\n".join(perception_section(table[table["case"] == "e"], ["x"]))

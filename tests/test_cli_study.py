@@ -34,9 +34,14 @@ def test_smoke_study_end_to_end(tmp_path):
     for hypothesis in ("H1", "H2", "H3", "H4", "H5", "H6"):
         assert f"| {hypothesis} |" in report
     episodes = pd.read_parquet(out / "test" / "episodes.parquet")
-    # (3 models + 2 reference drivers) × 6 cases × 2 episodes, plus scenario 4 for the
-    # informed model
-    assert len(episodes) == 5 * 6 * 2 + 2
+    # (3 models + 2 reference drivers) × 7 cases (a–e, MPC, blind) × 2 episodes, plus
+    # scenario 4 for the informed model
+    assert len(episodes) == 5 * 7 * 2 + 2
+    # the blind control's table comes first, one row per agent and driver
+    first = report.index("## The value of perception")
+    assert first < report.index("## What was run")
+    for name in ("exp1", "exp2", "exp3", "idm_true", "idm_mask"):
+        assert f"\n| {name} | " in report[first:report.index("## What was run")]
     assert {"idm_true", "idm_mask"} <= set(episodes["experiment"])
     assert set(episodes.groupby(["experiment", "case"]).size()) == {2}
     assert (out / "test" / "episodes.csv").is_file()
