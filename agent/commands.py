@@ -34,12 +34,18 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 def cmd_train(args: argparse.Namespace) -> int:
     from agent.config import load_experiment
+    from agent.tables import folder_lock
     from agent.training import train
 
     _setup_logging()
     config = load_experiment(args.config, _sets(args))
     out = Path(args.output) if args.output else Path("runs") / config.name
-    model = train(config, out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot create the output folder: {exc.strerror}", out) from None
+    with folder_lock(out):
+        model = train(config, out)
     print(f"trained {config.name}: {model}")
     return 0
 

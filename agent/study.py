@@ -21,9 +21,10 @@ import yaml
 
 from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.envs import START_METHOD
-from agent.tables import write_json, write_text
+from agent.tables import folder_lock, write_json, write_text
 from agent.testing import default_workers, plan, run_test
 from agent.training import Paths, train
+from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
 PACKAGES = ("pudrive", "eclipse-sumo", "libsumo", "sumolib", "gymnasium", "stable-baselines3",
@@ -71,11 +72,25 @@ def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Pat
 
 def run_study(config_path: Path, sets: dict[str, Any], argv: list[str]) -> Path:
     """Run (or resume) the whole study; returns the report's path."""
-    from agent.report import write_report
-
     study, experiments = load_study(config_path, sets)
     root = study.output
-    root.mkdir(parents=True, exist_ok=True)
+    _make_folder(root, config_path)
+    with folder_lock(root):
+        return _run_locked(study, experiments, root, argv)
+
+
+def _make_folder(root: Path, config_path: Path) -> None:
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot create the output folder {root}: {exc.strerror}",
+                        config_path, "output") from None
+
+
+def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: Path,
+                argv: list[str]) -> Path:
+    from agent.report import write_report
+
     save_run_info(root, study, experiments, argv)
     timings = {}
     started = time.perf_counter()

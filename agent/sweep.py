@@ -25,7 +25,7 @@ from pydantic import Field
 from agent.calibration import CriterionConfig
 from agent.config import deep_merge
 from agent.envs import START_METHOD
-from agent.tables import read_table, write_json, write_table, write_text
+from agent.tables import folder_lock, read_table, write_json, write_table, write_text
 from sumo_scenario.config import StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError
 
@@ -131,7 +131,17 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
     if not base.is_file():
         raise UserError("the base study config does not exist", path, "base")
     root = config.output
-    root.mkdir(parents=True, exist_ok=True)
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot create the output folder {root}: {exc.strerror}", path,
+                        "output") from None
+    with folder_lock(root):
+        return _sweep_locked(config, path, base, root, report_only)
+
+
+def _sweep_locked(config: SweepConfig, path: Path, base: Path, root: Path,
+                  report_only: bool) -> Path:
     jobs = []
     for i, point in enumerate(expand(config)):
         name = point_name(i, point)

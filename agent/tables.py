@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
+
+from sumo_scenario.errors import UserError
 
 
 def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
@@ -59,3 +62,29 @@ def read_table(stem: Path) -> pd.DataFrame:
 def with_suffix(stem: Path, suffix: str) -> Path:
     """``stem`` + ``suffix`` (dots in the stem are kept, unlike ``Path.with_suffix``)."""
     return stem.parent / f"{stem.name}{suffix}"
+
+
+@contextlib.contextmanager
+def folder_lock(folder: Path) -> Iterator[None]:
+    """Hold ``folder/.lock`` for the duration: a second run on the same output folder
+    stops at once (one line naming the process that holds it) instead of corrupting it."""
+    import fcntl
+
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / ".lock"
+    handle = path.open("a+", encoding="utf-8")
+    try:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.seek(0)
+            holder = handle.read().strip() or "another process"
+            raise UserError(f"in use by pudrive (pid {holder}); wait for it or stop it",
+                            folder) from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(f"{os.getpid()}\n")
+        handle.flush()
+        yield
+    finally:
+        handle.close()

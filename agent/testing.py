@@ -9,6 +9,9 @@ an interrupted test resumes where it stopped.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import hashlib
+import json
+import logging
 import multiprocessing as mp
 import os
 from dataclasses import dataclass
@@ -20,9 +23,11 @@ from tqdm import tqdm
 
 from agent.config import ExperimentConfig, TestConfig
 from agent.envs import START_METHOD
-from agent.tables import read_table, write_table
+from agent.tables import read_table, write_table, write_text
 from sumo_scenario.config import SCENARIOS
+from sumo_scenario.errors import UserError
 
+log = logging.getLogger("pudrive")
 CHUNK = 10  # episodes per job
 SCENARIO4 = "s4"  # correct perception, zeros as information (scenario 4)
 DRIVER = "driver:"  # a job's model that is a reference driver, not a file
@@ -87,7 +92,13 @@ def load_policy(model: str, action: str = "signed"):
 
     from agent.evaluation import model_policy
 
-    return model_policy(PPO.load(model, device="cpu"))
+    try:
+        loaded = PPO.load(model, device="cpu")
+    except Exception as exc:  # a truncated, corrupted or foreign zip: many error types
+        raise UserError(f"not a readable model ({type(exc).__name__}: "
+                        f"{str(exc).splitlines()[0] if str(exc) else ''}); train it "
+                        "again (delete the file)", model) from None
+    return model_policy(loaded)
 
 
 def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
@@ -116,26 +127,71 @@ def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     return rows, traces
 
 
+def file_digest(path: Path) -> str:
+    """SHA-256 of a file's bytes."""
+    digest = hashlib.sha256()
+    with path.open("rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def job_key(job: TestJob, digests: dict[str, str]) -> str:
+    """What produced a chunk: the model file's hash (or the driver's name), the env
+    config, the seeds and the traces kept. A saved chunk is reused only under its key."""
+    model = job.model if job.model.startswith(DRIVER) else digests[job.model]
+    text = json.dumps({"model": model, "env_config": job.env_config, "seeds": job.seeds,
+                       "traces": job.traces}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _saved(parts: Path, job: TestJob, key: str) -> bool:
+    marker = parts / f"{job.stem}.key"
+    return ((parts / f"{job.stem}.parquet").is_file() and marker.is_file()
+            and marker.read_text(encoding="utf-8").strip() == key)
+
+
 def run_test(jobs: list[TestJob], folder: Path, workers: int) -> pd.DataFrame:
-    """Run the jobs not yet saved under ``folder/parts``; gather all into one table."""
+    """Run the jobs not yet saved under ``folder/parts`` by what now produces them (see
+    :func:`job_key`); gather all into one table."""
     parts = folder / "parts"
-    todo = [j for j in jobs if not (parts / f"{j.stem}.parquet").is_file()]
+    digests = {m: file_digest(Path(m)) for m in {j.model for j in jobs}
+               if not m.startswith(DRIVER) and Path(m).is_file()}
+    missing = sorted({j.model for j in jobs} - set(digests) - {j.model for j in jobs
+                                                                if j.model.startswith(DRIVER)})
+    if missing:
+        raise UserError("no trained model; run `pudrive study` first", missing[0])
+    keys = {j.stem: job_key(j, digests) for j in jobs}
+    todo = [j for j in jobs if not _saved(parts, j, keys[j.stem])]
+    stale = [j for j in todo if (parts / f"{j.stem}.parquet").is_file()]
+    if stale:
+        log.warning("test: %d saved chunk(s) were produced by another model or config; "
+                    "running them again", len(stale))
     total = sum(len(j.seeds) for j in jobs)
     done = total - sum(len(j.seeds) for j in todo)
     bar = tqdm(total=total, initial=done, desc="test", unit="episode", dynamic_ncols=True)
-    if todo:
-        context = mp.get_context(START_METHOD)
-        with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context) as pool:
-            futures = {pool.submit(run_job, job): job for job in todo}
-            for future in cf.as_completed(futures):
-                job = futures[future]
-                rows, traces = future.result()
-                if traces:
-                    write_table(traces, parts / f"{job.stem}.traces")
-                write_table(rows, parts / job.stem)
-                bar.update(len(job.seeds))
-    bar.close()
+    try:
+        if todo:
+            _run_jobs(todo, parts, keys, workers, bar)
+    finally:
+        bar.close()  # before any error line
     return gather(jobs, folder)
+
+
+def _run_jobs(todo: list[TestJob], parts: Path, keys: dict[str, str], workers: int,
+              bar: tqdm) -> None:
+    """Run chunks in worker processes, saving each with its key as it finishes."""
+    context = mp.get_context(START_METHOD)
+    with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context) as pool:
+        futures = {pool.submit(run_job, job): job for job in todo}
+        for future in cf.as_completed(futures):
+            job = futures[future]
+            rows, traces = future.result()
+            if traces:
+                write_table(traces, parts / f"{job.stem}.traces")
+            write_table(rows, parts / job.stem)
+            write_text(parts / f"{job.stem}.key", keys[job.stem] + "\n")
+            bar.update(len(job.seeds))
 
 
 def gather(jobs: list[TestJob], folder: Path) -> pd.DataFrame:

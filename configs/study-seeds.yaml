@@ -1,6 +1,8 @@
-# The paper's study over 5 seeds per experiment (each seed a full study run), for a
-# sweep executor: pudrive sweep configs/study-seeds.yaml --executor ray --address ...
-# On one 2-core machine this is about five times the single study's runtime.
+# The paper's study over 5 seeds (each seed a full study run; every experiment of a point
+# trains with that seed, so point seed=1 is the default study), for a sweep executor:
+# pudrive sweep configs/study-seeds.yaml [--executor ray --address ...]
+# On one 2-core machine a point takes about as long as the default study. The report
+# gives H1-H6 across seeds and the calibration criterion over experiment 1's seeds.
 output: runs/study-seeds
 base: study.yaml
 grid:
@@ -8,3 +10,10 @@ grid:
 executor: local
 workers: 0
 retries: 1
+criterion:          # agent/calibration.py; issue 9's thresholds
+  experiment: exp1
+  case: e
+  reference: idm_true
+  min_success: 0.8
+  min_reach: 0.9
+  min_speed_ratio: 0.85

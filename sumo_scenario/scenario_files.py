@@ -7,6 +7,7 @@ braking profile as ``brake.*`` parameters (see :class:`BrakingProfile`).
 
 from __future__ import annotations
 
+import itertools
 import subprocess
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, fields
@@ -194,9 +195,49 @@ def check_files(paths: list[Path], net: Path | None = None) -> list[str]:
             if not any(s.role == "ego" for s in specs):
                 raise UserError("no vehicle with role 'ego' (id 'ego' or "
                                 "<param key=\"role\" value=\"ego\"/>)", path)
+            close = check_start_gaps(path)
             dry_run(net, (path,))
             lines.append(f"{path}: ok ({_describe(specs)})")
+            lines += [f"{path}: warning: {text}" for text in close]
     return lines
+
+
+#: [m] a start gap below this may close under the env's default ±2 m start-gap jitter.
+CLOSE_GAP = 2.0
+
+
+def check_start_gaps(path: Path) -> list[str]:
+    """Bumper-to-bumper gaps of the vehicles that depart at time 0 on the same edge and
+    lane, from their ``departPos`` (the front bumper) and their type's length.
+
+    :raises UserError: when two of them overlap (one's rear behind the next one's front)
+    :return: a warning per gap shorter than :data:`CLOSE_GAP`
+    """
+    root = _parse_xml(path)
+    lengths = {t.get("id"): _float_or_none(t.get("length")) or 5.0 for t in root.iter("vType")}
+    first_edge = {r.get("id"): (r.get("edges") or "").split(" ")[0] for r in root.iter("route")}
+    lanes: dict[tuple[str, str], list[tuple[float, float, str]]] = {}
+    for node in root.iter("vehicle"):
+        front = _float_or_none(node.get("departPos"))
+        if _float_or_none(node.get("depart")) != 0.0 or front is None:
+            continue
+        edge = first_edge.get(node.get("route"), node.get("route") or "")
+        length = lengths.get(node.get("type"), 5.0)
+        lanes.setdefault((edge, node.get("departLane", "first")), []).append(
+            (front, length, node.get("id", "?")))
+    warnings = []
+    for (edge, lane), cars in lanes.items():
+        cars.sort()
+        for (front, _, behind), (next_front, next_length, ahead) in itertools.pairwise(cars):
+            gap = next_front - next_length - front
+            where = f"edge {edge} lane {lane}: {behind} → {ahead}"
+            if gap < 0:
+                raise UserError(f"start positions overlap by {-gap:.1f} m ({ahead}'s rear "
+                                f"is behind {behind}'s front)", path, where)
+            if gap < CLOSE_GAP:
+                warnings.append(f"{where}: start gap {gap:.1f} m < {CLOSE_GAP:.0f} m, the "
+                                "start-gap jitter may close it")
+    return warnings
 
 
 def _describe(specs: tuple[VehicleSpec, ...] | list[VehicleSpec]) -> str:

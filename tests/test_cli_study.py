@@ -78,7 +78,7 @@ def tiny_study(folder: Path, output: Path) -> Path:
         "  n_envs: 2\n"
         "  ppo: {n_steps: 128, batch_size: 64, n_epochs: 2}\n"
         "  validation: {every_episodes: 1, episodes: 1}\n"
-        "  env: {limits: {t_max: 600, t_bound: 200}}\n")
+        "  env: {limits: {t_max: 600, t_bound: 100}}\n")
     return path
 
 
@@ -90,11 +90,26 @@ def test_same_seed_same_training_and_test_tables(tmp_path):
         runs.append(tmp_path / name)
     first, second = (pd.read_parquet(r / "exp3" / "train_episodes.parquet") for r in runs)
     assert len(first) > 2
-    pd.testing.assert_frame_equal(first, second)
+    pd.testing.assert_frame_equal(first, second, check_exact=True)
     pd.testing.assert_frame_equal(pd.read_parquet(runs[0] / "test" / "episodes.parquet"),
-                                  pd.read_parquet(runs[1] / "test" / "episodes.parquet"))
+                                  pd.read_parquet(runs[1] / "test" / "episodes.parquet"),
+                                  check_exact=True)
     assert (runs[0] / "report.md").read_text().replace(str(runs[0]), "") == \
         (runs[1] / "report.md").read_text().replace(str(runs[1]), "")
+    # a saved test chunk is reused only for the model file that produced it
+    model = runs[0] / "exp3" / "model.zip"
+    with model.open("ab") as handle:
+        handle.write(b"\0")  # other bytes, the same policy
+    again = pudrive("test", str(runs[0]))
+    assert again.returncode == 0 and "running them again" in again.stderr, again.stderr
+    pd.testing.assert_frame_equal(pd.read_parquet(runs[0] / "test" / "episodes.parquet"),
+                                  pd.read_parquet(runs[1] / "test" / "episodes.parquet"),
+                                  check_exact=True)
+    model.write_bytes(model.read_bytes()[:1000])  # truncated
+    broken = pudrive("test", str(runs[0]))
+    assert broken.returncode == 2
+    last = broken.stderr.strip().splitlines()[-1]
+    assert last.startswith("pudrive: error: ") and f"{model}: not a readable model" in last
 
 
 def test_killed_training_resumes_from_its_checkpoint(tmp_path):
@@ -145,3 +160,39 @@ def test_missing_study_config_and_bad_set(tmp_path):
     done = pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", "test.episodes=-3",
                    timeout=120)
     assert done.returncode == 2 and "test.episodes" in done.stderr
+
+
+def test_a_second_run_on_the_same_folder_stops_at_once(tmp_path):
+    out = tmp_path / "run"
+    config = tiny_study(tmp_path, out)
+    first = subprocess.Popen([sys.executable, "-m", "agent.cli", "study", str(config)],
+                             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             start_new_session=True)
+    try:
+        lock = out / ".lock"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not (lock.is_file() and lock.read_text()):
+            time.sleep(0.1)
+        second = pudrive("study", str(config), timeout=120)
+        assert second.returncode == 2
+        lines = second.stderr.strip().splitlines()
+        assert len(lines) == 1, second.stderr
+        assert f"{out}: in use by pudrive (pid {first.pid})" in lines[0]
+    finally:
+        os.killpg(first.pid, signal.SIGKILL)
+        first.wait()
+    # the killed run's lock went with it: the same command resumes
+    again = pudrive("study", str(config))
+    assert again.returncode == 0, again.stderr[-2000:]
+
+
+@pytest.mark.parametrize("command", ["study", "sweep", "train"])
+def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path, command):
+    config = {"study": CONFIGS / "smoke.yaml", "sweep": CONFIGS / "study-seeds.yaml",
+              "train": CONFIGS / "exp1.yaml"}[command]
+    where = ["--output", "/proc/x/y"] if command == "train" else ["--set", "output=/proc/x/y"]
+    done = pudrive(command, str(config), *where, timeout=120)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "/proc/x/y" in lines[0] and "cannot create" in lines[0], \
+        done.stderr

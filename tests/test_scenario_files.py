@@ -85,3 +85,27 @@ def test_env_with_route_file_without_ego(tmp_path, make_env):
     routes = write_routes(tmp_path / "noego.rou.xml", [vehicle("car", 50.0)])
     with pytest.raises(UserError, match="exactly one vehicle must have role 'ego'"):
         make_env(env_config(routes))
+
+
+def test_check_reports_overlapping_and_close_start_positions(tmp_path):
+    # the conftest's cars are 4.8 m long; departPos is the front bumper
+    overlap = write_routes(tmp_path / "overlap.rou.xml", [
+        vehicle("ego", 30.0, "ego", vtype="ego_car"),
+        vehicle("f1", 33.0, "leader"),                      # rear at 28.2 < ego front 30
+        vehicle("onc", 33.0, edge="oncoming_road"),         # another lane: no conflict
+    ])
+    done = cli("scenario", "check", str(overlap))
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1
+    assert "overlap.rou.xml" in lines[0] and "ego → f1" in lines[0]
+    assert "overlap by 1.8 m" in lines[0]
+    close = write_routes(tmp_path / "close.rou.xml", [
+        vehicle("b", 24.0, "follower"),                     # gap to the ego 30 − 4.8 − 24 = 1.2
+        vehicle("ego", 30.0, "ego", vtype="ego_car"),
+        vehicle("f1", 44.8, "leader"),                      # gap 10 m: fine
+    ])
+    done = cli("scenario", "check", str(close))
+    assert done.returncode == 0, done.stderr
+    warnings = [ln for ln in done.stdout.splitlines() if "warning" in ln]
+    assert len(warnings) == 1 and "b → ego: start gap 1.2 m" in warnings[0]
