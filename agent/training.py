@@ -41,13 +41,18 @@ class Paths:
         self.root = root
         self.config = root / "config.yaml"
         self.tensorboard = root / "tensorboard"
-        self.checkpoint = root / "checkpoints" / "latest.zip"
-        self.state = root / "checkpoints" / "state.json"
+        self.checkpoints = root / "checkpoints"
+        #: The bookkeeping of the last checkpoint; it names its model file.
+        self.state = self.checkpoints / "state.json"
         self.top = root / "top"
         self.train_episodes = root / "train_episodes"
         self.validation = root / "validation"
         self.model = root / "model.zip"
         self.selection = root / "selection.json"
+
+    def checkpoint(self, generation: int) -> Path:
+        """The resumable model of checkpoint number ``generation``."""
+        return self.checkpoints / f"model-{generation:05d}.zip"
 
     @property
     def done(self) -> bool:
@@ -70,6 +75,7 @@ class TrainingMonitor(BaseCallback):
         self.top = [Candidate(**c) for c in state.get("top", [])]
         self.validated_top = [Candidate(**c) for c in state.get("validated_top", [])]
         self.lost_episodes = state.get("lost_episodes", 0)
+        self.generation = state.get("generation", 0)
         self.position = position
         self._next_checkpoint = 0
         self._bar: tqdm | None = None
@@ -144,13 +150,12 @@ class TrainingMonitor(BaseCallback):
         self._store(candidate, dropped)
 
     def _store(self, candidate: Candidate, dropped: Candidate | None) -> None:
-        """Save the current policy as ``candidate`` and delete the one that dropped out."""
+        """Save the current policy as ``candidate`` (the one that dropped out is deleted at
+        the next checkpoint, once no saved state refers to it)."""
         if dropped is candidate:
             return
         state = {k: v.clone() for k, v in self.model.policy.state_dict().items()}
         atomic_write(Path(candidate.path), lambda tmp: torch.save(state, tmp))
-        if dropped is not None:
-            Path(dropped.path).unlink(missing_ok=True)
 
     def _validate(self, episode: int) -> None:
         result = self.validator.validate(self.model.policy, validation_seeds(self.config))
@@ -168,10 +173,25 @@ class TrainingMonitor(BaseCallback):
                 "timesteps": self.num_timesteps}
 
     def save_checkpoint(self) -> None:
-        """The model (with optimizer), then the bookkeeping that refers to it."""
-        save_model(self.model, self.paths.checkpoint)
+        """The model (with optimizer) under a new generation number, then the bookkeeping
+        that names it, then the files no checkpoint refers to any more: a kill at any
+        moment leaves a state and the model it names."""
+        self.generation += 1
+        model = self.paths.checkpoint(self.generation)
+        save_model(self.model, model)
         self.write_tables()
-        write_json(self.paths.state, self.state())
+        write_json(self.paths.state, {**self.state(), "generation": self.generation,
+                                      "model": model.name})
+        self._remove_unreferenced(model)
+
+    def _remove_unreferenced(self, model: Path) -> None:
+        for old in self.paths.checkpoints.glob("*.zip"):
+            if old != model:
+                old.unlink(missing_ok=True)
+        kept = {Path(c.path).name for c in (*self.top, *self.validated_top)}
+        for candidate in self.paths.top.glob("*.pt"):
+            if candidate.name not in kept:
+                candidate.unlink(missing_ok=True)
 
     def write_tables(self) -> None:
         if self.episodes:
@@ -256,10 +276,14 @@ def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
 
 def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | None]:
     """A resumed model and its bookkeeping, or a fresh model and None."""
-    if paths.checkpoint.is_file() and paths.state.is_file():
+    if paths.state.is_file():
         state = read_json(paths.state)
-        model = DeferredValuePPO.load(paths.checkpoint, env=venv, device="cpu",
-                         tensorboard_log=str(paths.tensorboard))
+        checkpoint = paths.checkpoints / state.get("model", "latest.zip")  # older folders
+        if not checkpoint.is_file():
+            raise UserError(f"names the model {checkpoint.name}, which is missing; delete "
+                            "the checkpoints folder to start this training again", paths.state)
+        model = DeferredValuePPO.load(checkpoint, env=venv, device="cpu",
+                                      tensorboard_log=str(paths.tensorboard))
         freeze_std(model)
         log.info("%s: resuming at step %d", config.name, model.num_timesteps)
         return model, state

@@ -67,6 +67,12 @@ def test_smoke_study_end_to_end(tmp_path):
     assert again.returncode == 0 and "already trained" in again.stderr
 
 
+def read_state(out: Path) -> dict:
+    import json
+
+    return json.loads((out / "checkpoints" / "state.json").read_text())
+
+
 def tiny_study(folder: Path, output: Path) -> Path:
     path = folder / "tiny.yaml"
     path.write_text(
@@ -129,6 +135,9 @@ def test_killed_training_resumes_from_its_checkpoint(tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not (out / "model.zip").exists()
+    # as if killed while writing the next checkpoint's model, before its state: the
+    # state still names its own model, so the half-written one is ignored and removed
+    (out / "checkpoints" / "model-99999.zip").write_bytes(b"half a zip")
     done = pudrive(*args)
     assert done.returncode == 0, done.stderr[-3000:]
     assert "resuming at step" in done.stderr
@@ -136,6 +145,8 @@ def test_killed_training_resumes_from_its_checkpoint(tmp_path):
     episodes = pd.read_parquet(out / "train_episodes.parquet")
     assert list(episodes["episode"]) == list(range(1, len(episodes) + 1))
     assert episodes["timesteps"].is_monotonic_increasing
+    assert [p.name for p in (out / "checkpoints").glob("*.zip")] == [
+        read_state(out)["model"]]
 
 
 @pytest.mark.parametrize(("content", "expected"), [
