@@ -51,7 +51,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_test(args: argparse.Namespace) -> int:
-    from agent.study import load_resolved
+    from agent.run_folder import load_resolved
     from agent.testing import default_workers, plan, run_test
     from agent.training import Paths
 
@@ -90,7 +90,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_watch(args: argparse.Namespace) -> int:
-    from agent.study import load_resolved
+    from agent.run_folder import load_resolved
     from agent.watch import watch
 
     root = _run_dir(args.run_dir)

@@ -13,7 +13,7 @@ import pandas as pd
 from agent import figures, hypotheses
 from agent.config import deviations
 from agent.figures import CASE_LABELS, CASE_ORDER
-from agent.study import load_resolved
+from agent.run_folder import load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
 from agent.training import FINAL, Paths
 

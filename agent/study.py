@@ -113,12 +113,3 @@ def summary(root: Path, episodes, report: Path) -> str:
     lines = [f"study finished: {root}", "success rate by experiment and case:",
              table.to_string(float_format=lambda v: f"{v:.0%}"), f"report: {report}"]
     return "\n".join(lines)
-
-
-def load_resolved(root: Path) -> tuple[StudyConfig, list[ExperimentConfig]]:
-    """The study and experiments as saved in a run folder."""
-    data = yaml.safe_load((root / "config.yaml").read_text(encoding="utf-8"))
-    study = StudyConfig.model_validate(data["study"])
-    experiments = [ExperimentConfig.model_validate(e) for e in data["experiments"].values()]
-    return study, experiments
-

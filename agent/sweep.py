@@ -279,8 +279,8 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
                   results: list[dict[str, Any]]) -> list[str]:
     """Statistics over seeds, when the sweep varies the seed and nothing else."""
     from agent import figures
+    from agent.run_folder import load_resolved
     from agent.seed_stats import evaluate_seeds, verdict_table
-    from agent.study import load_resolved
 
     varied = {k for *_, point in jobs for k in point}
     if varied != {"seed"} or table["value:seed"].nunique() < 2:

@@ -207,3 +207,16 @@ def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path, command):
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "/proc/x/y" in lines[0] and "cannot create" in lines[0], \
         done.stderr
+
+
+@pytest.mark.parametrize("command", ["report", "test"])
+def test_a_run_folder_of_another_version_is_one_line(tmp_path, command):
+    run = tmp_path / "old"
+    (run / "test").mkdir(parents=True)
+    (run / "test" / "episodes.parquet").write_bytes(b"")
+    (run / "config.yaml").write_text("experiments: {}\n")  # no study section
+    done = pudrive(command, str(run), timeout=120)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"{run / 'config.yaml'}: not a run folder of this version" \
+        in lines[0], done.stderr
