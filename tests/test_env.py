@@ -111,6 +111,13 @@ def test_replayed_mpc_schedule_gives_the_same_episode(make_env):
         MpcSchedule.from_records(schedule).case_at(i["step"]) for i in info_a]
     obs_b, rew_b, *_ = run(env, gap_keeper, seed=21, options={"mpc_schedule": schedule})
     assert rew_a == rew_b and all(np.array_equal(x, y) for x, y in zip(obs_a, obs_b, strict=True))
+    # on another seed, whose own schedule differs, the replayed schedule is the one in force
+    *_, own, _, _ = run(env, gap_keeper, seed=22)
+    assert own[0]["mpc_schedule"] != schedule
+    *_, replayed, _, _ = run(env, gap_keeper, seed=22, options={"mpc_schedule": schedule})
+    assert replayed[0]["mpc_schedule"] == schedule
+    assert [i["case"] for i in replayed] == [
+        MpcSchedule.from_records(schedule).case_at(i["step"]) for i in replayed]
     other = [(0, 7500, "c")]
     *_, info_c, _, _ = run(env, gap_keeper, seed=21, options={"mpc_schedule": other})
     assert {i["case"] for i in info_c} == {"c"}
@@ -148,14 +155,16 @@ def test_subprocess_vector_env(method):
 
     if method not in mp.get_all_start_methods():
         pytest.skip(f"{method} unavailable")
-    vec = SubprocVecEnv([_make_env_fn(s) for s in (1, 2)], start_method=method)
+    vec = SubprocVecEnv([_make_env_fn(s) for s in (3, 4)], start_method=method)
     try:
+        assert [c.scenario for c in vec.get_attr("config")] == [3, 4]
         vec.seed(7)
         obs = vec.reset()
         assert obs.shape == (2, 110)
         for _ in range(5):
             obs, _, _, infos = vec.step(np.ones((2, 1), dtype=np.float32))
         assert obs.shape == (2, 110) and len(infos) == 2
+        assert infos[1]["case"] == "e" and not obs[1, 106:].any()  # scenario 4: zeros
     finally:
         vec.close()
 
@@ -171,7 +180,7 @@ class _EnvFactory:
     def __call__(self):
         import sumo_scenario  # registers the id in the child
 
-        return gym.make(sumo_scenario.ENV_ID, scenario=3)
+        return gym.make(sumo_scenario.ENV_ID, scenario=self.scenario)
 
 
 def test_config_errors_are_one_line(make_env):

@@ -131,3 +131,29 @@ def test_blind_is_a_fixed_case_not_an_mpc_case():
 
     with pytest.raises(ValueError):
         EnvConfig.model_validate({"perception": "mpc", "mpc": {"cases": ["a", "blind"]}})
+
+
+def test_rear_cases_hide_every_rear_vehicle():
+    # ego, two rear vehicles, one ahead, one rear vehicle in the other lane
+    in_lane = np.array([True, True, True, True, False])
+    offset = np.array([0.0, -6.0, -15.0, 12.0, -6.0])
+    assert invisible("b", in_lane, offset, 0).tolist() == [False, True, True, False, False]
+    assert invisible("d", in_lane, offset, 0).tolist() == [False, True, True, True, False]
+    assert invisible("a", in_lane, offset, 0).tolist() == [False, False, False, True, False]
+
+
+def test_mpc_switches_case_mid_episode(make_env, crowded):
+    schedule = [(0, 2, "e"), (2, 2, "a"), (4, 2, "c"), (6, 7494, "b")]
+    env = make_env(env_config(crowded, perception="mpc", uncertainty_info=True))
+    obs, info = env.reset(seed=3, options={"mpc_schedule": schedule})
+    seen = []
+    for step in range(8):
+        case = info["case"]
+        assert case == MpcSchedule.from_records(schedule).case_at(step)
+        mask = obs[:100].reshape(25, 4)
+        for vid, ahead in PLACES.items():
+            assert drawn(mask, ahead) == (vid not in HIDDEN[case]), f"{vid} at step {step}"
+        np.testing.assert_array_equal(obs[106:], one_hot(case))
+        seen.append(case)
+        obs, _, _, _, info = env.step(np.zeros(1))
+    assert seen == ["e", "e", "a", "a", "c", "c", "b", "b"]
