@@ -93,27 +93,51 @@ def test_ghost_adds_a_car_in_the_ego_lane(make_env, lane):
     assert vehicle_rows(obs) == expected
 
 
-def test_position_error_moves_ego_lane_vehicles_only(make_env, lane):
-    env = make_env(env_config(lane, perception="p", failures={"position_error": 6.0}))
-    moved = set()
-    for seed in range(4):
+@pytest.fixture
+def two_lanes(tmp_path):
+    """The ego, f1 20 m ahead, and a parked car in the opposite lane 15 m ahead."""
+    return write_routes(tmp_path / "two.rou.xml", [
+        vehicle("ego", EGO_FRONT, "ego", vtype="ego_car"),
+        vehicle("f1", front_for(20.0), "leader"),
+        vehicle("onc", 1000.0 - (EGO_FRONT - 2.4 + 15.0 - 2.4), edge="oncoming_road"),
+    ])
+
+
+def column_rows(obs: np.ndarray, col: int) -> set[int]:
+    return {int(r) for r in np.flatnonzero(obs[:100].reshape(25, 4)[:, col] == VEHICLE)}
+
+
+def test_position_error_moves_ego_lane_vehicles_only(make_env, two_lanes):
+    error = 6.0  # [m]: at most 3 cells of 2 m either way
+    env = make_env(env_config(two_lanes, perception="p", failures={"position_error": error}))
+    true_f1, true_onc = set(rows_covering(20.0)), set(rows_covering(15.0))
+    shifts = set()
+    for seed in range(6):
         obs, _ = env.reset(seed=seed)
-        rows = vehicle_rows(obs)
-        assert set(rows_covering(0.0)) <= rows  # the ego stays where it is
-        moved.add(tuple(sorted(rows - set(rows_covering(0.0)))))
-    true_rows = tuple(rows_covering(20.0))
-    assert len(moved) > 1 and any(rows != true_rows for rows in moved)
+        assert column_rows(obs, 0) == true_onc  # the other lane's car is never moved
+        f1 = column_rows(obs, 2) - set(rows_covering(0.0))  # the ego stays where it is
+        assert set(rows_covering(0.0)) <= column_rows(obs, 2)
+        # rows count down the road: a shift of s metres moves f1 by about s / 2 rows
+        shift = 2.0 * (min(true_f1) - min(f1))
+        assert abs(shift) <= error + 2.0 and len(f1) in (2, 3)  # a 4.8 m car, 2 m cells
+        shifts.add(shift)
+    assert len(shifts) > 2  # drawn per episode, not a fixed offset
 
 
 def test_dropout_turns_cells_into_road(make_env, lane):
-    env = make_env(env_config(lane, perception="x", failures={"dropout_rate": 0.5}))
-    obs, _ = env.reset(seed=0)
-    mask = obs[:100].reshape(25, 4)
-    assert (mask[:, 3] == ROAD).sum() > 5  # sidewalk cells turned to road
-    assert (mask == VEHICLE).sum() < 2 * 3  # some vehicle cells dropped
+    rate = 0.5
+    correct = make_env(env_config(lane, perception="e"))
+    true_mask = correct.reset(seed=0)[0][:100]
+    correct.close()
+    env = make_env(env_config(lane, perception="x", failures={"dropout_rate": rate}))
+    mask = env.reset(seed=0)[0][:100]
+    changed = mask != true_mask
+    assert (mask[changed] == ROAD).all()  # a dropped cell becomes road, nothing else
+    droppable = int((true_mask != ROAD).sum())
+    assert binomial_ok(int(changed.sum()), droppable, rate)  # about half of them
     env.close()
     none = make_env(env_config(lane, perception="x", failures={"dropout_rate": 0.0}))
-    assert not (none.reset(seed=0)[0][:100].reshape(25, 4)[:, 3] == ROAD).any()
+    np.testing.assert_array_equal(none.reset(seed=0)[0][:100], true_mask)
 
 
 def test_failure_cases_in_mpc_need_an_entry():
