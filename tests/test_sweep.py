@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
 import secrets
 import shutil
+import signal
 import socket
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pandas as pd
@@ -48,22 +52,53 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def _listening(port: int) -> bool:
+    with socket.socket() as s:
+        return s.connect_ex(("127.0.0.1", port)) == 0
+
+
 @pytest.fixture
 def ray_cluster(tmp_path, monkeypatch):
-    """A local Ray head on loopback; Ray ≥ 2.61 wants an auth token: a fresh one here,
-    shared with the pudrive client through RAY_AUTH_TOKEN_PATH."""
+    """A local Ray head on loopback, in its own process group (``ray start --block``), so
+    that only this head is stopped afterwards, never another Ray on the host. Ray ≥ 2.61
+    wants an auth token: a fresh one, shared with the client via RAY_AUTH_TOKEN_PATH. A
+    port taken between choosing it and Ray binding it is retried with another."""
     token = tmp_path / "ray_auth_token"
     token.write_text(secrets.token_hex(32))
     monkeypatch.setenv("RAY_AUTH_TOKEN_PATH", str(token))
     ray_bin = Path(sys.executable).parent / "ray"
-    port = free_port()
-    subprocess.run([str(ray_bin), "start", "--head", "--num-cpus", "2", "--port", str(port),
-                    "--include-dashboard", "false", "--disable-usage-stats"],
-                   check=True, capture_output=True, timeout=180)
+    for _ in range(3):
+        port = free_port()
+        head = subprocess.Popen(
+            [str(ray_bin), "start", "--head", "--block", "--num-cpus", "2", "--port",
+             str(port), "--node-ip-address", "127.0.0.1", "--include-dashboard", "false",
+             "--disable-usage-stats"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        deadline = time.monotonic() + 180
+        while head.poll() is None and not _listening(port) and time.monotonic() < deadline:
+            time.sleep(0.5)
+        if head.poll() is None and _listening(port):
+            break
+        _stop(head)
+    else:
+        pytest.fail("could not start a Ray head on loopback")
     try:
         yield f"127.0.0.1:{port}"
     finally:
-        subprocess.run([str(ray_bin), "stop", "--force"], capture_output=True, timeout=120)
+        _stop(head)
+
+
+def _stop(head: subprocess.Popen) -> None:
+    """Stop the head and every process of its group (the GCS, raylet, workers)."""
+    if head.poll() is None:
+        os.killpg(head.pid, signal.SIGTERM)
+        try:
+            head.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            os.killpg(head.pid, signal.SIGKILL)
+            head.wait()
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(head.pid, signal.SIGKILL)  # anything of the group still left
 
 
 def test_local_and_ray_executors_give_the_same_tables(tmp_path, ray_cluster):
