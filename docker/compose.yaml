@@ -16,10 +16,14 @@ services:
     <<: *pudrive
     command: ["study", "configs/smoke.yaml", "--set", "output=/runs/smoke"]
   tests:
+    # The README's test command inside the image (torch and the project are installed
+    # already): the test extra (pytest, ruff, hadolint, Ray), then pytest, with the
+    # tests and the docker folder (which a test reads) mounted.
     <<: *pudrive
     volumes:
       - ../tests:/opt/pudrive/tests:ro
-    entrypoint: ["sh", "-c", ".venv/bin/pip install -q pytest && .venv/bin/python -m pytest -q"]
+      - ../docker:/opt/pudrive/docker:ro
+    entrypoint: ["sh", "-c", ".venv/bin/pip install -e '.[test]' && .venv/bin/python -m pytest"]
   sweep:
     <<: *pudrive
     command: ["sweep", "configs/sweep.yaml", "--set", "output=/runs/sweep"]

@@ -48,3 +48,26 @@ def test_readme_docker_section_builds_this_dockerfile():
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     assert "docker build -f docker/Dockerfile" in text
     assert "../shared/tools/podman-build" in text
+
+
+def readme_test_command() -> list[str]:
+    """The README's test line, split at ``&&``."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    line = next(ln for ln in text.splitlines()
+                if "pytest" in ln and ln.startswith("python3 -m venv"))
+    return [part.strip() for part in line.split("&&")]
+
+
+def test_compose_tests_service_runs_the_readme_test_command():
+    import yaml
+
+    compose = yaml.safe_load((ROOT / "docker" / "compose.yaml").read_text(encoding="utf-8"))
+    service = compose["services"]["tests"]
+    shell, flag, script = service["entrypoint"]
+    assert (shell, flag) == ("sh", "-c")
+    _, install, run = readme_test_command()
+    # the image has its venv and torch already: the same install less the torch pin
+    assert [part.strip() for part in script.split("&&")] == [
+        " ".join(w for w in install.split() if not w.startswith("torch==")), run]
+    mounts = {m.split(":")[1] for m in service["volumes"]}
+    assert {"/opt/pudrive/tests", "/opt/pudrive/docker"} <= mounts
