@@ -113,7 +113,7 @@ def test_local_and_ray_executors_give_the_same_tables(tmp_path, ray_cluster):
     b = pd.read_parquet(remote / "episodes.parquet")
     # 2 points × (1 model + 2 reference drivers) × 2 cases × 1 episode
     assert len(a) == 2 * 3 * 2 and set(a["value:seed"]) == {"1", "2"}
-    pd.testing.assert_frame_equal(a, b)
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
     assert (local / "figures" / "success_by_point.png").is_file()
     report = (local / "report.md").read_text()
     assert "p000__seed-1" in report
