@@ -7,6 +7,7 @@ and, when done, the chosen ``model.zip`` with ``selection.json``.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import sys
@@ -256,7 +257,8 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
 
 
 def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
-    """Refuse to resume or reuse a run folder whose training had another config."""
+    """Refuse to resume or reuse a run folder whose training had another config (a key
+    the saved config lacks, added to the models since, counts at its default)."""
     import yaml
 
     if not path.is_file():
@@ -265,6 +267,8 @@ def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
         saved = yaml.safe_load(path.read_text(encoding="utf-8"))
     except yaml.YAMLError:
         raise UserError("unreadable saved config; delete the run folder", path) from None
+    with contextlib.suppress(ValueError, TypeError):  # keys added since: their defaults
+        saved = ExperimentConfig.model_validate(saved).model_dump(mode="json")
     if saved != resolved:
         flat_saved, flat_now = flatten(saved or {}), flatten(resolved)
         key = next((k for k in sorted(set(flat_saved) | set(flat_now))

@@ -248,6 +248,13 @@ def test_a_run_folder_is_reused_only_for_the_same_config(tmp_path):
     with pytest.raises(UserError, match="another config") as err:
         check_same_config(tmp_path / "config.yaml", changed)
     assert err.value.key == "env.action"
+    # a folder saved before a key existed: the key counts at its default
+    older = {**config, "ppo": {k: v for k, v in config["ppo"].items() if k != "target_kl"}}
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(older, sort_keys=False))
+    check_same_config(tmp_path / "config.yaml", config)
+    with pytest.raises(UserError, match="target_kl"):
+        check_same_config(tmp_path / "config.yaml", ExperimentConfig(
+            name="x", scenario=1, ppo={"target_kl": 0.01}).model_dump(mode="json"))
 
 
 def test_blind_control_table_and_the_does_as_well_blind_statement():
