@@ -142,8 +142,12 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
 
 def _sweep_locked(config: SweepConfig, path: Path, base: Path, root: Path,
                   report_only: bool) -> Path:
+    try:
+        points = expand(config)
+    except UserError as exc:
+        raise UserError(exc.message, path, exc.key) from None
     jobs = []
-    for i, point in enumerate(expand(config)):
+    for i, point in enumerate(points):
         name = point_name(i, point)
         overrides = deep_merge(nest(point), {"output": str(root / "points" / name),
                                          "workers": 1, "test_workers": 1})

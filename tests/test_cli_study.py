@@ -165,12 +165,48 @@ def test_bad_experiment_config_is_one_line(tmp_path, content, expected):
     assert len(lines) == 1 and str(path) in lines[0] and expected in lines[0], done.stderr
 
 
+def one_line(done: subprocess.CompletedProcess, *parts: str) -> None:
+    """Exit status 2 and a single stderr line that names each of ``parts``."""
+    assert done.returncode == 2, done.stderr[-2000:]
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr[-2000:]
+    for part in parts:
+        assert part in lines[0], lines[0]
+
+
 def test_missing_study_config_and_bad_set(tmp_path):
-    done = pudrive("study", str(tmp_path / "none.yaml"), timeout=120)
-    assert done.returncode == 2 and "file not found" in done.stderr
-    done = pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", "test.episodes=-3",
-                   timeout=120)
-    assert done.returncode == 2 and "test.episodes" in done.stderr
+    missing = tmp_path / "none.yaml"
+    one_line(pudrive("study", str(missing), timeout=120), str(missing), "file not found")
+    one_line(pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", "test.episodes=-3",
+                     timeout=120), "smoke.yaml", "test.episodes")
+
+
+@pytest.mark.parametrize(("content", "key"), [
+    ("experiments: [exp1.yaml]\ntest: {casse: [e]}\n", "test.casse: unknown key"),
+    ("experiments: [exp1.yaml]\ntest: {cases: [z]}\n", "test.cases.0"),
+    ("experiments: []\n", "experiments"),
+    ("experiments: [nowhere.yaml]\n", "nowhere.yaml: file not found"),
+    ("experiments: [exp1.yaml]\noverrides: {ppo: {n_epochs: 0}}\n", "ppo.n_epochs"),
+])
+def test_bad_study_config_is_one_line(tmp_path, content, key):
+    path = tmp_path / "study.yaml"
+    (tmp_path / "exp1.yaml").write_text("name: exp1\nscenario: 1\n")
+    path.write_text(content)
+    one_line(pudrive("study", str(path), timeout=120), str(tmp_path), key)  # file and key
+
+
+@pytest.mark.parametrize(("content", "key"), [
+    ("base: study.yaml\ngrid: {seed: [1]}\nworkerz: 2\n", "workerz: unknown key"),
+    ("base: missing.yaml\ngrid: {seed: [1]}\n", "base"),
+    ("base: study.yaml\n", "a sweep needs a grid or points"),
+    ("base: study.yaml\ngrid: {seed: [1]}\ncriterion: {min_reach: 2}\n",
+     "criterion.min_reach"),
+])
+def test_bad_sweep_config_is_one_line(tmp_path, content, key):
+    path = tmp_path / "sweep.yaml"
+    (tmp_path / "study.yaml").write_text("experiments: [exp1.yaml]\n")
+    path.write_text(content)
+    one_line(pudrive("sweep", str(path), timeout=120), str(path), key)
 
 
 def test_a_second_run_on_the_same_folder_stops_at_once(tmp_path):
