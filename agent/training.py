@@ -258,7 +258,8 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
 
 def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
     """Refuse to resume or reuse a run folder whose training had another config (a key
-    the saved config lacks, added to the models since, counts at its default)."""
+    the saved config lacks, added to the models since, counts at its default; the
+    ``reasons`` of deviations are prose and do not count)."""
     import yaml
 
     if not path.is_file():
@@ -269,6 +270,8 @@ def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
         raise UserError("unreadable saved config; delete the run folder", path) from None
     with contextlib.suppress(ValueError, TypeError):  # keys added since: their defaults
         saved = ExperimentConfig.model_validate(saved).model_dump(mode="json")
+    saved = {k: v for k, v in (saved or {}).items() if k != "reasons"}  # prose, not results
+    resolved = {k: v for k, v in resolved.items() if k != "reasons"}
     if saved != resolved:
         flat_saved, flat_now = flatten(saved or {}), flatten(resolved)
         key = next((k for k in sorted(set(flat_saved) | set(flat_now))

@@ -252,6 +252,7 @@ def test_a_run_folder_is_reused_only_for_the_same_config(tmp_path):
     older = {**config, "ppo": {k: v for k, v in config["ppo"].items() if k != "target_kl"}}
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(older, sort_keys=False))
     check_same_config(tmp_path / "config.yaml", config)
+    check_same_config(tmp_path / "config.yaml", {**config, "reasons": {"x": "reworded"}})
     with pytest.raises(UserError, match="target_kl"):
         check_same_config(tmp_path / "config.yaml", ExperimentConfig(
             name="x", scenario=1, ppo={"target_kl": 0.01}).model_dump(mode="json"))
