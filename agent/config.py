@@ -83,9 +83,12 @@ class PPOConfig(StrictModel):
 class ExplorationConfig(StrictModel):
     """The fixed, scheduled exploration noise of the Gaussian policy (not learned)."""
 
+    #: The std (or variance, see ``reading``) at step 0.
     initial: float = Field(0.1, gt=0)
+    #: Lowered by this much per ``every`` steps.
     decrement: float = Field(0.025, ge=0)
     every: int = Field(500_000, ge=1)  # [steps]
+    #: Never below this.
     floor: float = Field(0.025, gt=0)
     #: ``std``: the values are standard deviations (the paper's text); ``variance``: they
     #: are variances, so the policy samples with their square root (the paper's code).
@@ -109,8 +112,11 @@ class ExplorationConfig(StrictModel):
 class ValidationConfig(StrictModel):
     """Validation during training and model selection (SPEC section 8)."""
 
+    #: Validate after every this many training episodes.
     every_episodes: int = Field(100, ge=1)
+    #: Deterministic episodes per validation (the same seeds every time).
     episodes: int = Field(20, ge=1)
+    #: Checkpoints of the highest training returns kept as candidates.
     top_k: int = Field(3, ge=1)
     #: Also keep as candidates the checkpoints of this many best periodic validations
     #: (by their mean validation return; the paper validates every 100 episodes).
@@ -118,15 +124,20 @@ class ValidationConfig(StrictModel):
     #: Also validate the final policy as a candidate (not the paper's rule, which picks
     #: only among the top-k training returns; see the configs for why one may want it).
     include_final: bool = False
+    #: Episode seed of the first validation episode.
     seed: int = Field(100_000, ge=0)
 
 
 class ExperimentConfig(StrictModel):
     """One experiment: an agent trained on one scenario."""
 
+    #: The experiment's folder name in a run folder.
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    #: The paper's training scenario: 1 correct perception, 2 MPC, 3 MPC with information.
     scenario: Literal[1, 2, 3]
+    #: Seeds the networks, PPO's sampling and the training episodes.
     seed: int = Field(1, ge=0)
+    #: Training budget [env steps].
     total_steps: int = Field(2_000_000, ge=1)
     #: Parallel training envs (each in its own process).
     n_envs: int = Field(1, ge=1, le=64)
@@ -137,6 +148,7 @@ class ExperimentConfig(StrictModel):
     ppo: PPOConfig = PPOConfig()
     exploration: ExplorationConfig = ExplorationConfig()
     validation: ValidationConfig = ValidationConfig()
+    #: A resumable checkpoint every this many steps.
     checkpoint_every: int = Field(50_000, ge=1)  # [steps]
     #: Why a value differs from the paper's: ``{"ppo.learning_rate": "reason"}``.
     reasons: dict[str, str] = Field(default_factory=dict)
@@ -159,12 +171,14 @@ class ExperimentConfig(StrictModel):
 class TestConfig(StrictModel):
     """The test protocol: paired episodes per case and model (SPEC section 8)."""
 
+    #: Paired test episodes per model and case.
     episodes: int = Field(60, ge=1)
     #: ``blind``: the control case, every vehicle but the ego removed from the mask.
     cases: tuple[Literal["a", "b", "c", "d", "e", "mpc", "blind"], ...] = (
         "a", "b", "c", "d", "e", "mpc", "blind")
     #: Also test the scenario-3 agent on correct perception with zero information.
     scenario4: bool = True
+    #: Episode seed of the first test episode (then +1 per episode).
     seed: int = Field(200_000, ge=0)
     #: Per-step traces kept for this many episodes per model and case (for the figures).
     traces: int = Field(3, ge=0)
@@ -175,6 +189,7 @@ class TestConfig(StrictModel):
 class StudyConfig(StrictModel):
     """The whole study: experiments, test protocol, output folder."""
 
+    #: The run folder: configs, models, tables, figures and report.md.
     output: Path = Path("runs/study")
     #: Experiment config files, relative to the study file.
     experiments: tuple[Path, ...] = Field(min_length=1)

@@ -40,6 +40,7 @@ class StrictModel(BaseModel):
 class SumoConfig(StrictModel):
     """How SUMO is started."""
 
+    #: The SUMO configuration: net and route files (the shipped scenario by default).
     sumocfg: Path = DEFAULT_SUMOCFG
     #: Override the net of the ``.sumocfg`` (resolved against the working directory).
     net_file: Path | None = None
@@ -201,8 +202,11 @@ class EnvConfig(StrictModel):
     ``uncertainty_info`` explicitly.
     """
 
+    #: The paper's scenario 1–4 (sets ``perception`` and ``uncertainty_info``).
     scenario: Literal[1, 2, 3, 4] | None = None
+    #: The case in force: a–e, g, p, x, ``blind`` (the control), or ``mpc`` (switching).
     perception: Perception = "e"
+    #: Append the uncertainty component (the case's one-hot, or the estimator's vector).
     uncertainty_info: bool = False
     #: ``agent``: the action drives the ego; ``sumo``: SUMO's car-following model drives
     #: it and the action is ignored (a reference driver that shows the scene is drivable).

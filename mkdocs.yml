@@ -1,0 +1,33 @@
+site_name: pudrive
+site_description: Does an RL agent drive better when it knows its perception is uncertain? A SUMO reproduction.
+docs_dir: docs
+strict: true
+theme:
+  name: material
+  features: [navigation.sections, content.code.copy]
+nav:
+  - Getting started: index.md
+  - The environment: environment.md
+  - Configuration reference: configuration.md
+  - Writing your own traffic: traffic.md
+  - Adding a perturbation case: perturbations.md
+  - Reading a run folder: run-folder.md
+  - The study's findings: findings.md
+  - Decisions the paper leaves open: decisions.md
+  - API: api.md
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          options:
+            docstring_style: sphinx
+            show_source: false
+            members_order: source
+markdown_extensions:
+  - tables
+  - admonition
+  - toc:
+      permalink: true
+exclude_docs: |
+  make_mask_figure.py

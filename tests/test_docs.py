@@ -1,0 +1,46 @@
+"""The documentation cannot drift: the configuration page lists every field of every
+config model, as the models say."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import BaseModel
+
+from agent.reference import SECTIONS, config_reference
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def test_configuration_page_is_generated_from_the_models():
+    page = (DOCS / "configuration.md").read_text(encoding="utf-8")
+    assert page == config_reference(), (
+        "docs/configuration.md is out of date: python -m agent.reference > "
+        "docs/configuration.md")
+
+
+def test_every_field_of_every_model_is_listed():
+    page = config_reference()
+    covered = {model for _, model, _ in SECTIONS}
+    for _, model, prefix in SECTIONS:
+        for name, field in model.model_fields.items():
+            assert f"| `{prefix}{name}` |" in page, f"{prefix}{name}"
+            nested = field.annotation
+            if isinstance(nested, type) and issubclass(nested, BaseModel):
+                assert nested in covered, f"{prefix}{name}: {nested.__name__} has no section"
+
+
+def test_the_site_builds_strictly(tmp_path):
+    """Every page, link, image and API reference resolves (``mkdocs build --strict``)."""
+    import os
+    import subprocess
+    import sys
+
+    root = DOCS.parent
+    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q",
+                           "-f", str(root / "mkdocs.yml"), "-d", str(tmp_path / "site")],
+                          capture_output=True, text=True, check=False, timeout=300,
+                          cwd=root, env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert (tmp_path / "site" / "configuration" / "index.html").is_file()
+    assert (tmp_path / "site" / "img" / "mask.png").is_file()
