@@ -17,12 +17,14 @@ services:
     command: ["study", "configs/smoke.yaml", "--set", "output=/runs/smoke"]
   tests:
     # The README's test command inside the image (torch and the project are installed
-    # already): the test extra (pytest, ruff, hadolint, Ray), then pytest, with the
-    # tests and the docker folder (which a test reads) mounted.
+    # already): the test extra (pytest, ruff, hadolint, Ray, MkDocs), then pytest, with
+    # the tests and what they read (docker/, docs/, mkdocs.yml) mounted.
     <<: *pudrive
     volumes:
       - ../tests:/opt/pudrive/tests:ro
       - ../docker:/opt/pudrive/docker:ro
+      - ../docs:/opt/pudrive/docs:ro
+      - ../mkdocs.yml:/opt/pudrive/mkdocs.yml:ro
     entrypoint: ["sh", "-c", ".venv/bin/pip install -e '.[test]' && .venv/bin/python -m pytest"]
   sweep:
     <<: *pudrive

@@ -70,4 +70,5 @@ def test_compose_tests_service_runs_the_readme_test_command():
     assert [part.strip() for part in script.split("&&")] == [
         " ".join(w for w in install.split() if not w.startswith("torch==")), run]
     mounts = {m.split(":")[1] for m in service["volumes"]}
-    assert {"/opt/pudrive/tests", "/opt/pudrive/docker"} <= mounts
+    assert {"/opt/pudrive/tests", "/opt/pudrive/docker", "/opt/pudrive/docs",
+            "/opt/pudrive/mkdocs.yml"} <= mounts
