@@ -91,21 +91,22 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_watch(args: argparse.Namespace) -> int:
     from agent.run_folder import load_resolved
-    from agent.watch import watch
+    from agent.watch import choose, default_output, has_display, record
 
     root = _run_dir(args.run_dir)
-    _, experiments = load_resolved(root)
-    by_name = {e.name: e for e in experiments}
-    if args.experiment and args.experiment not in by_name:
-        raise UserError(f"no experiment {args.experiment!r}; have {', '.join(by_name)}", root)
-    experiment = by_name.get(args.experiment) or next(
-        (e for e in experiments if e.scenario == 3), experiments[0])
-    if not (root / experiment.name / "model.zip").is_file():
-        raise UserError(f"no trained model for {experiment.name}", root)
-    gui = {"auto": None, "yes": True, "no": False}[args.gui]
-    path = watch(root, experiment, args.case, args.seed,
-                 Path(args.output) if args.output else None, gui)
-    print(f"wrote {path}" if path else "shown in sumo-gui")
+    study, experiments = load_resolved(root)
+    episode = choose(root, study, experiments, args.experiment, args.case, args.episode,
+                     args.seed)
+    gui = args.gui == "yes"
+    if gui and not has_display():
+        raise UserError("--gui yes needs a display (DISPLAY) and sumo-gui", root)
+    if args.every < 1 or args.fps <= 0:
+        raise UserError("--every must be at least 1 and --fps positive", root)
+    output = Path(args.output) if args.output else default_output(root, episode, args.format)
+    video = record(episode, output, args.every, args.fps, gui)
+    where = f"wrote {video.path} ({video.frames} frames)" if video.path else "shown in sumo-gui"
+    print(f"{where}: {episode.title}, case {episode.case}: {video.outcome} after "
+          f"{video.steps} steps")
     return 0
 
 
@@ -139,15 +140,22 @@ def add_to(sub: argparse._SubParsersAction) -> None:
     sweep.add_argument("--report-only", action="store_true",
                        help="run nothing; rewrite the report from the finished points")
     sweep.set_defaults(func=cmd_sweep)
-    watch = sub.add_parser("watch", help="drive a trained model in sumo-gui, or write a GIF")
+    watch = sub.add_parser("watch", help="render one test episode as a video (MP4 or GIF), "
+                           "or show it in sumo-gui")
     watch.add_argument("run_dir")
+    watch.add_argument("--experiment", help="an experiment or reference driver (idm_true, "
+                       "idm_mask); default: the informed (scenario 3) agent")
     watch.add_argument("--case", default="mpc",
                        choices=["a", "b", "c", "d", "e", "mpc", "s4", "blind"])
-    watch.add_argument("--experiment", help="default: the informed (scenario 3) agent")
-    watch.add_argument("--seed", type=int, default=0)
-    watch.add_argument("--output", help="GIF path (default RUN_DIR/videos/EXP_CASE_SEED.gif)")
-    watch.add_argument("--gui", choices=["auto", "yes", "no"], default="auto",
-                       help="sumo-gui when a display is present (auto), always, or never")
+    watch.add_argument("--episode", type=int, default=0,
+                       help="the test episode number (its seed: test.seed + N)")
+    watch.add_argument("--seed", type=int, help="an episode seed instead of --episode")
+    watch.add_argument("--every", type=int, default=4, help="a frame every N steps")
+    watch.add_argument("--fps", type=float, default=20.0, help="frames per second")
+    watch.add_argument("--format", choices=["mp4", "gif"], default="mp4")
+    watch.add_argument("--output", help="video path (default RUN_DIR/videos/...; .gif: GIF)")
+    watch.add_argument("--gui", choices=["no", "yes"], default="no",
+                       help="yes: drive in sumo-gui (needs a display) instead of a video")
     watch.set_defaults(func=cmd_watch)
     for parser in (study, train, sweep):
         parser.add_argument("--set", action="append", metavar="KEY=VALUE",

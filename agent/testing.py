@@ -56,6 +56,12 @@ def test_env_config(experiment: ExperimentConfig, case: str) -> dict[str, Any]:
     return experiment.env_config_dict(scenario=None, perception=case, uncertainty_info=informed)
 
 
+def driver_env_config(experiments: list[ExperimentConfig], case: str) -> dict[str, Any]:
+    """The env config a reference driver is tested in on ``case``: the first experiment's
+    scenario files and settings, uninformed."""
+    return {**experiments[0].env, "perception": case, "uncertainty_info": False}
+
+
 def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str, Path],
          ) -> list[TestJob]:
     """Every (model, case, chunk of episodes) of the protocol."""
@@ -63,8 +69,8 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
     seeds = [test.seed + i for i in range(test.episodes)]
     for driver in test.reference_drivers:
         for case in test.cases:
-            config = {**experiments[0].env, "perception": case, "uncertainty_info": False}
-            jobs += _chunks(driver, f"{DRIVER}{driver}", case, config, seeds, test.traces)
+            jobs += _chunks(driver, f"{DRIVER}{driver}", case,
+                            driver_env_config(experiments, case), seeds, test.traces)
     for exp in experiments:
         cases = list(test.cases)
         if test.scenario4 and SCENARIOS[exp.scenario][1]:

@@ -1,93 +1,171 @@
-"""Watch a trained agent drive: in ``sumo-gui`` when a display is present, else as a GIF
-of the mask (true and perceived side by side) with the speed and the gap written on."""
+"""Watch one test episode: a video (MP4 through imageio-ffmpeg, or GIF) of the road view,
+the masks and a strip chart, or, with ``gui``, the episode in ``sumo-gui``.
+
+The episode is the test protocol's: the same env config, episode seed and so MPC
+schedule, so the video shows a row of the test table.
+"""
 
 from __future__ import annotations
 
 import os
 import shutil
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
-from agent.config import ExperimentConfig
-from agent.evaluation import model_policy
+from agent.config import ExperimentConfig, StudyConfig
 from agent.tables import atomic_write
-from agent.testing import test_env_config
+from agent.testing import DRIVER, driver_env_config, load_policy, test_env_config
+from sumo_scenario.config import SCENARIOS
+from sumo_scenario.errors import UserError
 
-FRAME_EVERY = 4  # record every 4th step: 5 frames per simulated second at 20 Hz
+DRIVERS = ("idm_true", "idm_mask")
+
+
+@dataclass(frozen=True)
+class Episode:
+    """The episode a video shows."""
+
+    name: str  # experiment or reference driver
+    case: str
+    number: int | None  # the test episode number (None: a seed given directly)
+    seed: int
+    config: dict[str, Any]
+    model: str  # a model path or driver:NAME
+
+    @property
+    def title(self) -> str:
+        which = f"test episode {self.number}" if self.number is not None else "episode"
+        return f"{self.name}   {which} (seed {self.seed})"
+
+
+@dataclass(frozen=True)
+class Video:
+    path: Path | None  # None: shown in sumo-gui
+    frames: int
+    steps: int
+    outcome: str
 
 
 def has_display() -> bool:
     from sumo_scenario.paths import sumo_binary
 
     gui = sumo_binary("sumo-gui")
-    return bool(os.environ.get("DISPLAY")) and (Path(gui).exists() or shutil.which(gui))
+    return bool(os.environ.get("DISPLAY")) and bool(Path(gui).exists() or shutil.which(gui))
 
 
-def watch(root: Path, experiment: ExperimentConfig, case: str, seed: int,
-          output: Path | None, gui: bool | None = None) -> Path | None:
-    """Drive one episode of ``experiment``'s chosen model on ``case``.
+def choose(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
+           name: str | None, case: str, number: int, seed: int | None) -> Episode:
+    """The test episode ``number`` (or the episode ``seed``) of ``name`` on ``case``."""
+    by_name = {e.name: e for e in experiments}
+    name = name or next((e.name for e in experiments if e.scenario == 3), experiments[0].name)
+    if name in DRIVERS:
+        model, config = f"{DRIVER}{name}", driver_env_config(experiments, case)
+        if case == "s4":
+            raise UserError("scenario 4 tests the informed agent, not a driver", root, "case")
+    elif name in by_name:
+        exp = by_name[name]
+        if case == "s4" and not SCENARIOS[exp.scenario][1]:
+            raise UserError(f"scenario 4 tests an informed agent; {name} is not one", root,
+                            "case")
+        model, config = str(root / name / "model.zip"), test_env_config(exp, case)
+        if not Path(model).is_file():
+            raise UserError(f"no trained model for {name}; run the study first", root)
+    else:
+        raise UserError(f"no experiment {name!r}; have {', '.join([*by_name, *DRIVERS])}",
+                        root, "experiment")
+    chosen = study.test.seed + number if seed is None else seed
+    return Episode(name, case, None if seed is not None else number, chosen, config, model)
 
-    :return: the GIF written, or None when the episode was shown in sumo-gui
-    """
+
+def record(episode: Episode, output: Path, every: int = 4, fps: float = 20.0,
+           gui: bool = False) -> Video:
+    """Drive ``episode``; write a frame every ``every`` steps (and at step 0) as MP4 (or
+    GIF when ``output`` ends in .gif) at ``fps``, or show it in sumo-gui."""
     import gymnasium as gym
-    from stable_baselines3 import PPO
 
     import sumo_scenario
+    from agent.evaluation import run_episode
     from agent.policy import configure_torch
 
     configure_torch()
-    model = PPO.load(root / experiment.name / "model.zip", device="cpu")
-    config = test_env_config(experiment, case)
-    show = has_display() if gui is None else gui
-    if show:
+    config = episode.config
+    if gui:
         config = {**config, "sumo": {**config.get("sumo", {}), "backend": "traci", "gui": True}}
     env = gym.make(sumo_scenario.ENV_ID, config=config,
-                   render_mode=None if show else "rgb_array")
-    policy = model_policy(model)
-    frames = []
+                   render_mode=None if gui else "rgb_array")
+    policy = load_policy(episode.model, env.unwrapped.config.action)
     try:
-        obs, info = env.reset(seed=seed)
-        while True:
-            if not show and info["step"] % FRAME_EVERY == 0:
-                frames.append(annotate(env.render(), info))
-            obs, _, terminated, truncated, info = env.step(policy(obs, info))
-            if terminated or truncated:
-                break
+        if gui:
+            result = run_episode(env, policy, episode.seed)
+            return Video(None, 0, result.metrics["steps"], result.metrics["outcome"])
+        frames, info = _frames(env, policy, episode, every)
     finally:
         env.close()
-    if show:
-        return None
+    write_video(frames, output, fps)
+    return Video(output, len(frames), info["step"], info["outcome"])
+
+
+def _frames(env, policy, episode: Episode, every: int) -> tuple[list[np.ndarray], dict]:
+    unwrapped = env.unwrapped
+    obs, info = env.reset(seed=episode.seed)
+    if hasattr(policy, "reset"):
+        policy.reset()
+    frames = [_frame(unwrapped, episode)]
+    bar = tqdm(desc=f"render {episode.name} {episode.case}", unit="step", dynamic_ncols=True)
+    while True:
+        obs, _, terminated, truncated, info = env.step(policy(obs, info))
+        bar.update(1)
+        if info["step"] % every == 0:
+            frames.append(_frame(unwrapped, episode))
+        if terminated or truncated:
+            bar.close()
+            return frames, info
+
+
+def _frame(env, episode: Episode) -> np.ndarray:
+    from sumo_scenario.render import FrameRenderer
+
+    if env._renderer is None:
+        env._renderer = FrameRenderer(env.scenario.net_file)
+    return env._renderer.draw(env.snapshot(episode.title))
+
+
+def write_video(frames: list[np.ndarray], path: Path, fps: float) -> None:
+    """MP4 (H.264, yuv420p) or, for a .gif path, an animated GIF; written atomically."""
     if not frames:
         raise RuntimeError("the episode produced no frame")
-    path = output or root / "videos" / f"{experiment.name}_{case}_{seed}.gif"
-    write_gif(frames, path, info["outcome"])
-    return path
+    if path.suffix.lower() == ".gif":
+        from PIL import Image
+
+        images = [Image.fromarray(f) for f in frames]
+
+        def gif(tmp: Path) -> None:
+            images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
+                           duration=int(1000 / fps), loop=0)
+
+        atomic_write(path, gif)
+        return
+    import imageio_ffmpeg
+
+    height, width = frames[0].shape[:2]
+
+    def mp4(tmp: Path) -> None:
+        writer = imageio_ffmpeg.write_frames(str(tmp), (width, height), fps=fps,
+                                             codec="libx264", pix_fmt_out="yuv420p",
+                                             output_params=["-f", "mp4"], quality=7,
+                                             macro_block_size=16)
+        writer.send(None)
+        for frame in frames:
+            writer.send(np.ascontiguousarray(frame))
+        writer.close()
+
+    atomic_write(path, mp4)
 
 
-def annotate(picture: np.ndarray, info: dict) -> np.ndarray:
-    """The render with a text band: step, case, speed, gap, throttle and brake."""
-    from PIL import Image, ImageDraw
-
-    band = 46
-    canvas = Image.new("RGB", (max(picture.shape[1], 190), picture.shape[0] + band), "white")
-    canvas.paste(Image.fromarray(picture), (0, band))
-    draw = ImageDraw.Draw(canvas)
-    gap = "–" if np.isnan(info["gap"]) else f"{info['gap']:.1f} m"
-    draw.text((3, 2), f"t {info['step']}  case {info['case']}", fill="black")
-    draw.text((3, 16), f"v {info['speed']:.1f} m/s  gap {gap}", fill="black")
-    draw.text((3, 30), f"thr {info['throttle']:.2f}  brk {info['brake']:.2f}", fill="black")
-    return np.asarray(canvas)
-
-
-def write_gif(frames: list[np.ndarray], path: Path, outcome: str) -> None:
-    from PIL import Image
-
-    images = [Image.fromarray(f) for f in frames]
-
-    def write(tmp: Path) -> None:
-        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
-                       duration=int(1000 * FRAME_EVERY / 20), loop=0,
-                       comment=f"outcome: {outcome}".encode())
-
-    atomic_write(path, write)
+def default_output(root: Path, episode: Episode, fmt: str) -> Path:
+    number = f"ep{episode.number}" if episode.number is not None else f"seed{episode.seed}"
+    return root / "videos" / f"{episode.name}_{episode.case}_{number}.{fmt}"

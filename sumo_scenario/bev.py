@@ -202,11 +202,3 @@ def _inside_any(points: np.ndarray, centres: np.ndarray, headings: np.ndarray,
     inside = ((np.abs(local.real) <= half_lengths[:, None])
               & (np.abs(local.imag) <= half_widths[:, None]))
     return inside.any(axis=0)
-
-
-def picture(true_mask: np.ndarray, perceived: np.ndarray, scale: int = 12) -> np.ndarray:
-    """An RGB picture (H, W, 3) of the true and the perceived mask side by side."""
-    gap = np.full((true_mask.shape[0], 1), 255, dtype=np.uint8)
-    both = np.concatenate([true_mask, gap, perceived], axis=1)
-    big = np.kron(both, np.ones((scale, scale), dtype=np.uint8))
-    return np.repeat(big[:, :, None], 3, axis=2)

@@ -17,7 +17,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
-from sumo_scenario.bev import BevRasterizer, StaticMap, heading, picture
+from sumo_scenario.bev import BevRasterizer, StaticMap, heading
 from sumo_scenario.config import BLIND, EXTRA_CASES, BevConfig, EnvConfig, validate
 from sumo_scenario.controller import ScenarioController
 from sumo_scenario.dynamics import (
@@ -76,7 +76,8 @@ class UncertainPerceptionEnv(gym.Env):
     """The paper's driving task on a SUMO road.
 
     :param config: an :class:`EnvConfig`, or a dict validated into one
-    :param render_mode: ``"rgb_array"`` for a picture of the true and perceived mask
+    :param render_mode: ``"rgb_array"``: :meth:`render` draws the road view, the masks
+        and the strip chart (see :mod:`sumo_scenario.render`)
     :param overrides: keys merged into a dict ``config`` (e.g. ``scenario=3``)
     """
 
@@ -115,6 +116,10 @@ class UncertainPerceptionEnv(gym.Env):
         self.failures = PerceptionFailures(cfg.failures)
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float32)
         self._episode: EpisodeState | None = None
+        self._roles = {v.id: v.role for v in self.scenario.vehicles}
+        self._renderer = None
+        #: per step (rgb_array only): time [s], gap [m], speed [m/s], throttle, brake, case
+        self._history: list[tuple[float, float, float, float, float, str]] = []
 
     # -- spaces -----------------------------------------------------------------------
 
@@ -161,6 +166,8 @@ class UncertainPerceptionEnv(gym.Env):
         obs = self._observe(states)
         info = self._info(states, None, {})
         info["mpc_schedule"] = self._episode.schedule.records()
+        self._history = []
+        self._remember(info)
         return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
@@ -198,15 +205,57 @@ class UncertainPerceptionEnv(gym.Env):
         if result is not None:
             info["mpc_schedule"] = ep.schedule.records()
             info["collision_with"] = partners[0] if partners else None
+        self._remember(info)
         return (obs, float(sum(terms.values())), result in (SUCCESS, COLLISION, "stuck"),
                 result == TIMEOUT, info)
 
     def render(self) -> np.ndarray | None:
+        """The frame of :mod:`sumo_scenario.render` (``FRAME_SIZE``, RGB): the road view,
+        the true and perceived masks, and the strip chart of the episode so far."""
         if self.render_mode != "rgb_array" or self._episode is None:
             return None
-        states = self._episode.states
+        from sumo_scenario.render import FrameRenderer
+
+        if self._renderer is None:
+            self._renderer = FrameRenderer(self.scenario.net_file)
+        return self._renderer.draw(self.snapshot())
+
+    def masks(self) -> tuple[np.ndarray, np.ndarray]:
+        """The true and the perceived mask of the current step."""
+        states = self._require_episode().states
         true_mask = self.bev.render(*self._drawables(states, np.ones(len(states.ids), bool)))
-        return picture(true_mask, self._episode.perceived)
+        return true_mask, self._episode.perceived
+
+    def snapshot(self, title: str = ""):
+        """What a frame of the current step shows (a :class:`render.Snapshot`)."""
+        from sumo_scenario.render import Snapshot
+
+        ep = self._require_episode()
+        st = ep.states
+        ego = st.index(self.ego_id)
+        h = heading(st.angle)
+        true_mask, perceived = self.masks()
+        rows = list(zip(*self._history, strict=True)) if self._history else [[]] * 6
+        b = self.config.bev
+        return Snapshot(
+            ego_centre=complex(st.position[ego] - h[ego] * st.length[ego] / 2),
+            ego_heading=complex(h[ego]), centres=st.position - h * (st.length / 2),
+            headings=h, lengths=st.length, widths=st.width, ids=list(st.ids),
+            roles=[self._roles.get(v, "background") for v in st.ids],
+            hidden=ep.hidden.copy() if len(ep.hidden) == len(st.ids) else
+            np.zeros(len(st.ids), bool),
+            true_mask=true_mask, perceived=perceived, case=ep.case,
+            reported=ep.reported if self.config.uncertainty_info else None,
+            time=np.array(rows[0], dtype=float), gap=np.array(rows[1], dtype=float),
+            speed=np.array(rows[2], dtype=float), throttle=np.array(rows[3], dtype=float),
+            brake=np.array(rows[4], dtype=float), cases=list(rows[5]),
+            mask_ahead=b.ahead, mask_length=b.rows * b.cell_size, mask_left=b.left,
+            mask_width=b.cols * b.cell_size, title=title)
+
+    def _remember(self, info: dict[str, Any]) -> None:
+        if self.render_mode == "rgb_array":
+            self._history.append((info["time"], info["gap"], info["speed"], info["throttle"],
+                                  info["brake"], info["case"]))
 
     def close(self) -> None:
         self.kernel.close()

@@ -54,14 +54,14 @@ def test_smoke_study_end_to_end(tmp_path):
         assert any((out / name / "tensorboard").rglob("events.out.tfevents.*"))
     for saved in ("config.yaml", "command.txt", "versions.json"):
         assert (out / saved).is_file()
-    # watching without a display writes a GIF of the mask
+    # a video of one test episode of the informed agent
     gif = out / "watch.gif"
-    watched = pudrive("watch", str(out), "--case", "c", "--gui", "no", "--output", str(gif))
+    watched = pudrive("watch", str(out), "--case", "c", "--every", "200", "--output", str(gif))
     assert watched.returncode == 0, watched.stderr[-2000:]
     from PIL import Image
 
     with Image.open(gif) as image:
-        assert image.n_frames > 5
+        assert image.n_frames > 1
     # a second run skips every finished stage
     again = pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", f"output={out}")
     assert again.returncode == 0 and "already trained" in again.stderr

@@ -140,13 +140,16 @@ def test_second_live_libsumo_env_is_refused(make_env):
     second.reset(seed=0)  # works once the first is closed
 
 
-def test_render_shows_true_and_perceived_side_by_side(make_env):
+def test_render_draws_a_frame_and_masks_hold_true_and_perceived(make_env):
+    from sumo_scenario.render import FRAME_SIZE
+
     env = make_env({"perception": "c"}, render_mode="rgb_array")
     env.reset(seed=0)
     picture = env.render()
-    assert picture.shape == (25 * 12, 9 * 12, 3) and picture.dtype == np.uint8
-    true_half, perceived_half = picture[:, : 4 * 12, 0], picture[:, 5 * 12 :, 0]
-    assert (true_half == 42).sum() > (perceived_half == 42).sum()
+    assert picture.shape == (FRAME_SIZE[1], FRAME_SIZE[0], 3) and picture.dtype == np.uint8
+    true_mask, perceived = env.masks()
+    assert (true_mask == 42).sum() > (perceived == 42).sum()
+    assert make_env({"perception": "e"}).render() is None  # no render mode: no frame
 
 
 @pytest.mark.parametrize("method", ["spawn", "forkserver"])
