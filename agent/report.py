@@ -13,6 +13,7 @@ import pandas as pd
 from agent import figures, hypotheses
 from agent.config import deviations
 from agent.figures import CASE_LABELS, CASE_ORDER
+from agent.gallery import gallery_section
 from agent.run_folder import load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
 from agent.training import FINAL, Paths
@@ -224,6 +225,7 @@ def write_report(root: Path) -> Path:
         parts += ["![distance to the front vehicle](figures/front_distance.png)", ""]
     if "mpc_episode" in made:
         parts += ["![one MPC episode](figures/mpc_episode.png)", ""]
+    parts += gallery_section(root, study, experiments, episodes)
     parts += ["## The paper's findings", "",
               "| | claim | verdict | evidence |", "|---|---|---|---|"]
     parts += [f"| {v.id} | {v.claim} | **{v.verdict}** | {v.evidence} |" for v in verdicts]

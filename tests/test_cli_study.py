@@ -33,6 +33,12 @@ def test_smoke_study_end_to_end(tmp_path):
         assert f"figures/{figure}.png" in report
     for hypothesis in ("H1", "H2", "H3", "H4", "H5", "H6"):
         assert f"| {hypothesis} |" in report
+    # the gallery: each agent's first collision with f1 hidden, drawn, or said to be none
+    gallery = report[report.index("## Gallery"):report.index("## The paper's findings")]
+    for name in ("exp1", "exp2", "exp3"):
+        drawn = f"figures/collision_{name}.png"
+        assert (drawn in gallery and (out / drawn).stat().st_size > 10_000) or \
+            f"- {name}: no collision on a case with f1 hidden." in gallery
     episodes = pd.read_parquet(out / "test" / "episodes.parquet")
     # (3 models + 2 reference drivers) × 7 cases (a–e, MPC, blind) × 2 episodes, plus
     # scenario 4 for the informed model
