@@ -33,6 +33,9 @@ def test_smoke_study_end_to_end(tmp_path):
         assert f"figures/{figure}.png" in report
     for hypothesis in ("H1", "H2", "H3", "H4", "H5", "H6"):
         assert f"| {hypothesis} |" in report
+    # each deviation once, for all experiments, with the reason of the value used
+    assert report.count("`ppo.n_epochs`") == 1
+    assert "| all | `ppo.n_epochs` | not stated (SB3 default 10) | 2 | A smoke run's" in report
     # the gallery: each agent's first collision with f1 hidden, drawn, or said to be none
     gallery = report[report.index("## Gallery"):report.index("## The paper's findings")]
     for name in ("exp1", "exp2", "exp3"):
