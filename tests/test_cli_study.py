@@ -65,12 +65,13 @@ def test_smoke_study_end_to_end(tmp_path):
         assert (out / saved).is_file()
     # a video of one test episode of the informed agent
     gif = out / "watch.gif"
-    watched = pudrive("watch", str(out), "--case", "c", "--every", "200", "--output", str(gif))
+    watched = pudrive("watch", str(out), "--case", "c", "--every", "10", "--output", str(gif))
     assert watched.returncode == 0, watched.stderr[-2000:]
     from PIL import Image
 
+    steps = int(watched.stdout.split(" after ")[1].split()[0])
     with Image.open(gif) as image:
-        assert image.n_frames > 1
+        assert image.n_frames == steps // 10 + 1
     # a second run skips every finished stage
     again = pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", f"output={out}")
     assert again.returncode == 0 and "already trained" in again.stderr
