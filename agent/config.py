@@ -12,7 +12,7 @@ import contextlib
 import dataclasses
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import yaml
 from pydantic import Field, model_validator
@@ -168,6 +168,10 @@ class ExperimentConfig(StrictModel):
         return deep_merge({**self.env, "scenario": self.scenario}, overrides)
 
 
+#: The classical drivers the protocol can test beside the agents (``agent/drivers.py``).
+ReferenceDriver = Literal["idm_true", "idm_mask"]
+
+
 class TestConfig(StrictModel):
     """The test protocol: paired episodes per case and model (SPEC section 8)."""
 
@@ -183,7 +187,7 @@ class TestConfig(StrictModel):
     #: Per-step traces kept for this many episodes per model and case (for the figures).
     traces: int = Field(3, ge=0)
     #: Classical drivers tested beside the agents: IDM on the true state, IDM on the mask.
-    reference_drivers: tuple[Literal["idm_true", "idm_mask"], ...] = ("idm_true", "idm_mask")
+    reference_drivers: tuple[ReferenceDriver, ...] = get_args(ReferenceDriver)
 
 
 class StudyConfig(StrictModel):

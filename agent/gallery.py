@@ -33,6 +33,7 @@ def collision_frame(root: Path, study: StudyConfig, experiments: list[Experiment
     from PIL import Image
 
     import sumo_scenario
+    from agent.evaluation import run_episode
     from agent.testing import load_policy
     from agent.watch import choose
 
@@ -40,21 +41,14 @@ def collision_frame(root: Path, study: StudyConfig, experiments: list[Experiment
     env = gym.make(sumo_scenario.ENV_ID, config=episode.config, render_mode="rgb_array")
     try:
         policy = load_policy(episode.model, env.unwrapped.config.action)
-        obs, info = env.reset(seed=episode.seed)
-        while True:
-            obs, _, terminated, truncated, info = env.step(policy(obs, info))
-            if terminated or truncated:
-                break
-        frame = env.unwrapped.snapshot(f"{episode.title}   {info['outcome']} at step "
-                                       f"{info['step']}")
-        from sumo_scenario.render import FrameRenderer
-
-        picture = FrameRenderer(env.unwrapped.scenario.net_file).draw(frame)
+        metrics = run_episode(env, policy, episode.seed).metrics
+        picture = env.unwrapped.frame(f"{episode.title}   {metrics['outcome']} at step "
+                                      f"{metrics['steps']}")
     finally:
         env.close()
     output.parent.mkdir(parents=True, exist_ok=True)
     Image.fromarray(picture).save(output)
-    return int(info["step"])
+    return int(metrics["steps"])
 
 
 def gallery_section(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],

@@ -11,18 +11,18 @@ import os
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, get_args
 
 import numpy as np
 from tqdm import tqdm
 
-from agent.config import ExperimentConfig, StudyConfig
+from agent.config import ExperimentConfig, ReferenceDriver, StudyConfig
 from agent.tables import atomic_write
 from agent.testing import DRIVER, driver_env_config, load_policy, test_env_config
 from sumo_scenario.config import SCENARIOS
 from sumo_scenario.errors import UserError
 
-DRIVERS = ("idm_true", "idm_mask")
+DRIVERS = get_args(ReferenceDriver)
 
 
 @dataclass(frozen=True)
@@ -114,24 +114,16 @@ def _frames(env, policy, episode: Episode, every: int) -> tuple[list[np.ndarray]
     obs, info = env.reset(seed=episode.seed)
     if hasattr(policy, "reset"):
         policy.reset()
-    frames = [_frame(unwrapped, episode)]
+    frames = [unwrapped.frame(episode.title)]
     bar = tqdm(desc=f"render {episode.name} {episode.case}", unit="step", dynamic_ncols=True)
     while True:
         obs, _, terminated, truncated, info = env.step(policy(obs, info))
         bar.update(1)
         if info["step"] % every == 0:
-            frames.append(_frame(unwrapped, episode))
+            frames.append(unwrapped.frame(episode.title))
         if terminated or truncated:
             bar.close()
             return frames, info
-
-
-def _frame(env, episode: Episode) -> np.ndarray:
-    from sumo_scenario.render import FrameRenderer
-
-    if env._renderer is None:
-        env._renderer = FrameRenderer(env.scenario.net_file)
-    return env._renderer.draw(env.snapshot(episode.title))
 
 
 def write_video(frames: list[np.ndarray], path: Path, fps: float) -> None:

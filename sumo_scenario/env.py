@@ -214,11 +214,16 @@ class UncertainPerceptionEnv(gym.Env):
         the true and perceived masks, and the strip chart of the episode so far."""
         if self.render_mode != "rgb_array" or self._episode is None:
             return None
+        return self.frame()
+
+    def frame(self, title: str = "") -> np.ndarray:
+        """The current step's frame with ``title`` on top (what :meth:`render` returns;
+        the strip chart needs ``render_mode="rgb_array"``, which keeps the history)."""
         from sumo_scenario.render import FrameRenderer
 
         if self._renderer is None:
             self._renderer = FrameRenderer(self.scenario.net_file)
-        return self._renderer.draw(self.snapshot())
+        return self._renderer.draw(self.snapshot(title))
 
     def masks(self) -> tuple[np.ndarray, np.ndarray]:
         """The true and the perceived mask of the current step."""
