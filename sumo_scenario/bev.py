@@ -10,18 +10,17 @@ through an RGB→grey conversion on BGR data).
 from __future__ import annotations
 
 import itertools
-from math import floor
+from math import cos, floor, pi, sin
 from pathlib import Path
 
 import numpy as np
 
 from sumo_scenario.config import BevConfig
+from sumo_scenario.raster import draw_vehicles, rasterise
 
 UNLABELED, VEHICLE, ROAD, SIDEWALK, ROAD_LINE = 0, 42, 90, 118, 170
 #: Ego poses whose sample points are cached (see ``BevRasterizer._frame``).
 FRAME_CACHE_SIZE = 5000
-#: Ties in a supersampled cell go to the earlier class.
-PRIORITY = (VEHICLE, ROAD_LINE, ROAD, SIDEWALK, UNLABELED)
 
 
 class StaticMap:
@@ -145,6 +144,7 @@ class BevRasterizer:
         self.offsets = (fwd - 1j * lat).reshape(-1).copy()
         self.reach = float(np.abs(self.offsets).max())  # [m] farthest sample from the centre
         self._frames: dict[tuple[int, int, int, int], tuple[np.ndarray, np.ndarray]] = {}
+        self._samples_per_cell = k * k
 
     def render(self, ego_centre: complex, ego_heading: complex, centres: np.ndarray,
                headings: np.ndarray, half_lengths: np.ndarray,
@@ -157,15 +157,27 @@ class BevRasterizer:
         :param half_lengths: (V,) half lengths [m]; ``half_widths`` half widths [m]
         """
         points, static = self._frame(ego_centre, ego_heading)
-        grey = static.copy()
-        if len(centres):
-            near = np.abs(centres - ego_centre) <= self.reach + half_lengths + half_widths
-            if not near.all():
-                centres, headings = centres[near], headings[near]
-                half_lengths, half_widths = half_lengths[near], half_widths[near]
-            if len(centres):
-                grey[_inside_any(points, centres, headings, half_lengths, half_widths)] = VEHICLE
-        return self._per_cell(grey)
+        out = np.empty(self.config.rows * self.config.cols, dtype=np.uint8)
+        rasterise(points, static, np.asarray(centres, np.complex128),
+                  np.asarray(headings, np.complex128), np.asarray(half_lengths, float),
+                  np.asarray(half_widths, float), self._samples_per_cell, out)
+        return out.reshape(self.config.rows, self.config.cols)
+
+    def render_vehicles(self, ego: int, position: np.ndarray, angle: np.ndarray,
+                        length: np.ndarray, width: np.ndarray, keep: np.ndarray) -> np.ndarray:
+        """The mask from SUMO's vehicle states: the ``keep`` vehicles drawn around the
+        vehicle at index ``ego`` (front-bumper ``position`` [m], navigational ``angle``
+        [deg], ``length`` and ``width`` [m], as :class:`kernel.VehicleStates` holds)."""
+        radians = float(angle[ego]) * (pi / 180.0)
+        head = complex(sin(radians), cos(radians))  # as heading() and the kernels
+        half = float(length[ego]) / 2
+        front = complex(position[ego])
+        centre = complex(front.real - head.real * half, front.imag - head.imag * half)
+        points, static = self._frame(centre, head)
+        out = np.empty(self.config.rows * self.config.cols, dtype=np.uint8)
+        draw_vehicles(points, static, position, angle, length, width, keep,
+                      self._samples_per_cell, out)
+        return out.reshape(self.config.rows, self.config.cols)
 
     def _frame(self, centre: complex, heading: complex) -> tuple[np.ndarray, np.ndarray]:
         """Sample points and their static classes for an ego pose.
@@ -186,19 +198,3 @@ class BevRasterizer:
             frame = self._frames[key] = (points, self.static.sample(points))
         return frame
 
-    def _per_cell(self, grey: np.ndarray) -> np.ndarray:
-        c, k = self.config, self.config.supersample
-        if k == 1:
-            return grey.reshape(c.rows, c.cols)
-        samples = grey.reshape(c.rows * c.cols, k * k)
-        counts = np.stack([(samples == g).sum(axis=1) for g in PRIORITY], axis=1)
-        return np.asarray(PRIORITY, dtype=np.uint8)[counts.argmax(axis=1)].reshape(c.rows, c.cols)
-
-
-def _inside_any(points: np.ndarray, centres: np.ndarray, headings: np.ndarray,
-                half_lengths: np.ndarray, half_widths: np.ndarray) -> np.ndarray:
-    """Whether each point lies inside at least one oriented rectangle."""
-    local = (points[None, :] - centres[:, None]) * headings.conj()[:, None]
-    inside = ((np.abs(local.real) <= half_lengths[:, None])
-              & (np.abs(local.imag) <= half_widths[:, None]))
-    return inside.any(axis=0)

@@ -33,6 +33,7 @@ from sumo_scenario.estimator import UncertaintyEstimator
 from sumo_scenario.failures import PerceptionFailures
 from sumo_scenario.kernel import SumoKernel, VehicleStates
 from sumo_scenario.perturbation import MpcSchedule, invisible
+from sumo_scenario.raster import vehicle_rectangles
 from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
 from sumo_scenario.scenario_files import load_scenario
 
@@ -396,19 +397,20 @@ class UncertainPerceptionEnv(gym.Env):
     def _drawables(self, states: VehicleStates, keep: np.ndarray) -> tuple:
         """``BevRasterizer.render``'s arguments for the vehicles in ``keep``."""
         ego = states.index(self.ego_id)
-        h = heading(states.angle)
-        centres = states.position - h * (states.length / 2)
-        if not keep.all():
-            return (centres[ego], h[ego], centres[keep], h[keep], states.length[keep] / 2,
-                    states.width[keep] / 2)
-        return centres[ego], h[ego], centres, h, states.length / 2, states.width / 2
+        ego_only = np.zeros(len(keep), dtype=bool)
+        ego_only[ego] = True
+        args = (states.position, states.angle, states.length, states.width)
+        centre, head, _, _ = vehicle_rectangles(*args, ego_only)
+        return (complex(centre[0]), complex(head[0]), *vehicle_rectangles(*args, keep))
 
     def _perceived_mask(self, states: VehicleStates, case: str) -> np.ndarray:
         """The mask the agent sees: the case's vehicles removed, or its failure applied."""
         ep = self._require_episode()
-        args = self._drawables(states, ~ep.hidden)
         if case not in EXTRA_CASES:
-            return self.bev.render(*args)
+            return self.bev.render_vehicles(states.index(self.ego_id), states.position,
+                                            states.angle, states.length, states.width,
+                                            ~ep.hidden)
+        args = self._drawables(states, ~ep.hidden)
         self.failures.begin_step(case)
         ego_centre, ego_heading, centres, headings, half_l, half_w = args
         if case == "p":
