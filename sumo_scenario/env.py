@@ -32,7 +32,7 @@ from sumo_scenario.errors import UserError
 from sumo_scenario.estimator import UncertaintyEstimator
 from sumo_scenario.failures import PerceptionFailures
 from sumo_scenario.kernel import SumoKernel, VehicleStates
-from sumo_scenario.perturbation import MpcSchedule, invisible
+from sumo_scenario.perturbation import MpcSchedule, invisible, nearest_ahead
 from sumo_scenario.raster import vehicle_rectangles
 from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
 from sumo_scenario.scenario_files import load_scenario
@@ -60,6 +60,7 @@ class EpisodeState:
     target: complex  # loc_f [m], front-bumper position that ends the route
     location: complex  # loc_t [m], the ego's front bumper
     t: int = 0
+    ego: int = 0  # the ego's index in ``states``
     case: str = "e"  # in force at step t
     applied: float = 0.0  # a_{t−1}
     speed: float = 0.0  # [m/s]
@@ -164,6 +165,7 @@ class UncertainPerceptionEnv(gym.Env):
             location=location,
         )
         self.controller.reset(leader_rng, dict(zip(states.ids, states.speed, strict=True)))
+        self._episode.ego = ego
         obs = self._observe(states)
         info = self._info(states, None, {})
         info["mpc_schedule"] = self._episode.schedule.records()
@@ -181,9 +183,9 @@ class UncertainPerceptionEnv(gym.Env):
             throttle, brake = split_action(ep.applied)
             self.kernel.set_speed(self.ego_id,
                                   next_speed(ep.speed, throttle, brake, dt, cfg.dynamics))
-        present = set(ep.states.ids) if ep.states is not None else set()
-        for vid, speed in self.controller.commands(self.kernel.time() - ep.start_time, dt,
-                                                   ep.rng).items():
+        present = ep.states.ids
+        for vid, speed in self.controller.commands(self.kernel.time() - ep.start_time,
+                                                   dt, ep.rng).items():
             if vid in present:
                 self.kernel.set_speed(vid, speed)
         self.kernel.step()
@@ -193,6 +195,7 @@ class UncertainPerceptionEnv(gym.Env):
             raise UserError(f"the ego '{self.ego_id}' left the simulation before the route "
                             "ended; make its route longer than limits.route_length",
                             self.scenario.route_files[0])
+        ep.ego = states.ids.index(self.ego_id)
         partners = [b if a == self.ego_id else a for a, b in self.kernel.collisions()
                     if self.ego_id in (a, b)]
         collided = bool(partners)
@@ -353,7 +356,7 @@ class UncertainPerceptionEnv(gym.Env):
     def _move_ego(self, states: VehicleStates) -> float:
         """Update the ego's location, speed and odometer; returns v_mom [m/step]."""
         ep = self._require_episode()
-        ego = states.index(self.ego_id)
+        ego = ep.ego
         now = complex(states.position[ego])
         v_mom = abs(ep.target - ep.location) - abs(ep.target - now)
         ep.travelled += abs(now - ep.location)
@@ -373,10 +376,10 @@ class UncertainPerceptionEnv(gym.Env):
         """Hide what the current case removes, rasterise, and assemble ``o_t``."""
         ep = self._require_episode()
         cfg = self.config
-        ego = states.index(self.ego_id)
+        ego = ep.ego
         ep.case = case = ep.schedule.case_at(ep.t)
-        ep.in_lane = np.fromiter((lane == ep.ego_lane for lane in states.lane), dtype=bool,
-                                 count=len(states.ids))
+        ego_lane = ep.ego_lane
+        ep.in_lane = np.array([lane == ego_lane for lane in states.lane], dtype=bool)
         ep.offset = states.lane_pos - states.lane_pos[ego]
         ep.hidden = invisible(case, ep.in_lane, ep.offset, ego)
         ep.states = states
@@ -407,7 +410,7 @@ class UncertainPerceptionEnv(gym.Env):
         """The mask the agent sees: the case's vehicles removed, or its failure applied."""
         ep = self._require_episode()
         if case not in EXTRA_CASES:
-            return self.bev.render_vehicles(states.index(self.ego_id), states.position,
+            return self.bev.render_vehicles(ep.ego, states.position,
                                             states.angle, states.length, states.width,
                                             ~ep.hidden)
         args = self._drawables(states, ~ep.hidden)
@@ -430,7 +433,7 @@ class UncertainPerceptionEnv(gym.Env):
         ep = self._require_episode()
         gap, centre = self._front_distances(states)
         throttle, brake = split_action(ep.applied)
-        ego_half = states.length[states.index(self.ego_id)] / 2
+        ego_half = states.length[ep.ego] / 2
         return {
             "outcome": result,
             "reward_terms": terms,
@@ -452,10 +455,9 @@ class UncertainPerceptionEnv(gym.Env):
     def _front_distances(self, states: VehicleStates) -> tuple[float, float]:
         """Bumper gap and centre distance [m] to the true nearest vehicle ahead (NaN if none)."""
         ep = self._require_episode()
-        ahead = np.where(ep.in_lane & (ep.offset > 0), ep.offset, np.inf)
-        f = int(ahead.argmin())
-        if ahead[f] == np.inf:
+        f = nearest_ahead(ep.in_lane, ep.offset)
+        if f < 0:
             return float("nan"), float("nan")
         gap = ep.offset[f] - states.length[f]
-        centre = gap + (states.length[f] + states.length[states.index(self.ego_id)]) / 2
+        centre = gap + (states.length[f] + states.length[ep.ego]) / 2
         return float(gap), float(centre)

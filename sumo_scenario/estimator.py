@@ -25,6 +25,7 @@ class UncertaintyEstimator:
         self._posterior = _posteriors(config, informed, prior_cases)
         self._history: deque[str] = deque(maxlen=config.delay + 1)
         self._rng = np.random.default_rng(0)
+        self._perturbed = [c for c in self.informed if c != "e"]
 
     def reset(self, rng: np.random.Generator) -> None:
         self._rng = rng
@@ -35,7 +36,7 @@ class UncertaintyEstimator:
         self._history.append(case)
         seen = self._history[0]  # the true case ``delay`` steps ago (or the first)
         draw = self._rng.random()  # one draw per step keeps the stream aligned
-        perturbed = [c for c in self.informed if c != "e"]
+        perturbed = self._perturbed
         if seen != "e":
             return "e" if draw < self.config.miss_rate else seen
         if draw < self.config.false_alarm_rate and perturbed:

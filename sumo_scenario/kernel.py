@@ -58,6 +58,8 @@ class SumoKernel:
         self._sumo: Any = None
         self._errors: tuple[type[BaseException], ...] = ()
         self._sizes: dict[str, tuple[float, float]] = {}
+        self._sized_ids: tuple[str, ...] = ()
+        self._sized: tuple[np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0))
         self._watched: str | None = None
 
     # -- life cycle -------------------------------------------------------------------
@@ -104,6 +106,7 @@ class SumoKernel:
             raise UserError(f"SUMO could not start: {_sumo_message(exc)}",
                             self.scenario.route_files[0]) from None
         self._sizes.clear()
+        self._sized_ids = ()
         self._watched = None
 
     @property
@@ -185,20 +188,32 @@ class SumoKernel:
                        for vid in v.getIDList()}
         else:
             results = self._sumo.vehicle.getContextSubscriptionResults(self._watched)
-        sizes = [self._sizes.get(vid) or self._size(vid) for vid in results]
-        table = np.array([(*r[VAR_POSITION], r[VAR_ANGLE], r[VAR_SPEED], r[VAR_LANEPOSITION],
-                           *size) for r, size in zip(results.values(), sizes, strict=True)],
-                         dtype=float).reshape(-1, 7)
+        ids = list(results)
+        rows = results.values()
+        table = np.array([(*r[VAR_POSITION], r[VAR_ANGLE], r[VAR_SPEED], r[VAR_LANEPOSITION])
+                          for r in rows], dtype=float).reshape(-1, 5)
+        length, width = self._size_arrays(ids)
         return VehicleStates(
-            ids=list(results),
+            ids=ids,
             position=table[:, 0] + 1j * table[:, 1],
             angle=table[:, 2],
             speed=table[:, 3],
-            lane=[r[VAR_LANE_ID] for r in results.values()],
+            lane=[r[VAR_LANE_ID] for r in rows],
             lane_pos=table[:, 4],
-            length=table[:, 5],
-            width=table[:, 6],
+            length=length,
+            width=width,
         )
+
+    def _size_arrays(self, ids: list[str]) -> tuple[np.ndarray, np.ndarray]:
+        """Lengths and widths [m] of ``ids``, kept while the same vehicles are watched."""
+        key = tuple(ids)
+        if key != self._sized_ids:
+            sizes = np.array([self._sizes.get(vid) or self._size(vid) for vid in ids],
+                             dtype=float).reshape(-1, 2)
+            length, width = sizes[:, 0].copy(), sizes[:, 1].copy()
+            length.flags.writeable = width.flags.writeable = False  # shared by steps
+            self._sized_ids, self._sized = key, (length, width)
+        return self._sized
 
     def _size(self, vid: str) -> tuple[float, float]:
         size = self._sizes[vid] = (self._sumo.vehicle.getLength(vid),

@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from sumo_scenario.config import BLIND, Case, MpcConfig
@@ -51,8 +52,9 @@ def invisible(case: str, in_ego_lane: np.ndarray, offset: np.ndarray,
     behind = others & (offset <= 0)
     if case == "a":
         hidden = np.zeros_like(others)
-        if ahead.any():
-            hidden[np.flatnonzero(ahead)[np.argmin(offset[ahead])]] = True
+        f1 = nearest_ahead(in_ego_lane, offset)
+        if f1 >= 0:
+            hidden[f1] = True
         return hidden
     if case == "b":
         return behind
@@ -61,6 +63,21 @@ def invisible(case: str, in_ego_lane: np.ndarray, offset: np.ndarray,
     if case == "d":
         return others
     return np.zeros_like(others)
+
+
+@numba.njit(cache=True, nogil=True)
+def nearest_ahead(in_ego_lane: np.ndarray, offset: np.ndarray) -> int:
+    """The index of ``f1``, the nearest vehicle ahead of the ego in its lane (the first
+    of equals), or −1 if there is none.
+
+    :param in_ego_lane: per vehicle, whether it is in the ego's lane
+    :param offset: per vehicle, lane position minus the ego's [m] (> 0 ahead)
+    """
+    best, nearest = np.inf, -1
+    for i in range(len(offset)):
+        if in_ego_lane[i] and 0.0 < offset[i] < best:
+            best, nearest = offset[i], i
+    return nearest
 
 
 @dataclass(frozen=True)
