@@ -20,6 +20,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.preprocessing import preprocess_obs
 from stable_baselines3.common.utils import obs_as_tensor
 from stable_baselines3.common.vec_env import VecEnv
 
@@ -30,25 +31,49 @@ class FixedStdPolicy(ActorCriticPolicy):
     """An actor-critic policy whose rollout step (``forward``) runs the actor only.
 
     ``forward`` returns NaN as the values: :class:`DeferredValuePPO` fills them in for the
-    whole rollout at once. Everything else (``evaluate_actions``, ``predict``,
-    ``predict_values``) is SB3's.
+    whole rollout at once. It calls the layers' ``forward`` directly (the same operations
+    without ``nn.Module``'s call machinery) and reuses ``exp(±log_std)`` while ``log_std``
+    is unchanged. Everything else (``evaluate_actions``, ``predict``, ``predict_values``)
+    is SB3's.
     """
+
+    _std_version: int = -1
+    _std_terms: tuple[torch.Tensor, torch.Tensor] | None = None
 
     def forward(self, obs: torch.Tensor, deterministic: bool = False
                 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        features = self.extract_features(obs, self.pi_features_extractor)
-        mean = self.action_net(self.mlp_extractor.forward_actor(features))
-        noise = 0.0 if deterministic else self.log_std.exp() * torch.randn_like(mean)
+        mean = self.actor_mean(obs)
+        std, inverse = self._std_and_inverse()
+        noise = 0.0 if deterministic else std * torch.randn_like(mean)
         actions = mean + noise
-        log_prob = gaussian_log_prob(actions, mean, self.log_std)
+        log_prob = gaussian_log_prob(actions, mean, self.log_std, inverse)
         values = torch.full((obs.shape[0], 1), float("nan"))
         return actions, values, log_prob
 
+    def actor_mean(self, obs: torch.Tensor) -> torch.Tensor:
+        """The actor's mean action: what SB3's ``extract_features``, ``forward_actor``
+        and ``action_net`` compute, operation for operation."""
+        x = self.pi_features_extractor.forward(
+            preprocess_obs(obs, self.observation_space, normalize_images=self.normalize_images))
+        for layer in self.mlp_extractor.policy_net:
+            x = layer.forward(x)
+        return self.action_net.forward(x)
 
-def gaussian_log_prob(actions: torch.Tensor, mean: torch.Tensor, log_std: torch.Tensor
-                      ) -> torch.Tensor:
-    """Log-density of ``actions`` under a diagonal Gaussian, summed over action dims."""
-    z = (actions - mean) * torch.exp(-log_std)
+    def _std_and_inverse(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """``exp(log_std)`` and ``exp(−log_std)``, recomputed when ``log_std`` changes."""
+        version = self.log_std._version
+        if self._std_terms is None or version != self._std_version:
+            self._std_terms = (self.log_std.exp(), torch.exp(-self.log_std))
+            self._std_version = version
+        return self._std_terms
+
+
+def gaussian_log_prob(actions: torch.Tensor, mean: torch.Tensor, log_std: torch.Tensor,
+                      inverse_std: torch.Tensor | None = None) -> torch.Tensor:
+    """Log-density of ``actions`` under a diagonal Gaussian, summed over action dims
+    (``inverse_std``: ``exp(−log_std)`` if already at hand)."""
+    inverse = torch.exp(-log_std) if inverse_std is None else inverse_std
+    z = (actions - mean) * inverse
     return (-0.5 * z * z - log_std - LOG_SQRT_2PI).sum(dim=-1)
 
 

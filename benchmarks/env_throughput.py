@@ -7,7 +7,7 @@ Prints, in one run (medians of repeated timings):
 - their ratio;
 - the env's step time with 0, 10, 50 and 200 background vehicles.
 
-Usage: python benchmarks/env_throughput.py [--steps N] [--repeats R]
+Usage: python -m benchmarks.env_throughput [--steps N] [--repeats R] [--json PATH]
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.machine import describe, print_header, print_table, write_json
 from sumo_scenario.env import UncertainPerceptionEnv
 from sumo_scenario.kernel import SumoKernel
 from sumo_scenario.paths import DATA_DIR
@@ -110,16 +111,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args()
+    info = describe()
+    print_header(info)
     config = {"scenario": 3}
+    env_rate(config, 200)  # compiles the mask's kernels (or loads their cache) untimed
     env_rates = [env_rate(config, args.steps) for _ in range(args.repeats)]
     bare_rates = [bare_rate(config, args.steps) for _ in range(args.repeats)]
     env_med, bare_med = statistics.median(env_rates), statistics.median(bare_rates)
-    print(f"env (scenario 3, random actions, resets): {env_med:10.0f} steps/s")
-    print(f"bare libsumo loop, same scene:            {bare_med:10.0f} steps/s")
-    print(f"ratio env / bare:                         {env_med / bare_med:10.2f}")
+    figures = {"env_steps_per_s": env_med, "bare_steps_per_s": bare_med,
+               "env_over_bare": env_med / bare_med, "step_us": {}, "bare_step_us": {}}
+    rows = [("env steps/s (scenario 3, random actions, resets)", f"{env_med:,.0f}"),
+            ("bare libsumo loop steps/s, same scene", f"{bare_med:,.0f}"),
+            ("env / bare", f"{env_med / bare_med:.2f}")]
     with tempfile.TemporaryDirectory() as folder:
-        base = None
         for count in (0, 10, 50, 200):
             routes = background_routes(Path(folder), count)
             cfg = {**config, "sumo": {"route_files": [str(routes)],
@@ -128,9 +134,12 @@ def main() -> None:
                                        for _ in range(args.repeats))
             bare = 1e6 / statistics.median(bare_rate(cfg, args.steps // 4)
                                            for _ in range(args.repeats))
-            base = base or micros
-            print(f"step time, {count:3d} background vehicles:     {micros:8.1f} µs "
-                  f"({micros / base:5.2f}× the 0-vehicle step; bare loop {bare:7.1f} µs)")
+            figures["step_us"][count], figures["bare_step_us"][count] = micros, bare
+            rows.append((f"step time, {count} background vehicles",
+                         f"{micros:.1f} us (bare loop {bare:.1f} us, {micros / bare:.2f}x)"))
+    print(f"medians of {args.repeats} repeats of {args.steps} steps")
+    print_table(rows)
+    write_json(args.json, info, figures)
 
 
 if __name__ == "__main__":

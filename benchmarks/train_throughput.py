@@ -5,8 +5,8 @@ in training: one env in the trainer's process, more each in a worker process); t
 env returns zeros and ends an episode every 800 steps. The ratio says how much of training
 time the simulation costs.
 
-Usage: python benchmarks/train_throughput.py [--config configs/exp3.yaml] [--steps N]
-       [--repeats R]
+Usage: python -m benchmarks.train_throughput [--config configs/exp3.yaml] [--steps N]
+       [--repeats R] [--json PATH]
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import numpy as np
 from agent.config import load_experiment
 from agent.envs import EnvFactory, vectorize
 from agent.policy import configure_torch, make_model
+from benchmarks.machine import describe, print_header, print_table, write_json
 
 
 class NullEnv(gym.Env):
@@ -50,15 +51,43 @@ class NullFactory:
         return NullEnv(*self.spaces)
 
 
-def rate(config, factory, steps: int) -> float:
+class PhaseTimer:
+    """Wall time [s] spent in a model's rollout collection and in its updates."""
+
+    def __init__(self, model) -> None:
+        self.rollout = self.update = 0.0
+        collect, train = model.collect_rollouts, model.train
+
+        def timed_collect(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return collect(*args, **kwargs)
+            finally:
+                self.rollout += time.perf_counter() - start
+
+        def timed_train(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return train(*args, **kwargs)
+            finally:
+                self.update += time.perf_counter() - start
+
+        model.collect_rollouts, model.train = timed_collect, timed_train
+
+
+def measure(config, factory, steps: int) -> dict[str, float]:
+    """Steps/s of ``steps`` training steps after one warm-up rollout and update, and the
+    time per step [µs] in rollouts and in updates."""
     venv = vectorize([factory for _ in range(config.n_envs)], config.seed)
     model = make_model(config, venv, None)
     model.learn(config.ppo.n_steps * config.n_envs)  # warm-up: one rollout and update
+    timer = PhaseTimer(model)
     start = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False)
     elapsed = time.perf_counter() - start
     venv.close()
-    return steps / elapsed
+    return {"steps_per_s": steps / elapsed, "rollout_us": timer.rollout / steps * 1e6,
+            "update_us": timer.update / steps * 1e6}
 
 
 def main() -> None:
@@ -66,23 +95,32 @@ def main() -> None:
     parser.add_argument("--config", default="configs/exp3.yaml")
     parser.add_argument("--steps", type=int, default=16384)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args()
+    info = describe()
+    print_header(info)
     configure_torch()
     config = load_experiment(args.config)
     real = EnvFactory(config.env_config_dict())
     probe = real()
     null = NullFactory(probe.observation_space, probe.action_space)
     probe.close()
-    real_rates, null_rates = [], []
-    for _ in range(args.repeats):
-        real_rates.append(rate(config, real, args.steps))
-        null_rates.append(rate(config, null, args.steps))
-    r, n = statistics.median(real_rates), statistics.median(null_rates)
-    print(f"config {args.config}: {config.n_envs} envs, batch {config.ppo.batch_size}, "
-          f"{config.ppo.n_epochs} epochs, medians of {args.repeats}")
-    print(f"PPO on the real env: {r:8.0f} steps/s")
-    print(f"PPO on a null env:   {n:8.0f} steps/s")
-    print(f"ratio real / null:   {r / n:8.2f}")
+    runs: dict[str, list[dict[str, float]]] = {"real": [], "null": []}
+    for _ in range(args.repeats):  # in turn, so that drift affects both alike
+        runs["real"].append(measure(config, real, args.steps))
+        runs["null"].append(measure(config, null, args.steps))
+    figures = {env: {key: statistics.median(r[key] for r in rs) for key in rs[0]}
+               for env, rs in runs.items()}
+    figures["real_over_null"] = figures["real"]["steps_per_s"] / figures["null"]["steps_per_s"]
+    print(f"config {args.config}: {config.n_envs} envs, rollout {config.ppo.n_steps}, "
+          f"batch {config.ppo.batch_size}, {config.ppo.n_epochs} epochs; "
+          f"medians of {args.repeats} x {args.steps} steps")
+    rows = [(f"PPO on the {env} env", f"{f['steps_per_s']:,.0f} steps/s (rollout "
+             f"{f['rollout_us']:.0f} us + update {f['update_us']:.0f} us per step)")
+            for env, f in figures.items() if env != "real_over_null"]
+    rows.append(("ratio real / null", f"{figures['real_over_null']:.2f}"))
+    print_table(rows)
+    write_json(args.json, info, figures)
 
 
 if __name__ == "__main__":

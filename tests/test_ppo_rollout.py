@@ -8,7 +8,7 @@ import torch
 
 from agent.config import ExperimentConfig
 from agent.envs import training_env
-from agent.policy import configure_torch, make_model
+from agent.policy import configure_torch, make_model, set_std
 from agent.ppo import gaussian_log_prob
 
 
@@ -88,3 +88,24 @@ def test_envs_in_worker_processes_train_too():
     finally:
         venv.close()
 
+
+
+def test_the_lean_rollout_step_computes_what_sb3s_layers_compute(rollout):
+    """The actor's mean through the layers' ``forward`` and the cached ``exp(±log_std)``
+    equal SB3's modules called as usual, bit for bit, before and after the std changes."""
+    model, buffer = rollout
+    policy = model.policy
+    obs = torch.as_tensor(buffer.observations.reshape(128, -1)[:16])
+    for std in (None, 0.05):
+        if std is not None:
+            set_std(model, std)
+        with torch.no_grad():
+            features = policy.extract_features(obs, policy.pi_features_extractor)
+            expected_mean = policy.action_net(policy.mlp_extractor.forward_actor(features))
+            torch.manual_seed(3)
+            actions, _, log_prob = policy(obs)
+            torch.manual_seed(3)
+            noise = policy.log_std.exp() * torch.randn_like(expected_mean)
+        assert torch.equal(policy.actor_mean(obs), expected_mean)
+        assert torch.equal(actions, expected_mean + noise)
+        assert torch.equal(log_prob, gaussian_log_prob(actions, expected_mean, policy.log_std))

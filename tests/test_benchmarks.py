@@ -1,0 +1,40 @@
+"""The benchmark scripts run, print the machine and versions, and write their figures
+as JSON (timings are measured by the scripts, never asserted here)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _run(module: str, *args: str, tmp_path: Path) -> tuple[str, dict]:
+    out = tmp_path / f"{module}.json"
+    done = subprocess.run([sys.executable, "-m", f"benchmarks.{module}", *args,
+                           "--json", str(out)], cwd=ROOT, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    return done.stdout, json.loads(out.read_text(encoding="utf-8"))
+
+
+def test_env_benchmark_reports_every_figure(tmp_path):
+    stdout, data = _run("env_throughput", "--steps", "200", "--repeats", "1",
+                        tmp_path=tmp_path)
+    assert stdout.startswith("machine: ") and "libsumo" in stdout
+    assert data["cores"] >= 1 and data["versions"]["numba"]
+    figures = data["figures"]
+    assert figures["env_steps_per_s"] > 0 and figures["bare_steps_per_s"] > 0
+    assert set(figures["step_us"]) == {"0", "10", "50", "200"}
+    assert figures["env_over_bare"] == figures["env_steps_per_s"] / figures["bare_steps_per_s"]
+
+
+def test_training_benchmark_reports_both_envs_and_phases(tmp_path):
+    stdout, data = _run("train_throughput", "--steps", "256", "--repeats", "1",
+                        tmp_path=tmp_path)
+    assert "ratio real / null" in stdout
+    for env in ("real", "null"):
+        assert data["figures"][env]["steps_per_s"] > 0
+        assert data["figures"][env]["rollout_us"] > 0 and data["figures"][env]["update_us"] > 0
