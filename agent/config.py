@@ -148,7 +148,7 @@ class ExperimentConfig(StrictModel):
     ppo: PPOConfig = PPOConfig()
     exploration: ExplorationConfig = ExplorationConfig()
     validation: ValidationConfig = ValidationConfig()
-    #: A resumable checkpoint every this many steps.
+    #: A resumable checkpoint at the first rollout start after every this many steps.
     checkpoint_every: int = Field(50_000, ge=1)  # [steps]
     #: Why a value differs from the paper's: ``{"ppo.learning_rate": "reason"}``.
     reasons: dict[str, str] = Field(default_factory=dict)

@@ -8,6 +8,7 @@ workers. Validation and test episodes run in worker processes of their own
 
 from __future__ import annotations
 
+import copy
 import logging
 from typing import Any
 
@@ -35,7 +36,48 @@ class EnvFactory:
         import sumo_scenario  # noqa: F401 - registers the id in a fresh process
 
         env = gym.make(ENV_ID, config=self.config)
-        return RestartOnFailure(env) if self.restart else env
+        return RestartOnFailure(EpisodeRecorder(env)) if self.restart else env
+
+
+class EpisodeRecorder(gym.Wrapper):
+    """Keeps what reproduces the current episode, so that a resumed training can bring a
+    fresh env to exactly where the interrupted one was: the reset's arguments, the env's
+    RNG state before it, and every action since (the env is deterministic given those).
+    """
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        self._record: dict[str, Any] = {"reset": {}, "rng": None}
+        self._actions: list[np.ndarray] = []
+
+    def reset(self, **kwargs):
+        rng = None
+        if kwargs.get("seed") is None:  # the episode seed is drawn from the env's RNG
+            rng = copy.deepcopy(self.env.unwrapped.np_random.bit_generator.state)
+        self._record = {"reset": dict(kwargs), "rng": rng}
+        self._actions = []
+        return self.env.reset(**kwargs)
+
+    def step(self, action):
+        self._actions.append(np.array(action, copy=True))
+        return self.env.step(action)
+
+    def episode_record(self) -> dict[str, Any]:
+        """What :meth:`replay_episode` needs (picklable)."""
+        return {**self._record, "actions": [a.copy() for a in self._actions]}
+
+    def replay_episode(self, record: dict[str, Any]) -> np.ndarray:
+        """Reset as the recorded episode was reset and take its actions; returns the
+        observation after the last one (the recorded episode's current observation)."""
+        if record["rng"] is not None:
+            self.env.unwrapped.np_random.bit_generator.state = copy.deepcopy(record["rng"])
+        obs, _ = self.reset(**record["reset"])
+        for action in record["actions"]:
+            obs, _, terminated, truncated, _ = self.step(action)
+            if terminated or truncated:
+                raise RuntimeError("the replayed episode ended before its recorded actions "
+                                   "did: the env is not the one that recorded them")
+        return obs
 
 
 class RestartOnFailure(gym.Wrapper):

@@ -63,10 +63,16 @@ class ExplorationSchedule(BaseCallback):
     schedule) or at the start of every rollout (``linear``, which changes a little each
     step: one std per rollout keeps a rollout's log-probabilities consistent)."""
 
-    def __init__(self, config: ExplorationConfig):
+    def __init__(self, config: ExplorationConfig, current: float | None = None):
+        """:param current: the std already in force (a resumed training's)"""
         super().__init__()
         self.config = config
-        self._current = float("nan")
+        self._current = float("nan") if current is None else current
+
+    @property
+    def current(self) -> float | None:
+        """The std last applied (None before the first)."""
+        return self._current if math.isfinite(self._current) else None
 
     def _on_rollout_start(self) -> None:
         self._apply()

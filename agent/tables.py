@@ -39,8 +39,9 @@ def write_text(path: Path, text: str) -> None:
     atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
-def write_json(path: Path, data: Any) -> None:
-    write_text(path, json.dumps(data, indent=2, sort_keys=True, default=str) + "\n")
+def write_json(path: Path, data: Any, sort_keys: bool = True) -> None:
+    """``data`` as indented JSON (``sort_keys=False`` keeps the dicts' order)."""
+    write_text(path, json.dumps(data, indent=2, sort_keys=sort_keys, default=str) + "\n")
 
 
 def read_json(path: Path) -> Any:

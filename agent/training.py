@@ -10,6 +10,8 @@ from __future__ import annotations
 import contextlib
 import logging
 import math
+import pickle
+import random
 import sys
 import time
 from dataclasses import asdict
@@ -55,6 +57,11 @@ class Paths:
         """The resumable model of checkpoint number ``generation``."""
         return self.checkpoints / f"model-{generation:05d}.zip"
 
+    def resume_state(self, generation: int) -> Path:
+        """What else checkpoint ``generation`` needs to continue exactly: the random
+        number generators' states and the training envs' current episodes."""
+        return self.checkpoints / f"resume-{generation:05d}.pkl"
+
     @property
     def done(self) -> bool:
         return self.model.is_file() and self.selection.is_file()
@@ -62,10 +69,18 @@ class Paths:
 
 class TrainingMonitor(BaseCallback):
     """Per-episode bookkeeping: tables, TensorBoard scalars, top-k checkpoints,
-    validation every N episodes, resumable checkpoints, and a progress bar."""
+    validation every N episodes, resumable checkpoints, and a progress bar.
+
+    A resumable checkpoint is written at the start of a rollout (after an update), once
+    ``checkpoint_every`` steps have passed since the last: the model with its optimizer,
+    this bookkeeping, and :func:`resume_state`'s generators and episodes, so that a
+    resumed training continues step for step as the interrupted one would have.
+    """
 
     def __init__(self, config: ExperimentConfig, paths: Paths, validator: Validator,
-                 state: dict[str, Any] | None, position: int = 0):
+                 state: dict[str, Any] | None, position: int = 0,
+                 schedule: ExplorationSchedule | None = None,
+                 running: dict[str, Any] | None = None):
         super().__init__()
         self.config = config
         self.paths = paths
@@ -78,6 +93,8 @@ class TrainingMonitor(BaseCallback):
         self.lost_episodes = state.get("lost_episodes", 0)
         self.generation = state.get("generation", 0)
         self.position = position
+        self.schedule = schedule
+        self._running = running  # the interrupted episodes' returns and lengths so far
         self._next_checkpoint = 0
         self._bar: tqdm | None = None
 
@@ -85,6 +102,9 @@ class TrainingMonitor(BaseCallback):
         n = self.training_env.num_envs
         self._returns = np.zeros(n)
         self._lengths = np.zeros(n, dtype=int)
+        if self._running is not None:
+            self._returns[:] = self._running["returns"]
+            self._lengths[:] = self._running["lengths"]
         self._next_checkpoint = self.num_timesteps + self.config.checkpoint_every
         self._bar = tqdm(total=self.config.total_steps, initial=self.num_timesteps,
                          desc=self.config.name, unit="step", position=self.position,
@@ -98,10 +118,12 @@ class TrainingMonitor(BaseCallback):
         for i in np.flatnonzero(dones):
             self._episode_done(int(i), infos[int(i)])
         self._bar.update(self.training_env.num_envs)
+        return True
+
+    def _on_rollout_start(self) -> None:
         if self.num_timesteps >= self._next_checkpoint:
             self.save_checkpoint()
-            self._next_checkpoint += self.config.checkpoint_every
-        return True
+            self._next_checkpoint = self.num_timesteps + self.config.checkpoint_every
 
     def _on_training_end(self) -> None:
         self._bar.close()
@@ -179,15 +201,33 @@ class TrainingMonitor(BaseCallback):
         moment leaves a state and the model it names."""
         self.generation += 1
         model = self.paths.checkpoint(self.generation)
+        resume = self.paths.resume_state(self.generation)
         save_model(self.model, model)
+        atomic_write(resume, lambda tmp: tmp.write_bytes(pickle.dumps(self.resume_state())))
         self.write_tables()
+        # unsorted: the rows keep their columns' order, so a resumed table is the same
         write_json(self.paths.state, {**self.state(), "generation": self.generation,
-                                      "model": model.name})
-        self._remove_unreferenced(model)
+                                      "model": model.name, "resume": resume.name},
+                   sort_keys=False)
+        self._remove_unreferenced(model, resume)
 
-    def _remove_unreferenced(self, model: Path) -> None:
-        for old in self.paths.checkpoints.glob("*.zip"):
-            if old != model:
+    def resume_state(self) -> dict[str, Any]:
+        """The generators (torch, numpy's global, Python's), the exploration schedule's
+        current std, each training env's current episode (:class:`EpisodeRecorder`)
+        and what this monitor has summed of it, and SB3's episode-start flags."""
+        return {
+            "torch": torch.get_rng_state(), "numpy": np.random.get_state(),
+            "random": random.getstate(),
+            "std": None if self.schedule is None else self.schedule.current,
+            "episodes": self.training_env.env_method("episode_record"),
+            "returns": self._returns.copy(), "lengths": self._lengths.copy(),
+            "episode_starts": np.array(self.model._last_episode_starts, copy=True),
+        }
+
+    def _remove_unreferenced(self, model: Path, resume: Path) -> None:
+        for old in (*self.paths.checkpoints.glob("*.zip"),
+                    *self.paths.checkpoints.glob("*.pkl")):
+            if old not in (model, resume):
                 old.unlink(missing_ok=True)
         kept = {Path(c.path).name for c in (*self.top, *self.validated_top)}
         for candidate in self.paths.top.glob("*.pt"):
@@ -238,12 +278,17 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
     validator = Validator(env_config, START_METHOD)
     try:
         model, state = _model(config, paths, venv)
-        monitor = TrainingMonitor(config, paths, validator, state, position)
+        resume = _resume_state(paths, state)
+        schedule = ExplorationSchedule(config.exploration,
+                                       current=resume["std"] if resume else None)
+        monitor = TrainingMonitor(config, paths, validator, state, position, schedule,
+                                  running=resume)
         remaining = config.total_steps - model.num_timesteps
         if remaining > 0:
+            if resume is not None:
+                _continue_where_stopped(model, venv, resume)
             started = time.perf_counter()
-            model.learn(remaining, callback=CallbackList([ExplorationSchedule(config.exploration),
-                                                          monitor]),
+            model.learn(remaining, callback=CallbackList([schedule, monitor]),
                         reset_num_timesteps=state is None, tb_log_name=config.name,
                         progress_bar=False)
             log.info("%s: %d steps in %.0f s", config.name, remaining,
@@ -295,6 +340,34 @@ def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | No
         log.info("%s: resuming at step %d", config.name, model.num_timesteps)
         return model, state
     return make_model(config, venv, str(paths.tensorboard)), None
+
+
+def _resume_state(paths: Paths, state: dict | None) -> dict[str, Any] | None:
+    """The checkpoint's :meth:`TrainingMonitor.resume_state`, or None (a fresh training,
+    or a folder from before resume states: it resumes with a fresh episode)."""
+    if state is None or "resume" not in state:
+        return None
+    path = paths.checkpoints / state["resume"]
+    try:
+        return pickle.loads(path.read_bytes())
+    except FileNotFoundError:
+        raise UserError(f"names the resume state {path.name}, which is missing; delete the "
+                        "checkpoints folder to start this training again", paths.state) from None
+    except (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError) as exc:
+        raise UserError(f"not a readable resume state ({type(exc).__name__}); delete the "
+                        "checkpoints folder to start this training again", path) from None
+
+
+def _continue_where_stopped(model: PPO, venv, resume: dict[str, Any]) -> None:
+    """Bring the fresh envs to the interrupted episodes' current steps and restore the
+    generators, as they were when the checkpoint was written."""
+    observations = [venv.env_method("replay_episode", record, indices=i)[0]
+                    for i, record in enumerate(resume["episodes"])]
+    model._last_obs = np.stack(observations)
+    model._last_episode_starts = resume["episode_starts"]
+    torch.set_rng_state(resume["torch"])
+    np.random.set_state(resume["numpy"])
+    random.setstate(resume["random"])
 
 
 def _select(config: ExperimentConfig, paths: Paths, model: PPO, monitor: TrainingMonitor,

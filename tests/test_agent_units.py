@@ -281,3 +281,18 @@ def test_blind_control_table_and_the_does_as_well_blind_statement():
     assert "**numb did as well blind" in text and "seer did" not in text
     assert "idm_true did" not in text  # reference drivers are not agents
     assert "was not run" in "\n".join(perception_section(table[table["case"] == "e"], ["x"]))
+
+
+def test_a_missing_or_corrupted_resume_state_is_one_clear_error(tmp_path):
+    from agent.training import Paths, _resume_state
+
+    paths = Paths(tmp_path)
+    paths.checkpoints.mkdir()
+    state = {"model": "model-00001.zip", "resume": "resume-00001.pkl"}
+    with pytest.raises(UserError, match=r"resume-00001\.pkl, which is missing"):
+        _resume_state(paths, state)
+    paths.resume_state(1).write_bytes(b"not a pickle")
+    with pytest.raises(UserError, match="not a readable resume state") as error:
+        _resume_state(paths, state)
+    assert str(paths.resume_state(1)) in str(error.value)
+    assert _resume_state(paths, {"model": "latest.zip"}) is None  # an older folder

@@ -159,6 +159,56 @@ def test_killed_training_resumes_from_its_checkpoint(tmp_path):
         read_state(out)["model"]]
 
 
+def _kill_when(out: Path, ready, args: list[str], delay: float) -> bool:
+    """Start ``pudrive study``, wait until ``ready(out)``, then ``delay`` seconds, and
+    kill its whole process group; False if the study ended before it was ready."""
+    proc = subprocess.Popen([sys.executable, "-m", "agent.cli", "study", *args], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.monotonic() + 300
+    while not ready(out) and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(delay)
+    alive = proc.poll() is None
+    if alive:
+        os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    return alive
+
+
+def test_a_study_killed_in_training_and_in_testing_resumes_to_identical_tables(tmp_path):
+    """Killed at a random moment after its first checkpoint and again at a random
+    moment of the test stage, a study resumes (the training envs replayed to where they
+    were, the generators restored) to the tables an uninterrupted run writes."""
+    import random
+
+    rng = random.Random()
+    extra = "  checkpoint_every: 256\n"  # a checkpoint at every rollout
+    whole, broken = tmp_path / "whole", tmp_path / "broken"
+    config = tiny_study(tmp_path, whole)
+    config.write_text(config.read_text().replace("total_steps: 1024", "total_steps: 2048")
+                      + extra)
+    done = pudrive("study", str(config))
+    assert done.returncode == 0, done.stderr[-3000:]
+    resumed = tmp_path / "resumed.yaml"
+    resumed.write_text(config.read_text().replace(str(whole), str(broken)))
+    state = broken / "exp3" / "checkpoints" / "state.json"
+    assert _kill_when(broken, lambda _: state.is_file(), [str(resumed)], rng.uniform(0, 1))
+    assert read_state(broken / "exp3")["timesteps"] < 2048, "killed after learning"
+    killed_in_test = _kill_when(broken, lambda o: any((o / "test" / "parts").glob("*.key")),
+                                [str(resumed)], rng.uniform(0, 1))
+    last = pudrive("study", str(resumed))
+    assert last.returncode == 0, last.stderr[-3000:]
+    for table in ("exp3/train_episodes", "exp3/validation", "test/episodes", "test/traces"):
+        pd.testing.assert_frame_equal(pd.read_parquet(whole / f"{table}.parquet"),
+                                      pd.read_parquet(broken / f"{table}.parquet"),
+                                      check_exact=True, obj=table)
+    for text in ("exp3/selection.json", "report.md"):
+        assert (whole / text).read_text().replace(str(whole), "") == \
+            (broken / text).read_text().replace(str(broken), ""), text
+    assert killed_in_test or "tested" in last.stderr
+
+
 @pytest.mark.parametrize(("content", "expected"), [
     ("name: x\nscenario: 1\nppo: {learning_rat: 1}\n", "ppo.learning_rat: unknown key"),
     ("name: x\nscenario: 5\n", "scenario"),

@@ -109,3 +109,41 @@ def test_the_lean_rollout_step_computes_what_sb3s_layers_compute(rollout):
         assert torch.equal(policy.actor_mean(obs), expected_mean)
         assert torch.equal(actions, expected_mean + noise)
         assert torch.equal(log_prob, gaussian_log_prob(actions, expected_mean, policy.log_std))
+
+
+def test_a_replayed_episode_continues_exactly_as_the_recorded_one():
+    """EpisodeRecorder: a fresh env replaying a record (seedless reset drawn from the
+    env's RNG, then the actions) gives the same next steps and the same next episode."""
+    from agent.envs import EnvFactory
+
+    factory = EnvFactory({"scenario": 3, "action": "pedals"}, restart=True)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (200, 2)).astype(np.float32)
+
+    def run(env, start: int, stop: int) -> list:
+        out = []
+        for action in actions[start:stop]:
+            obs, reward, terminated, truncated, info = env.step(action)
+            out.append((obs, reward, info["episode_seed"]))
+            if terminated or truncated:
+                obs, info = env.reset()
+                out.append((obs, None, info["episode_seed"]))
+        return out
+
+    first = factory()
+    first.reset(seed=4)
+    for _ in range(3):  # two episodes in: the current one began with a seedless reset
+        first.step(actions[0])
+    first.reset()
+    run(first, 0, 40)
+    record = first.get_wrapper_attr("episode_record")()
+    expected = [*run(first, 40, 200), first.reset()[1]["episode_seed"]]
+    first.close()
+    second = factory()
+    second.get_wrapper_attr("replay_episode")(record)
+    got = [*run(second, 40, 200), second.reset()[1]["episode_seed"]]
+    second.close()
+    assert len(got) == len(expected)
+    for (o1, r1, s1), (o2, r2, s2) in zip(got[:-1], expected[:-1], strict=True):
+        assert np.array_equal(o1, o2) and r1 == r2 and s1 == s2
+    assert got[-1] == expected[-1]
