@@ -11,6 +11,7 @@ test across seeds). A claim is *supported* when its CI lies on the claimed side,
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,9 +36,20 @@ class ClaimResult:
 
 
 def bootstrap_ci(values: np.ndarray, rng: np.random.Generator) -> tuple[float, float]:
-    """Percentile bootstrap 95 % CI of the mean."""
-    means = rng.choice(values, (BOOTSTRAP, len(values)), replace=True).mean(axis=1)
-    return float(np.quantile(means, 0.025)), float(np.quantile(means, 0.975))
+    """Bootstrap 95 % CI of the mean (scipy's BCa; the percentile interval where BCa is
+    undefined, as with few distinct values; a point when every value is the same)."""
+    values = np.asarray(values, dtype=float)
+    if len(values) < 2 or np.ptp(values) == 0:
+        return float(values.mean()), float(values.mean())
+    for method in ("BCa", "percentile"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # a degenerate BCa interval: NaN and a warning
+            interval = stats.bootstrap((values,), np.mean, n_resamples=BOOTSTRAP,
+                                       confidence_level=0.95, method=method,
+                                       rng=rng).confidence_interval
+        if np.isfinite(interval.low) and np.isfinite(interval.high):
+            break
+    return float(interval.low), float(interval.high)
 
 
 def cohens_d(values: np.ndarray, reference: float = 0.0) -> float:

@@ -297,8 +297,9 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
     figures.seed_points(table, root / "figures" / "seed_points.png")
     return ["## The paper's findings over seeds", "",
             "Each seed is one full study; per-seed values are means over its paired test "
-            "episodes. CIs are bootstrap 95 % over seeds; p from a one-sample t test across "
-            "seeds (differences against 0, rates against the threshold).", "",
+            "episodes. CIs are BCa bootstrap 95 % over seeds (scipy; the percentile "
+            "interval where BCa is undefined); p from a one-sample t test across seeds "
+            "(differences against 0, rates against the threshold).", "",
             verdict_table(claims), "",
             "![per-seed values: points, mean and bootstrap 95 % band](figures/seed_points.png)",
             ""]

@@ -70,3 +70,17 @@ def pytest_approx(value, tol):
     import pytest
 
     return pytest.approx(value, abs=tol)
+
+
+def test_bootstrap_ci_is_scipys_bca_with_degenerate_cases_handled():
+    from scipy import stats
+
+    from agent.seed_stats import BOOTSTRAP, bootstrap_ci
+
+    values = np.array([0.1, 0.5, 0.3, 0.2, 0.9])
+    expected = stats.bootstrap((values,), np.mean, n_resamples=BOOTSTRAP, method="BCa",
+                               rng=np.random.default_rng(0)).confidence_interval
+    assert bootstrap_ci(values, np.random.default_rng(0)) == (expected.low, expected.high)
+    assert bootstrap_ci(np.array([1.0, 1.0, 1.0]), np.random.default_rng(0)) == (1.0, 1.0)
+    low, high = bootstrap_ci(np.array([0.9, 1.0, 1.0]), np.random.default_rng(0))
+    assert 0.9 - 1e-12 <= low < high <= 1.0  # BCa undefined here: the percentile interval
