@@ -295,7 +295,7 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
     scenario_of = {e.name: e.scenario for e in experiments}
     claims = evaluate_seeds(table, scenario_of)
     figures.seed_points(table, root / "figures" / "seed_points.png")
-    return ["## The paper's findings over seeds", "",
+    return [*_perception_over_seeds(root, table), "## The paper's findings over seeds", "",
             "Each seed is one full study; per-seed values are means over its paired test "
             "episodes. CIs are BCa bootstrap 95 % over seeds (scipy; the percentile "
             "interval where BCa is undefined); p from a one-sample t test across seeds "
@@ -303,6 +303,35 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
             verdict_table(claims), "",
             "![per-seed values: points, mean and bootstrap 95 % band](figures/seed_points.png)",
             ""]
+
+
+def _perception_over_seeds(root: Path, table: pd.DataFrame) -> list[str]:
+    """The blind control over seeds: per agent and driver, success on e and on blind
+    per seed, and the value of perception (their difference) with its CI."""
+    import numpy as np
+
+    from agent.report import perception_rows
+    from agent.seed_stats import bootstrap_ci
+
+    rows = [{"seed": seed, **row} for seed, sub in table.groupby("value:seed", sort=True)
+            for row in perception_rows(sub)]
+    if not rows:
+        return []
+    per_seed = pd.DataFrame(rows)
+    write_table(per_seed, root / "perception_per_seed")
+    lines = ["## The value of perception over seeds", "",
+             "Success on correct perception (e) and with every vehicle but the ego removed "
+             "from the mask (blind), per seed; the value of perception is their difference. "
+             "CI: BCa bootstrap 95 % over seeds.", "",
+             "| experiment | success e per seed | success blind per seed | value of perception "
+             "(mean) | 95 % CI |", "|---|---|---|---|---|"]
+    for name, sub in per_seed.groupby("experiment", sort=True):
+        gain = sub["success_gain"].to_numpy(dtype=float)
+        low, high = bootstrap_ci(gain, np.random.default_rng(0))
+        lines.append(f"| {name} | {', '.join(f'{v:.0%}' for v in sub['success_e'])} | "
+                     f"{', '.join(f'{v:.0%}' for v in sub['success_blind'])} | "
+                     f"{gain.mean():+.0%} | [{low:+.0%}, {high:+.0%}] |")
+    return [*lines, ""]
 
 
 def _value_section(root: Path, table: pd.DataFrame, jobs: list) -> list[str]:

@@ -136,3 +136,22 @@ def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path):
     assert again.returncode == 0
     assert marker.stat().st_mtime_ns == stamp  # finished point skipped
     assert (out / "points" / "p001__seed-2" / "report.md").is_file()  # redone
+
+
+def test_the_value_of_perception_over_seeds_from_a_constructed_table(tmp_path):
+    from agent.sweep import _perception_over_seeds
+
+    rows = []
+    for seed, (on_e, on_blind) in {"1": (4, 0), "2": (3, 1), "3": (4, 4)}.items():
+        for case, successes in (("e", on_e), ("blind", on_blind)):
+            for ep in range(4):
+                rows.append({"value:seed": seed, "experiment": "exp1", "case": case,
+                             "episode": ep,
+                             "outcome": "success" if ep < successes else "collision"})
+    lines = _perception_over_seeds(tmp_path, pd.DataFrame(rows))
+    row = next(line for line in lines if line.startswith("| exp1 |"))
+    # per seed: e 100/75/100 %, blind 0/25/100 %, gains +100/+50/0 %: mean +50 %
+    assert row.startswith("| exp1 | 100%, 75%, 100% | 0%, 25%, 100% | +50% | [")
+    per_seed = pd.read_parquet(tmp_path / "perception_per_seed.parquet")
+    assert list(per_seed["success_gain"]) == [1.0, 0.5, 0.0]
+    assert _perception_over_seeds(tmp_path, pd.DataFrame(rows)[lambda t: t["case"] == "e"]) == []
