@@ -56,23 +56,18 @@ class PhaseTimer:
 
     def __init__(self, model) -> None:
         self.rollout = self.update = 0.0
-        collect, train = model.collect_rollouts, model.train
+        model.collect_rollouts = self._timed(model.collect_rollouts, "rollout")
+        model.train = self._timed(model.train, "update")
 
-        def timed_collect(*args, **kwargs):
+    def _timed(self, call, phase: str):
+        def timed(*args, **kwargs):
             start = time.perf_counter()
             try:
-                return collect(*args, **kwargs)
+                return call(*args, **kwargs)
             finally:
-                self.rollout += time.perf_counter() - start
+                setattr(self, phase, getattr(self, phase) + time.perf_counter() - start)
 
-        def timed_train(*args, **kwargs):
-            start = time.perf_counter()
-            try:
-                return train(*args, **kwargs)
-            finally:
-                self.update += time.perf_counter() - start
-
-        model.collect_rollouts, model.train = timed_collect, timed_train
+        return timed
 
 
 def measure(config, factory, steps: int) -> dict[str, float]:
