@@ -123,6 +123,16 @@ def heading(angle_deg: np.ndarray) -> np.ndarray:
     return 1j * np.exp(-1j * np.radians(angle_deg))
 
 
+def vehicle_pose(front: complex, angle: float, length: float) -> tuple[complex, complex]:
+    """A vehicle's centre [m] and unit heading from its front bumper [m], navigational
+    angle [deg] and length [m], with the arithmetic of :func:`heading` and the kernels."""
+    radians = float(angle) * (pi / 180.0)
+    head = complex(sin(radians), cos(radians))
+    half = float(length) / 2
+    front = complex(front)
+    return complex(front.real - head.real * half, front.imag - head.imag * half), head
+
+
 class BevRasterizer:
     """Renders the mask around the ego from the static map and vehicle rectangles.
 
@@ -168,12 +178,7 @@ class BevRasterizer:
         """The mask from SUMO's vehicle states: the ``keep`` vehicles drawn around the
         vehicle at index ``ego`` (front-bumper ``position`` [m], navigational ``angle``
         [deg], ``length`` and ``width`` [m], as :class:`kernel.VehicleStates` holds)."""
-        radians = float(angle[ego]) * (pi / 180.0)
-        head = complex(sin(radians), cos(radians))  # as heading() and the kernels
-        half = float(length[ego]) / 2
-        front = complex(position[ego])
-        centre = complex(front.real - head.real * half, front.imag - head.imag * half)
-        points, static = self._frame(centre, head)
+        points, static = self._frame(*vehicle_pose(position[ego], angle[ego], length[ego]))
         out = np.empty(self.config.rows * self.config.cols, dtype=np.uint8)
         draw_vehicles(points, static, position, angle, length, width, keep,
                       self._samples_per_cell, out)

@@ -17,7 +17,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
-from sumo_scenario.bev import BevRasterizer, StaticMap, heading
+from sumo_scenario.bev import BevRasterizer, StaticMap, heading, vehicle_pose
 from sumo_scenario.config import BLIND, EXTRA_CASES, BevConfig, EnvConfig, validate
 from sumo_scenario.controller import ScenarioController
 from sumo_scenario.dynamics import (
@@ -163,9 +163,9 @@ class UncertainPerceptionEnv(gym.Env):
             ego_lane=lane,
             target=self._target(lane, states.lane_pos[ego]),
             location=location,
+            ego=ego,
         )
         self.controller.reset(leader_rng, dict(zip(states.ids, states.speed, strict=True)))
-        self._episode.ego = ego
         obs = self._observe(states)
         info = self._info(states, None, {})
         info["mpc_schedule"] = self._episode.schedule.records()
@@ -400,11 +400,9 @@ class UncertainPerceptionEnv(gym.Env):
     def _drawables(self, states: VehicleStates, keep: np.ndarray) -> tuple:
         """``BevRasterizer.render``'s arguments for the vehicles in ``keep``."""
         ego = states.index(self.ego_id)
-        ego_only = np.zeros(len(keep), dtype=bool)
-        ego_only[ego] = True
-        args = (states.position, states.angle, states.length, states.width)
-        centre, head, _, _ = vehicle_rectangles(*args, ego_only)
-        return (complex(centre[0]), complex(head[0]), *vehicle_rectangles(*args, keep))
+        centre, head = vehicle_pose(states.position[ego], states.angle[ego], states.length[ego])
+        return (centre, head, *vehicle_rectangles(states.position, states.angle,
+                                                  states.length, states.width, keep))
 
     def _perceived_mask(self, states: VehicleStates, case: str) -> np.ndarray:
         """The mask the agent sees: the case's vehicles removed, or its failure applied."""
