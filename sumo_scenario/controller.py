@@ -44,12 +44,15 @@ class BrakingLeader:
             self.speed = max(self.speed - p.decel * dt, p.min_speed)
             if self.speed <= p.min_speed:
                 self.phase, self.hold_until = Phase.HOLD, time + p.hold
-        elif self.phase is Phase.HOLD:
-            if time >= self.hold_until:
-                self.phase = Phase.CRUISE
-                self._schedule_next(time, rng)
-        else:
-            self.speed = min(self.speed + p.accel * dt, p.cruise_speed)
+            return self.speed
+        if self.phase is Phase.HOLD:
+            # The step that reached min_speed is the hold's first; half a step of
+            # tolerance keeps the count exact under float times.
+            if time + dt / 2 < self.hold_until:
+                return self.speed
+            self.phase = Phase.CRUISE
+            self._schedule_next(time, rng)
+        self.speed = min(self.speed + p.accel * dt, p.cruise_speed)
         return self.speed
 
     def _schedule_next(self, time: float, rng: np.random.Generator) -> None:
