@@ -43,14 +43,14 @@ def episode_metrics(trace: Trace, outcome: str) -> dict[str, Any]:
     gap = trace.column("gap").astype(float)
     centre = trace.column("centre_distance").astype(float)
     cases = trace.column("active_case")
-    by_case = {f"gap_in_{c}": _nanmean(gap[cases == c]) for c in CASES}
+    by_case = {f"gap_in_{c}": nanmean(gap[cases == c]) for c in CASES}
     return {
         "outcome": outcome,
         "travelled": float(trace.rows[-1]["travelled"]),
         "steps": int(trace.rows[-1]["step"]),
         "brake_frequency": float(np.mean(trace.column("brake") > 0)),
-        "mean_gap": _nanmean(gap),
-        "mean_centre_distance": _nanmean(centre),
+        "mean_gap": nanmean(gap),
+        "mean_centre_distance": nanmean(centre),
         "mean_speed": float(np.mean(trace.column("speed"))),
         "return": float(np.sum(trace.column("reward"))),
         **by_case,
@@ -64,6 +64,8 @@ def _late_reach(trace: Trace) -> dict[str, int]:
     return {"late_steps": int(late.sum()), "late_in_reach": int((late & in_reach).sum())}
 
 
-def _nanmean(values: np.ndarray) -> float:
-    finite = values[np.isfinite(values)]
+def nanmean(values) -> float:
+    """Mean of the finite values (NaN when there are none), without numpy's warning."""
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
     return float(finite.mean()) if finite.size else float("nan")

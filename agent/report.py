@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from agent import figures, hypotheses
+from agent import claims, figures, hypotheses
 from agent.config import deviations
 from agent.figures import CASE_LABELS, CASE_ORDER
 from agent.gallery import gallery_section
@@ -280,11 +280,13 @@ def _deviation_table(experiments) -> str:
 
 
 def _thresholds() -> str:
-    h = hypotheses
-    return ("Thresholds that turn the paper's words into numbers: 'frequently' ≥ "
-            f"{h.FREQUENT:.0%}, 'nearly always' ≥ {h.NEARLY_ALWAYS:.0%}, 'about 70 %' in "
-            f"{h.ABOUT_70[0]:.0%}–{h.ABOUT_70[1]:.0%}, 'about a third' in "
-            f"{h.ABOUT_A_THIRD[0]:.0%}–{h.ABOUT_A_THIRD[1]:.0%}, 'throttles most of the "
-            f"time' = brake frequency < {h.MOST_OF_THE_TIME:.0%}, H6 consistent in ≥ "
-            f"{h.CONSISTENT:.0%} of episodes. One seed per experiment: a verdict here is "
-            "about this run, not a test across seeds.")
+    c = claims
+    return ("A hypothesis is supported when each of its claims (the evidence, ✓ or ✗) holds. "
+            "Thresholds that turn the paper's words into numbers: 'frequently' ≥ "
+            f"{c.FREQUENT:.0%}, 'nearly always' ≥ {c.NEARLY_ALWAYS:.0%}, 'about 70 %' in "
+            f"{c.ABOUT_70[0]:.0%}–{c.ABOUT_70[1]:.0%}, 'about a third' in "
+            f"{c.ABOUT_A_THIRD[0]:.0%}–{c.ABOUT_A_THIRD[1]:.0%}, 'throttles most of the "
+            f"time' = brake frequency < {c.MOST_OF_THE_TIME:.0%}, H6 consistent in ≥ "
+            f"{c.CONSISTENT:.0%} of episodes; differences are means over paired episodes. "
+            "One seed per experiment: a verdict here is about this run, not a test across "
+            "seeds.")

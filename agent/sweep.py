@@ -284,7 +284,7 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
     """Statistics over seeds, when the sweep varies the seed and nothing else."""
     from agent import figures
     from agent.run_folder import load_resolved
-    from agent.seed_stats import evaluate_seeds, verdict_table
+    from agent.seed_stats import evaluate_seeds, hypothesis_verdicts, verdict_table
 
     varied = {k for *_, point in jobs for k in point}
     if varied != {"seed"} or table["value:seed"].nunique() < 2:
@@ -299,7 +299,10 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
             "Each seed is one full study; per-seed values are means over its paired test "
             "episodes. CIs are BCa bootstrap 95 % over seeds (scipy; the percentile "
             "interval where BCa is undefined); p from a one-sample t test across seeds "
-            "(differences against 0, rates against the threshold).", "",
+            "(differences against 0, rates against the threshold). A hypothesis is "
+            "supported when every claim is, not supported when one is not.", "",
+            "| hypothesis | verdict over seeds |", "|---|---|",
+            *(f"| {h} | **{v}** |" for h, v in hypothesis_verdicts(claims).items()), "",
             verdict_table(claims), "",
             "![per-seed values: points, mean and bootstrap 95 % band](figures/seed_points.png)",
             ""]

@@ -1,5 +1,6 @@
 """H1–H6 on constructed test tables: supported, not supported and not tested, at the
-edges of the bands that turn the paper's words into numbers."""
+edges of the bands that turn the paper's words into numbers, judged by both evaluators of
+the claims: on one run and with the seed as the unit (three seeds, each this table)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from agent.claims import CLAIMS, Band, Claim, Rate
 from agent.hypotheses import NOT_SUPPORTED, NOT_TESTED, SUPPORTED, evaluate
+from agent.seed_stats import evaluate_seeds, hypothesis_verdicts
 
 N = 10  # episodes per experiment and case
 SCENARIO_OF = {"exp1": 1, "exp2": 2, "exp3": 3}
@@ -60,8 +63,16 @@ def verdicts(spec: dict) -> dict[str, str]:
     return {v.id: v.verdict for v in evaluate(build(spec), SCENARIO_OF)}
 
 
+def over_seeds(spec: dict, seeds: int = 3) -> dict[str, str]:
+    table = pd.concat([build(spec).assign(**{"value:seed": str(s)}) for s in range(seeds)],
+                      ignore_index=True)
+    return hypothesis_verdicts(evaluate_seeds(table, SCENARIO_OF))
+
+
 def test_every_hypothesis_supported_at_the_edges_of_its_bands():
-    assert verdicts(supported_everywhere()) == {f"H{i}": SUPPORTED for i in range(1, 7)}
+    everywhere = {f"H{i}": SUPPORTED for i in range(1, 7)}
+    assert verdicts(supported_everywhere()) == everywhere
+    assert over_seeds(supported_everywhere()) == everywhere
 
 
 @pytest.mark.parametrize(("hypothesis", "change"), [
@@ -88,6 +99,8 @@ def test_one_change_breaks_exactly_its_hypothesis(hypothesis, change):
     result = verdicts(spec)
     assert result[hypothesis] == NOT_SUPPORTED
     assert {k for k, v in result.items() if v != SUPPORTED} == {hypothesis}
+    seeds = over_seeds(spec)  # a zero difference is inconclusive there, not refuted
+    assert {k for k, v in seeds.items() if v != SUPPORTED} == {hypothesis}
 
 
 @pytest.mark.parametrize(("dropped", "untested"), [
@@ -100,3 +113,19 @@ def test_missing_tests_give_not_tested(dropped, untested):
     spec = {k: v for k, v in supported_everywhere().items() if k not in dropped}
     result = verdicts(spec)
     assert {k for k, v in result.items() if v == NOT_TESTED} == untested
+    assert {k for k, v in over_seeds(spec).items() if v == NOT_TESTED} == untested
+
+
+def test_bands_include_their_edges_unless_open():
+    assert Band(0.5).contains(0.5) and Band(0.5).contains(1.0) and not Band(0.5).contains(0.49)
+    below = Band(0.0, 0.5, high_open=True)
+    assert below.contains(0.0) and below.contains(0.499) and not below.contains(0.5)
+    assert below.outside(0.5, 0.7) and not below.outside(0.4, 0.7)
+    assert Band(0.5, 0.9).outside(0.91, 1.0) and Band(0.5, 0.9).outside(0.1, 0.49)
+
+
+def test_a_claim_has_a_band_or_a_direction_and_fails_on_nan():
+    with pytest.raises(ValueError, match="either a band or a direction"):
+        Claim("H0", "both", Rate((1, "e"), ("success",)), band=Band(0.5), direction=1)
+    assert not CLAIMS[0].holds(float("nan"))
+    assert {c.hypothesis for c in CLAIMS} == {f"H{i}" for i in range(1, 7)}

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from agent.claims import Band
 from agent.seed_stats import (
     INCONCLUSIVE,
     NOT_SUPPORTED,
@@ -60,9 +61,9 @@ def test_a_real_difference_is_found_and_noise_is_not():
 def test_the_opposite_direction_is_not_supported():
     result = difference_claim("H", "x", np.array([1.0, 1.2, 0.9, 1.1, 1.05]), direction=-1)
     assert result.verdict == NOT_SUPPORTED
-    below = threshold_claim("H", "rate", np.array([0.1, 0.2, 0.15, 0.1, 0.2]), 0.5)
+    below = threshold_claim("H", "rate", np.array([0.1, 0.2, 0.15, 0.1, 0.2]), Band(0.5))
     assert below.verdict == NOT_SUPPORTED
-    spread = threshold_claim("H", "rate", np.array([0.2, 0.9, 0.4, 0.8, 0.6]), 0.5)
+    spread = threshold_claim("H", "rate", np.array([0.2, 0.9, 0.4, 0.8, 0.6]), Band(0.5))
     assert spread.verdict == INCONCLUSIVE
 
 
