@@ -10,13 +10,13 @@ through an RGB→grey conversion on BGR data).
 from __future__ import annotations
 
 import itertools
-from math import cos, floor, pi, sin
+from math import floor
 from pathlib import Path
 
 import numpy as np
 
 from sumo_scenario.config import BevConfig
-from sumo_scenario.raster import draw_vehicles, rasterise
+from sumo_scenario.raster import draw_vehicles, rasterise, vehicle_pose
 
 UNLABELED, VEHICLE, ROAD, SIDEWALK, ROAD_LINE = 0, 42, 90, 118, 170
 #: Ego poses whose sample points are cached (see ``BevRasterizer._frame``).
@@ -115,22 +115,6 @@ def _segment_distance(pts: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> np.nda
     seg = p1 - p0
     t = np.clip(((pts - p0) @ seg) / max(seg @ seg, 1e-12), 0.0, 1.0)
     return np.linalg.norm(pts - (p0 + t[..., None] * seg), axis=-1)
-
-
-def heading(angle_deg: np.ndarray) -> np.ndarray:
-    """Unit headings as complex numbers ``x + iy`` from SUMO's navigational angle [deg]
-    (0 = north, clockwise): ``(sin θ, cos θ)``."""
-    return 1j * np.exp(-1j * np.radians(angle_deg))
-
-
-def vehicle_pose(front: complex, angle: float, length: float) -> tuple[complex, complex]:
-    """A vehicle's centre [m] and unit heading from its front bumper [m], navigational
-    angle [deg] and length [m], with the arithmetic of :func:`heading` and the kernels."""
-    radians = float(angle) * (pi / 180.0)
-    head = complex(sin(radians), cos(radians))
-    half = float(length) / 2
-    front = complex(front)
-    return complex(front.real - head.real * half, front.imag - head.imag * half), head
 
 
 class BevRasterizer:

@@ -17,7 +17,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
-from sumo_scenario.bev import BevRasterizer, StaticMap, heading, vehicle_pose
+from sumo_scenario.bev import BevRasterizer, StaticMap
 from sumo_scenario.config import BLIND, EXTRA_CASES, BevConfig, EnvConfig, validate
 from sumo_scenario.controller import ScenarioController
 from sumo_scenario.dynamics import (
@@ -33,7 +33,7 @@ from sumo_scenario.estimator import UncertaintyEstimator
 from sumo_scenario.failures import PerceptionFailures
 from sumo_scenario.kernel import SumoKernel, VehicleStates
 from sumo_scenario.perturbation import MpcSchedule, invisible, nearest_ahead
-from sumo_scenario.raster import vehicle_rectangles
+from sumo_scenario.raster import vehicle_pose, vehicle_rectangles
 from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
 from sumo_scenario.scenario_files import load_scenario
 
@@ -242,13 +242,13 @@ class UncertainPerceptionEnv(gym.Env):
         ep = self._require_episode()
         st = ep.states
         ego = st.index(self.ego_id)
-        h = heading(st.angle)
+        centres, h, _, _ = vehicle_rectangles(st.position, st.angle, st.length, st.width,
+                                              np.ones(len(st.ids), bool))
         true_mask, perceived = self.masks()
         rows = list(zip(*self._history, strict=True)) if self._history else [[]] * 6
         b = self.config.bev
         return Snapshot(
-            ego_centre=complex(st.position[ego] - h[ego] * st.length[ego] / 2),
-            ego_heading=complex(h[ego]), centres=st.position - h * (st.length / 2),
+            ego_centre=complex(centres[ego]), ego_heading=complex(h[ego]), centres=centres,
             headings=h, lengths=st.length, widths=st.width, ids=list(st.ids),
             roles=[self._roles.get(v, "background") for v in st.ids],
             hidden=ep.hidden.copy() if len(ep.hidden) == len(st.ids) else

@@ -41,21 +41,21 @@ def vehicle_rectangles(position: np.ndarray, angle: np.ndarray, length: np.ndarr
     for i in range(len(keep)):
         if not keep[i]:
             continue
-        h = unit_heading(angle[i])
-        half = length[i] / 2
-        centres[j] = complex(position[i].real - h.real * half, position[i].imag - h.imag * half)
-        headings[j] = h
-        half_lengths[j] = half
+        centres[j], headings[j] = vehicle_pose(position[i], angle[i], length[i])
+        half_lengths[j] = length[i] / 2
         half_widths[j] = width[i] / 2
         j += 1
     return centres, headings, half_lengths, half_widths
 
 
 @numba.njit(cache=True, nogil=True)
-def unit_heading(angle: float) -> complex:
-    """The unit heading ``sin θ + i·cos θ`` of a navigational angle [deg]."""
+def vehicle_pose(front: complex, angle: float, length: float) -> tuple[complex, complex]:
+    """A vehicle's centre [m] and unit heading ``sin θ + i·cos θ`` from its front bumper
+    [m], SUMO's navigational angle θ [deg] (0 = north, clockwise) and length [m]."""
     radians = angle * (math.pi / 180.0)
-    return complex(math.sin(radians), math.cos(radians))
+    head = complex(math.sin(radians), math.cos(radians))
+    half = length / 2
+    return complex(front.real - head.real * half, front.imag - head.imag * half), head
 
 
 @numba.njit(cache=True, nogil=True)
