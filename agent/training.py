@@ -57,7 +57,7 @@ class Paths:
         """The resumable model of checkpoint number ``generation``."""
         return self.checkpoints / f"model-{generation:05d}.zip"
 
-    def resume_state(self, generation: int) -> Path:
+    def resume_file(self, generation: int) -> Path:
         """What else checkpoint ``generation`` needs to continue exactly: the random
         number generators' states and the training envs' current episodes."""
         return self.checkpoints / f"resume-{generation:05d}.pkl"
@@ -73,7 +73,7 @@ class TrainingMonitor(BaseCallback):
 
     A resumable checkpoint is written at the start of a rollout (after an update), once
     ``checkpoint_every`` steps have passed since the last: the model with its optimizer,
-    this bookkeeping, and :func:`resume_state`'s generators and episodes, so that a
+    this bookkeeping, and :meth:`resume_snapshot`'s generators and episodes, so that a
     resumed training continues step for step as the interrupted one would have.
     """
 
@@ -201,9 +201,9 @@ class TrainingMonitor(BaseCallback):
         moment leaves a state and the model it names."""
         self.generation += 1
         model = self.paths.checkpoint(self.generation)
-        resume = self.paths.resume_state(self.generation)
+        resume = self.paths.resume_file(self.generation)
         save_model(self.model, model)
-        atomic_write(resume, lambda tmp: tmp.write_bytes(pickle.dumps(self.resume_state())))
+        atomic_write(resume, lambda tmp: tmp.write_bytes(pickle.dumps(self.resume_snapshot())))
         self.write_tables()
         # unsorted: the rows keep their columns' order, so a resumed table is the same
         write_json(self.paths.state, {**self.state(), "generation": self.generation,
@@ -211,7 +211,7 @@ class TrainingMonitor(BaseCallback):
                    sort_keys=False)
         self._remove_unreferenced(model, resume)
 
-    def resume_state(self) -> dict[str, Any]:
+    def resume_snapshot(self) -> dict[str, Any]:
         """The generators (torch, numpy's global, Python's), the exploration schedule's
         current std, each training env's current episode (:class:`EpisodeRecorder`)
         and what this monitor has summed of it, and SB3's episode-start flags."""
@@ -278,7 +278,7 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
     validator = Validator(env_config, START_METHOD)
     try:
         model, state = _model(config, paths, venv)
-        resume = _resume_state(paths, state)
+        resume = _load_resume_snapshot(paths, state)
         schedule = ExplorationSchedule(config.exploration,
                                        current=resume["std"] if resume else None)
         monitor = TrainingMonitor(config, paths, validator, state, position, schedule,
@@ -342,8 +342,8 @@ def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | No
     return make_model(config, venv, str(paths.tensorboard)), None
 
 
-def _resume_state(paths: Paths, state: dict | None) -> dict[str, Any] | None:
-    """The checkpoint's :meth:`TrainingMonitor.resume_state`, or None (a fresh training,
+def _load_resume_snapshot(paths: Paths, state: dict | None) -> dict[str, Any] | None:
+    """The checkpoint's :meth:`TrainingMonitor.resume_snapshot`, or None (a fresh training,
     or a folder from before resume states: it resumes with a fresh episode)."""
     if state is None or "resume" not in state:
         return None

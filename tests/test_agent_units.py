@@ -284,15 +284,15 @@ def test_blind_control_table_and_the_does_as_well_blind_statement():
 
 
 def test_a_missing_or_corrupted_resume_state_is_one_clear_error(tmp_path):
-    from agent.training import Paths, _resume_state
+    from agent.training import Paths, _load_resume_snapshot
 
     paths = Paths(tmp_path)
     paths.checkpoints.mkdir()
     state = {"model": "model-00001.zip", "resume": "resume-00001.pkl"}
     with pytest.raises(UserError, match=r"resume-00001\.pkl, which is missing"):
-        _resume_state(paths, state)
-    paths.resume_state(1).write_bytes(b"not a pickle")
+        _load_resume_snapshot(paths, state)
+    paths.resume_file(1).write_bytes(b"not a pickle")
     with pytest.raises(UserError, match="not a readable resume state") as error:
-        _resume_state(paths, state)
-    assert str(paths.resume_state(1)) in str(error.value)
-    assert _resume_state(paths, {"model": "latest.zip"}) is None  # an older folder
+        _load_resume_snapshot(paths, state)
+    assert str(paths.resume_file(1)) in str(error.value)
+    assert _load_resume_snapshot(paths, {"model": "latest.zip"}) is None  # an older folder
