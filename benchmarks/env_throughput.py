@@ -5,7 +5,10 @@ Prints, in one run (medians of repeated timings):
 - a bare libsumo loop over the same scene that only sets the ego's speed, steps, and
   reads every vehicle's position;
 - their ratio;
-- the env's step time with 0, 10, 50 and 200 background vehicles.
+- the env's step time with 0, 10, 50 and 200 background vehicles;
+- the env's step time when each step follows one forward pass of the experiments' actor
+  (batch 1, as in a training rollout), and when it follows a read of as many bytes as the
+  actor's weights: what the env costs inside training, and whether the cache explains it.
 
 Usage: python -m benchmarks.env_throughput [--steps N] [--repeats R] [--json PATH]
 """
@@ -107,6 +110,50 @@ def step_time(config: dict, steps: int) -> float:
     return statistics.median(times) * 1e6
 
 
+def actor(config_path: str = "configs/exp1.yaml"):
+    """The experiments' actor network (torch, one thread) and one observation for it."""
+    import torch
+
+    from agent.config import load_experiment
+
+    torch.set_num_threads(1)
+    ppo = load_experiment(config_path).ppo
+    env = UncertainPerceptionEnv({"scenario": 3})
+    size = int(np.prod(env.observation_space.shape))
+    env.close()
+    layers, width = [], size
+    for hidden in ppo.net_arch:
+        layers += [torch.nn.Linear(width, hidden), torch.nn.Tanh()]
+        width = hidden
+    net = torch.nn.Sequential(*layers, torch.nn.Linear(width, 2)).requires_grad_(False)
+    return net, torch.zeros(1, size)
+
+
+def interleaved_step_times(config: dict, steps: int) -> dict[str, float]:
+    """Median env step time [µs] alone, after one actor forward, and after reading as
+    many bytes as the actor's weights (in turn, step by step, so drift hits all alike)."""
+    net, obs = actor()
+    weights = sum(p.numel() for p in net.parameters())
+    memory = np.ones(weights, dtype=np.float32)
+    between = {"alone": lambda: None, "after_actor": lambda: net(obs),
+               "after_read": memory.sum}
+    env = UncertainPerceptionEnv(config)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    times: dict[str, list[float]] = {name: [] for name in between}
+    for i in range(steps):
+        name = list(between)[i % len(between)]
+        between[name]()
+        t0 = time.perf_counter()
+        _, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 1).astype(np.float32))
+        times[name].append(time.perf_counter() - t0)
+        if terminated or truncated:
+            env.reset()
+    env.close()
+    return {name: statistics.median(t) * 1e6 for name, t in times.items()} | {
+        "actor_weights_MB": weights * 4 / 1e6}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20000)
@@ -137,6 +184,12 @@ def main() -> None:
             figures["step_us"][count], figures["bare_step_us"][count] = micros, bare
             rows.append((f"step time, {count} background vehicles",
                          f"{micros:.1f} us (bare loop {bare:.1f} us, {micros / bare:.2f}x)"))
+    mixed = interleaved_step_times(config, 3 * args.steps)
+    figures["interleaved_step_us"] = mixed
+    rows += [("step time alone (random actions)", f"{mixed['alone']:.1f} us"),
+             ("step time after one actor forward", f"{mixed['after_actor']:.1f} us"),
+             (f"step time after reading {mixed['actor_weights_MB']:.2f} MB",
+              f"{mixed['after_read']:.1f} us")]
     print(f"medians of {args.repeats} repeats of {args.steps} steps")
     print_table(rows)
     write_json(args.json, info, figures)

@@ -29,6 +29,10 @@ def test_env_benchmark_reports_every_figure(tmp_path):
     assert figures["env_steps_per_s"] > 0 and figures["bare_steps_per_s"] > 0
     assert set(figures["step_us"]) == {"0", "10", "50", "200"}
     assert figures["env_over_bare"] == figures["env_steps_per_s"] / figures["bare_steps_per_s"]
+    mixed = figures["interleaved_step_us"]
+    assert min(mixed["alone"], mixed["after_actor"], mixed["after_read"]) > 0
+    assert 0.5 < mixed["actor_weights_MB"] < 2  # the 500-300-100 actor: 0.94 MB
+    assert "step time after one actor forward" in stdout
 
 
 def test_training_benchmark_reports_both_envs_and_phases(tmp_path):
