@@ -51,6 +51,7 @@ class Table:
 
 class Quantity(Protocol):
     percent: bool  # a share, shown in per cent
+    signed: bool  # a difference, shown with its sign
 
     def needs(self) -> tuple[Cell, ...]: ...
 
@@ -63,7 +64,7 @@ class Rate:
 
     cell: Cell
     outcomes: tuple[str, ...]
-    percent = True
+    percent, signed = True, False
 
     def needs(self) -> tuple[Cell, ...]:
         return (self.cell,)
@@ -78,7 +79,7 @@ class Mean:
 
     cell: Cell
     column: str
-    percent = False
+    percent, signed = False, False
 
     def needs(self) -> tuple[Cell, ...]:
         return (self.cell,)
@@ -94,7 +95,7 @@ class Paired:
     a: Cell
     b: Cell
     column: str
-    percent = False
+    percent, signed = False, True
 
     def needs(self) -> tuple[Cell, ...]:
         return (self.a, self.b)
@@ -112,7 +113,7 @@ class Within:
     cell: Cell
     first: str
     second: str
-    percent = False
+    percent, signed = False, True
 
     def needs(self) -> tuple[Cell, ...]:
         return (self.cell,)
@@ -129,7 +130,7 @@ class ShareLarger:
     cell: Cell
     first: str
     second: str
-    percent = True
+    percent, signed = True, False
 
     def needs(self) -> tuple[Cell, ...]:
         return (self.cell,)
@@ -146,7 +147,7 @@ class Contrast:
 
     left: Quantity
     right: Quantity
-    percent = False
+    percent, signed = False, True
 
     def needs(self) -> tuple[Cell, ...]:
         return (*self.left.needs(), *self.right.needs())
@@ -217,7 +218,11 @@ SUCCESS, FAILED = ("success",), ("collision", "timeout")
 
 
 def _pct(x: float) -> str:
-    return f"{x:.0%}".replace("%", " %")
+    return f"{x * 100:.0f} %"
+
+
+def _span(band: tuple[float, float]) -> str:
+    return f"{band[0] * 100:.0f}–{_pct(band[1])}"
 
 
 def _gap_deficit(case: str) -> Paired:
@@ -234,7 +239,7 @@ CLAIMS: tuple[Claim, ...] = (
       for c in "acd"),
     *(Claim("H3", f"E1 drives faster on {c} than on e [m/s]",
             Paired((1, c), (1, "e"), "mean_speed"), direction=+1) for c in "acd"),
-    Claim("H4", f"E2 success rate on e about 70 % ({_pct(ABOUT_70[0])}–{_pct(ABOUT_70[1])})",
+    Claim("H4", f"E2 success rate on e about 70 % ({_span(ABOUT_70)})",
           Rate((2, "e"), SUCCESS), band=Band(*ABOUT_70)),
     Claim("H4", "E2 brakes more than E1 on e", Paired((2, "e"), (1, "e"), "brake_frequency"),
           direction=+1),
@@ -242,8 +247,8 @@ CLAIMS: tuple[Claim, ...] = (
           Paired((2, "e"), (1, "e"), "mean_gap"), direction=+1),
     *(Claim("H4", f"E2 collides or times out on {c} ≥ {_pct(NEARLY_ALWAYS)}",
             Rate((2, c), FAILED), band=Band(NEARLY_ALWAYS)) for c in "ac"),
-    Claim("H5", f"E3 success rate on MPC about a third ({_pct(ABOUT_A_THIRD[0])}–"
-          f"{_pct(ABOUT_A_THIRD[1])})", Rate((3, "mpc"), SUCCESS), band=Band(*ABOUT_A_THIRD)),
+    Claim("H5", f"E3 success rate on MPC about a third ({_span(ABOUT_A_THIRD)})",
+          Rate((3, "mpc"), SUCCESS), band=Band(*ABOUT_A_THIRD)),
     *(Claim("H5", f"E3 brakes less than E2 on {c}",
             Paired((3, c), (2, c), "brake_frequency"), direction=-1) for c in TEST_CASES),
     Claim("H5", "E3 keeps less distance than E2 on MPC [m]",

@@ -33,7 +33,8 @@ class Verdict:
 
 
 def _shown(claim: Claim, value: float) -> str:
-    number = f"{value:.0%}" if claim.quantity.percent else f"{value:+.2f}"
+    q = claim.quantity
+    number = f"{value:.0%}" if q.percent else f"{value:+.2f}" if q.signed else f"{value:.2f}"
     return f"{claim.words}: {number} {'✓' if claim.holds(value) else '✗'}"
 
 
