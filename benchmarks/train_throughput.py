@@ -3,7 +3,9 @@
 Both runs use the experiment's network, hyperparameters and number of envs (vectorised as
 in training: one env in the trainer's process, more each in a worker process); the null
 env returns zeros and ends an episode every 800 steps. The ratio says how much of training
-time the simulation costs.
+time the simulation costs. Also the actor's forward pass at batch 1 (what every rollout
+step runs) in torch and, for scale, the same arithmetic in numpy: torch's fixed cost per
+call at this size.
 
 Usage: python -m benchmarks.train_throughput [--config configs/exp3.yaml] [--steps N]
        [--repeats R] [--json PATH]
@@ -85,6 +87,38 @@ def measure(config, factory, steps: int) -> dict[str, float]:
             "update_us": timer.update / steps * 1e6}
 
 
+def actor_forward_us(model, repeats: int = 2000) -> dict[str, float]:
+    """Median time [µs] of the policy's actor mean at batch 1 in torch (as in the
+    rollout) and of the same layers as numpy float32 matrix-vector products."""
+    import torch
+
+    policy = model.policy
+    obs = torch.zeros((1, *model.observation_space.shape))
+    layers = [*policy.mlp_extractor.policy_net, policy.action_net]
+    weights = [(m.weight.detach().numpy().copy(), m.bias.detach().numpy().copy())
+               for m in layers if isinstance(m, torch.nn.Linear)]
+    x = np.zeros(model.observation_space.shape, np.float32).ravel()
+
+    def numpy_forward() -> np.ndarray:
+        h = x
+        for i, (w, b) in enumerate(weights):
+            h = w @ h + b
+            h = np.tanh(h) if i < len(weights) - 1 else h
+        return h
+
+    def torch_forward() -> torch.Tensor:
+        with torch.no_grad():
+            return policy.actor_mean(obs)
+
+    times = {"torch": [], "numpy": []}
+    for _ in range(repeats):
+        for name, call in (("torch", torch_forward), ("numpy", numpy_forward)):
+            start = time.perf_counter()
+            call()
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(t) * 1e6 for name, t in times.items()}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", default="configs/exp3.yaml")
@@ -107,13 +141,19 @@ def main() -> None:
     figures = {env: {key: statistics.median(r[key] for r in rs) for key in rs[0]}
                for env, rs in runs.items()}
     figures["real_over_null"] = figures["real"]["steps_per_s"] / figures["null"]["steps_per_s"]
+    venv = vectorize([null], config.seed)
+    figures["actor_forward_us"] = actor_forward_us(make_model(config, venv, None))
+    venv.close()
     print(f"config {args.config}: {config.n_envs} envs, rollout {config.ppo.n_steps}, "
           f"batch {config.ppo.batch_size}, {config.ppo.n_epochs} epochs; "
           f"medians of {args.repeats} x {args.steps} steps")
     rows = [(f"PPO on the {env} env", f"{f['steps_per_s']:,.0f} steps/s (rollout "
              f"{f['rollout_us']:.0f} us + update {f['update_us']:.0f} us per step)")
-            for env, f in figures.items() if env != "real_over_null"]
+            for env, f in figures.items() if env in ("real", "null")]
     rows.append(("ratio real / null", f"{figures['real_over_null']:.2f}"))
+    forward = figures["actor_forward_us"]
+    rows.append(("actor forward at batch 1", f"torch {forward['torch']:.1f} us, same layers "
+                 f"in numpy {forward['numpy']:.1f} us"))
     print_table(rows)
     write_json(args.json, info, figures)
 

@@ -42,3 +42,5 @@ def test_training_benchmark_reports_both_envs_and_phases(tmp_path):
     for env in ("real", "null"):
         assert data["figures"][env]["steps_per_s"] > 0
         assert data["figures"][env]["rollout_us"] > 0 and data["figures"][env]["update_us"] > 0
+    assert min(data["figures"]["actor_forward_us"].values()) > 0
+    assert "actor forward at batch 1" in stdout
