@@ -42,13 +42,15 @@ def model_policy(model) -> Policy:
 def deterministic_policy(policy) -> Policy:
     """The mean action of an SB3 actor-critic policy for one observation, clipped to the
     action space: what ``model.predict(obs, deterministic=True)`` returns, without its
-    input checks (a third of its cost per step)."""
+    input checks, and for this project's policy (:class:`agent.ppo.FixedStdPolicy`)
+    without building the action distribution (together half of the cost per step)."""
     low, high = policy.action_space.low, policy.action_space.high
+    mean_of = getattr(policy, "actor_mean", None) or (
+        lambda batch: policy.get_distribution(batch).get_actions(deterministic=True))
 
     def act(obs: np.ndarray, info: dict) -> np.ndarray:
         with torch.no_grad():
-            batch = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
-            mean = policy.get_distribution(batch).get_actions(deterministic=True)
+            mean = mean_of(torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0))
         return np.clip(mean.numpy()[0], low, high)
 
     return act

@@ -111,6 +111,33 @@ def test_the_lean_rollout_step_computes_what_sb3s_layers_compute(rollout):
         assert torch.equal(log_prob, gaussian_log_prob(actions, expected_mean, policy.log_std))
 
 
+def test_the_test_protocols_policy_acts_as_sb3s_deterministic_predict(rollout):
+    """``deterministic_policy`` (the actor's mean, clipped) gives what
+    ``model.predict(obs, deterministic=True)`` gives, bit for bit, for this project's
+    policy and through SB3's distribution for any other actor-critic policy."""
+    import copy
+
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    from agent.evaluation import deterministic_policy
+
+    model, buffer = rollout
+    observations = buffer.observations.reshape(128, -1)[:32]
+    policy = copy.deepcopy(model.policy)
+    with torch.no_grad():  # half the means beyond the action space, to be clipped
+        means = policy.actor_mean(torch.as_tensor(observations))[:, 0]
+        policy.action_net.bias += 1.0 - means.median()
+    plain = ActorCriticPolicy(model.observation_space, model.action_space, lambda _: 1e-3)
+    clipped = 0
+    for p in (policy, plain):
+        act = deterministic_policy(p)
+        for obs in observations:
+            action = act(obs, {})
+            assert np.array_equal(action, p.predict(obs, deterministic=True)[0])
+            clipped += int((action == 1.0).any())
+    assert 0 < clipped < 2 * len(observations)
+
+
 def test_a_replayed_episode_continues_exactly_as_the_recorded_one():
     """EpisodeRecorder: a fresh env replaying a record (seedless reset drawn from the
     env's RNG, then the actions) gives the same next steps and the same next episode."""
