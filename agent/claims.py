@@ -59,30 +59,32 @@ class Quantity(Protocol):
 
 
 @dataclass(frozen=True)
-class Rate:
-    """Share of the cell's episodes that ended in one of ``outcomes``."""
+class _InCell:
+    """A quantity read from one (experiment, case) cell."""
 
     cell: Cell
-    outcomes: tuple[str, ...]
-    percent, signed = True, False
 
     def needs(self) -> tuple[Cell, ...]:
         return (self.cell,)
+
+
+@dataclass(frozen=True)
+class Rate(_InCell):
+    """Share of the cell's episodes that ended in one of ``outcomes``."""
+
+    outcomes: tuple[str, ...]
+    percent, signed = True, False
 
     def value(self, table: Table) -> float:
         return float(table.rows(self.cell)["outcome"].isin(self.outcomes).mean())
 
 
 @dataclass(frozen=True)
-class Mean:
+class Mean(_InCell):
     """Mean over the cell's episodes of a metric column (NaN episodes left out)."""
 
-    cell: Cell
     column: str
     percent, signed = False, False
-
-    def needs(self) -> tuple[Cell, ...]:
-        return (self.cell,)
 
     def value(self, table: Table) -> float:
         return nanmean(table.rows(self.cell)[self.column])
@@ -107,16 +109,18 @@ class Paired:
 
 
 @dataclass(frozen=True)
-class Within:
-    """Mean over the cell's episodes of one column minus another."""
+class _ColumnPair(_InCell):
+    """Two columns of one cell's episodes compared episode by episode."""
 
-    cell: Cell
     first: str
     second: str
-    percent, signed = False, True
 
-    def needs(self) -> tuple[Cell, ...]:
-        return (self.cell,)
+
+@dataclass(frozen=True)
+class Within(_ColumnPair):
+    """Mean over the cell's episodes of one column minus another."""
+
+    percent, signed = False, True
 
     def value(self, table: Table) -> float:
         rows = table.rows(self.cell)
@@ -124,16 +128,10 @@ class Within:
 
 
 @dataclass(frozen=True)
-class ShareLarger:
+class ShareLarger(_ColumnPair):
     """Share of the cell's episodes (with both columns finite) in which first > second."""
 
-    cell: Cell
-    first: str
-    second: str
     percent, signed = True, False
-
-    def needs(self) -> tuple[Cell, ...]:
-        return (self.cell,)
 
     def value(self, table: Table) -> float:
         rows = table.rows(self.cell)
