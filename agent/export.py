@@ -21,7 +21,8 @@ EXPERIMENT_FILES = ("config.yaml", "selection.json", "validation.csv", "validati
                     "train_episodes.csv", "train_episodes.parquet")
 #: Files of a sweep's folder.
 SWEEP_FILES = ("report.md", "points.json", "episodes.parquet", "episodes.csv",
-               "success_rates.csv", "criterion.csv", "criterion_per_seed.csv")
+               "success_rates.csv", "criterion.csv", "criterion_per_seed.csv",
+               "perception_per_seed.csv")
 
 
 def export_run(source: Path, dest: Path) -> list[Path]:

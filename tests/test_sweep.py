@@ -24,7 +24,7 @@ def tiny_sweep(folder: Path, output: Path, extra: str = "") -> Path:
     study = folder / "study.yaml"
     study.write_text(
         f"experiments: [{CONFIGS / 'exp1.yaml'}]\n"
-        "test: {episodes: 1, cases: [a, e], scenario4: false, traces: 0}\n"
+        "test: {episodes: 1, cases: [a, e, blind], scenario4: false, traces: 0}\n"
         "overrides:\n"
         "  total_steps: 256\n"
         "  n_envs: 1\n"
@@ -111,14 +111,19 @@ def test_local_and_ray_executors_give_the_same_tables(tmp_path, ray_cluster):
     assert done.returncode == 0, done.stderr[-3000:]
     a = pd.read_parquet(local / "episodes.parquet")
     b = pd.read_parquet(remote / "episodes.parquet")
-    # 2 points × (1 model + 2 reference drivers) × 2 cases × 1 episode
-    assert len(a) == 2 * 3 * 2 and set(a["value:seed"]) == {"1", "2"}
+    # 2 points × (1 model + 2 reference drivers) × 3 cases × 1 episode
+    assert len(a) == 2 * 3 * 3 and set(a["value:seed"]) == {"1", "2"}
     pd.testing.assert_frame_equal(a, b, check_exact=True)
     assert (local / "figures" / "success_by_point.png").is_file()
     report = (local / "report.md").read_text()
     assert "p000__seed-1" in report
     assert "## The paper's findings over seeds" in report and "| H1 |" in report
     assert (local / "figures" / "seed_points.png").is_file()
+    from agent.export import export_run
+
+    exported = tmp_path / "exported"
+    export_run(local, exported)
+    assert {p.name for p in local.glob("*.csv")} == {p.name for p in exported.glob("*.csv")}
 
 
 def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path):
