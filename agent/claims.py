@@ -267,8 +267,13 @@ def claims_of(hypothesis: str) -> list[Claim]:
     return [c for c in CLAIMS if c.hypothesis == hypothesis]
 
 
+def missing_cells(claim: Claim, table: Table) -> list[Cell]:
+    """The cells a claim reads that the table has no test of."""
+    return [cell for cell in claim.quantity.needs() if not table.has(cell)]
+
+
 def testable(claim: Claim, table: Table) -> bool:
-    return all(table.has(cell) for cell in claim.quantity.needs())
+    return not missing_cells(claim, table)
 
 
 def cell_label(cell: Cell) -> str:

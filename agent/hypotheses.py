@@ -21,6 +21,7 @@ from agent.claims import (
     Table,
     cell_label,
     claims_of,
+    missing_cells,
 )
 
 
@@ -41,8 +42,7 @@ def _shown(claim: Claim, value: float) -> str:
 def judge(hypothesis: str, table: Table) -> Verdict:
     """One hypothesis's verdict, its evidence each claim's value with ✓ or ✗."""
     claims = claims_of(hypothesis)
-    missing = sorted({cell for c in claims for cell in c.quantity.needs()
-                      if not table.has(cell)})
+    missing = sorted({cell for c in claims for cell in missing_cells(c, table)})
     if missing:
         return Verdict(hypothesis, HYPOTHESES[hypothesis], NOT_TESTED,
                        "no test of " + ", ".join(cell_label(c) for c in missing))

@@ -111,32 +111,36 @@ def step_time(config: dict, steps: int) -> float:
 
 
 def actor(config_path: str = "configs/exp1.yaml"):
-    """The experiments' actor network (torch, one thread) and one observation for it."""
+    """The experiments' rollout step's actor (``FixedStdPolicy.actor_mean`` of a fresh
+    model, batch 1, no gradient) and the number of its weights."""
     import torch
 
     from agent.config import load_experiment
+    from agent.envs import EnvFactory, vectorize
+    from agent.policy import configure_torch, make_model
 
-    torch.set_num_threads(1)
-    ppo = load_experiment(config_path).ppo
-    env = UncertainPerceptionEnv({"scenario": 3})
-    size = int(np.prod(env.observation_space.shape))
-    env.close()
-    layers, width = [], size
-    for hidden in ppo.net_arch:
-        layers += [torch.nn.Linear(width, hidden), torch.nn.Tanh()]
-        width = hidden
-    net = torch.nn.Sequential(*layers, torch.nn.Linear(width, 2)).requires_grad_(False)
-    return net, torch.zeros(1, size)
+    configure_torch()
+    config = load_experiment(config_path)
+    venv = vectorize([EnvFactory(config.env_config_dict())], config.seed)
+    policy = make_model(config, venv, None).policy
+    venv.close()
+    obs = torch.zeros((1, *policy.observation_space.shape))
+    weights = sum(p.numel() for p in [*policy.mlp_extractor.policy_net.parameters(),
+                                      *policy.action_net.parameters()])
+
+    def forward() -> None:
+        with torch.no_grad():
+            policy.actor_mean(obs)
+
+    return forward, weights
 
 
 def interleaved_step_times(config: dict, steps: int) -> dict[str, float]:
     """Median env step time [µs] alone, after one actor forward, and after reading as
     many bytes as the actor's weights (in turn, step by step, so drift hits all alike)."""
-    net, obs = actor()
-    weights = sum(p.numel() for p in net.parameters())
+    forward, weights = actor()
     memory = np.ones(weights, dtype=np.float32)
-    between = {"alone": lambda: None, "after_actor": lambda: net(obs),
-               "after_read": memory.sum}
+    between = {"alone": lambda: None, "after_actor": forward, "after_read": memory.sum}
     env = UncertainPerceptionEnv(config)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
