@@ -1,13 +1,13 @@
-"""PPO with a fixed exploration std and the critic run once per rollout, not per step.
+"""PPO with a fixed exploration std and the rollout's bookkeeping done once per rollout.
 
 The paper's policy samples with a fixed, scheduled std, so a rollout step needs only the
 actor's mean. Stable-Baselines3 also runs the critic and builds a ``Normal``
-distribution at every step; at batch size 1 on the 500-300-100 networks that is
-about three quarters of the policy's cost per step. Here a rollout step runs the actor
-alone, and the critic's values of the rollout's observations come from one batched
-pass when the rollout is complete, before returns and advantages are computed. The
-values, log-probabilities and advantages are those SB3 would compute; only the order
-of work changes.
+distribution at every step, and its loop copies and reshapes each step's data; at batch
+size 1 on the 500-300-100 networks that costs more than the actor itself. Here a rollout
+step runs the actor alone and writes the buffer's row in place; the log-probabilities
+and the critic's values of the rollout come from one batched pass each when it is
+complete, before returns and advantages are computed. Buffer, random draws and trained
+parameters are those of SB3's loop, bit for bit (tests/test_ppo_rollout.py).
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 import torch
+from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.callbacks import BaseCallback
@@ -43,7 +44,7 @@ class FixedStdPolicy(ActorCriticPolicy):
     def forward(self, obs: torch.Tensor, deterministic: bool = False
                 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         mean = self.actor_mean(obs)
-        std, inverse = self._std_and_inverse()
+        std, inverse = self.std_and_inverse()
         noise = 0.0 if deterministic else std * torch.randn_like(mean)
         actions = mean + noise
         log_prob = gaussian_log_prob(actions, mean, self.log_std, inverse)
@@ -59,7 +60,7 @@ class FixedStdPolicy(ActorCriticPolicy):
             x = layer.forward(x)
         return self.action_net.forward(x)
 
-    def _std_and_inverse(self) -> tuple[torch.Tensor, torch.Tensor]:
+    def std_and_inverse(self) -> tuple[torch.Tensor, torch.Tensor]:
         """``exp(log_std)`` and ``exp(−log_std)``, recomputed when ``log_std`` changes."""
         version = self.log_std._version
         if self._std_terms is None or version != self._std_version:
@@ -78,21 +79,111 @@ def gaussian_log_prob(actions: torch.Tensor, mean: torch.Tensor, log_std: torch.
 
 
 class DeferredValuePPO(PPO):
-    """SB3's PPO with :class:`FixedStdPolicy`: after each rollout, the critic's values of
-    all its observations in one batch, then returns and advantages from those."""
+    """SB3's PPO with :class:`FixedStdPolicy` and a leaner rollout loop.
+
+    A rollout step runs the actor's mean and draws the noise as ``FixedStdPolicy.forward``
+    does, steps the env and writes the buffer's row in place. What the step does not need
+    waits for the rollout to be complete: the log-probabilities of its actions (one batched
+    pass of the same element-wise operations, with each step's own std) and the critic's
+    values (one batched pass), then returns and advantages. The buffer, the random draws
+    and the callbacks' calls are those of SB3's ``collect_rollouts``; callbacks see the
+    step's ``new_obs``, ``actions``, ``clipped_actions``, ``rewards``, ``dones`` and
+    ``infos`` in ``self.locals`` (not yet its values or log-probabilities).
+    """
 
     def collect_rollouts(self, env: VecEnv, callback: BaseCallback,
                          rollout_buffer: RolloutBuffer, n_rollout_steps: int) -> bool:
-        if not isinstance(self.policy, FixedStdPolicy):
+        policy = self.policy
+        if not isinstance(policy, FixedStdPolicy):
             raise TypeError("DeferredValuePPO needs a FixedStdPolicy")
-        complete = super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)
-        if complete:
-            fill_values(self.policy, rollout_buffer)
+        if not isinstance(self.action_space, spaces.Box) or policy.squash_output:
+            raise TypeError("DeferredValuePPO needs an unsquashed Box action space")
+        policy.set_training_mode(False)
+        rollout_buffer.reset()
+        callback.on_rollout_start()
+        record = _RolloutRecord(n_rollout_steps, rollout_buffer.actions.shape[1:])
+        low, high = self.action_space.low, self.action_space.high
+        for step in range(n_rollout_steps):
             with torch.no_grad():
-                last = self.policy.predict_values(obs_as_tensor(self._last_obs, self.device))
-            rollout_buffer.compute_returns_and_advantage(last_values=last,
-                                                         dones=self._last_episode_starts)
-        return complete
+                mean = policy.actor_mean(torch.as_tensor(self._last_obs))
+                std, inverse = policy.std_and_inverse()
+                actions = (mean + std * torch.randn_like(mean)).numpy()
+            record.keep(step, mean, actions, policy.log_std, inverse)
+            clipped_actions = np.clip(actions, low, high)
+            new_obs, rewards, dones, infos = env.step(clipped_actions)
+            self.num_timesteps += env.num_envs
+            callback.update_locals({"new_obs": new_obs, "actions": actions,
+                                    "clipped_actions": clipped_actions, "rewards": rewards,
+                                    "dones": dones, "infos": infos})
+            if not callback.on_step():
+                return False
+            self._update_info_buffer(infos, dones)
+            self._bootstrap_timeouts(rewards, dones, infos)
+            _write_row(rollout_buffer, step, self._last_obs, actions, rewards,
+                       self._last_episode_starts)
+            self._last_obs = new_obs
+            self._last_episode_starts = dones
+        record.fill_log_probs(rollout_buffer)
+        fill_values(policy, rollout_buffer)
+        with torch.no_grad():
+            last = policy.predict_values(obs_as_tensor(self._last_obs, self.device))
+        rollout_buffer.compute_returns_and_advantage(last_values=last,
+                                                     dones=self._last_episode_starts)
+        callback.update_locals({"rewards": rewards, "dones": dones, "infos": infos})
+        callback.on_rollout_end()
+        return True
+
+    def _bootstrap_timeouts(self, rewards: np.ndarray, dones: np.ndarray,
+                            infos: list[dict]) -> None:
+        """SB3's handling of truncated episodes: add the discounted critic's value of the
+        terminal observation to the step's reward, in place."""
+        for i, done in enumerate(dones):
+            info = infos[i]
+            if (done and info.get("terminal_observation") is not None
+                    and info.get("TimeLimit.truncated", False)):
+                terminal = self.policy.obs_to_tensor(info["terminal_observation"])[0]
+                with torch.no_grad():
+                    value = self.policy.predict_values(terminal)[0]
+                rewards[i] += self.gamma * value
+
+
+class _RolloutRecord:
+    """Each rollout step's actor mean, action and std terms, for the log-probabilities
+    computed once the rollout is complete (element-wise, so each row's value is the one
+    the step itself would have computed)."""
+
+    def __init__(self, steps: int, shape: tuple[int, ...]):
+        self.means = np.empty((steps, *shape), np.float32)
+        self.actions = np.empty((steps, *shape), np.float32)
+        self.log_std = np.empty((steps, shape[-1]), np.float32)
+        self.inverse = np.empty((steps, shape[-1]), np.float32)
+
+    def keep(self, step: int, mean: torch.Tensor, actions: np.ndarray,
+             log_std: torch.Tensor, inverse: torch.Tensor) -> None:
+        self.means[step] = mean.numpy()
+        self.actions[step] = actions
+        self.log_std[step] = log_std.detach().numpy()
+        self.inverse[step] = inverse.numpy()
+
+    def fill_log_probs(self, buffer: RolloutBuffer) -> None:
+        """The buffer's log-probabilities of the recorded actions, in place."""
+        per_env = (slice(None), None)  # one std per step, the same for each env
+        log_prob = gaussian_log_prob(torch.from_numpy(self.actions),
+                                     torch.from_numpy(self.means),
+                                     torch.from_numpy(self.log_std[per_env]),
+                                     torch.from_numpy(self.inverse[per_env]))
+        buffer.log_probs[: len(self.actions)] = log_prob.numpy()
+
+
+def _write_row(buffer: RolloutBuffer, step: int, obs: np.ndarray, actions: np.ndarray,
+               rewards: np.ndarray, episode_starts: np.ndarray) -> None:
+    """What ``RolloutBuffer.add`` writes, except the values and log-probabilities."""
+    buffer.observations[step] = obs
+    buffer.actions[step] = actions.reshape(buffer.actions.shape[1:])
+    buffer.rewards[step] = rewards
+    buffer.episode_starts[step] = episode_starts
+    buffer.pos = step + 1
+    buffer.full = buffer.pos == buffer.buffer_size
 
 
 def fill_values(policy: ActorCriticPolicy, buffer: RolloutBuffer) -> None:

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from agent.config import ExperimentConfig
-from agent.envs import training_env
+from agent.envs import EnvFactory, training_env, vectorize
 from agent.policy import configure_torch, make_model, set_std
 from agent.ppo import gaussian_log_prob
 
@@ -174,3 +174,66 @@ def test_a_replayed_episode_continues_exactly_as_the_recorded_one():
     for (o1, r1, s1), (o2, r2, s2) in zip(got[:-1], expected[:-1], strict=True):
         assert np.array_equal(o1, o2) and r1 == r2 and s1 == s2
     assert got[-1] == expected[-1]
+
+
+class _TimeLimitedFactory:
+    """Training envs whose episodes are cut (truncated) after ``steps`` steps."""
+
+    def __init__(self, config: dict, steps: int):
+        self.factory, self.steps = EnvFactory(config, restart=True), steps
+
+    def __call__(self):
+        import gymnasium as gym
+
+        return gym.wrappers.TimeLimit(self.factory(), max_episode_steps=self.steps)
+
+
+def _sb3_rollout(model, env, callback, buffer, n_rollout_steps) -> bool:
+    """The reference: SB3's own ``collect_rollouts`` (acting through
+    ``FixedStdPolicy.forward``, one step at a time), then the critic's values."""
+    from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+
+    from agent.ppo import fill_values
+
+    complete = OnPolicyAlgorithm.collect_rollouts(model, env, callback, buffer, n_rollout_steps)
+    fill_values(model.policy, buffer)
+    with torch.no_grad():
+        last = model.policy.predict_values(torch.as_tensor(model._last_obs))
+    buffer.compute_returns_and_advantage(last_values=last, dones=model._last_episode_starts)
+    return complete
+
+
+def test_the_lean_rollout_loop_trains_exactly_as_sb3s_loop():
+    """Three rollouts and updates with two-pedal actions, truncated episodes (their
+    rewards bootstrapped) and the std lowered mid-rollout: the lean loop's buffer and the
+    trained parameters equal, bit for bit, those of SB3's loop."""
+    import types
+
+    from agent.policy import ExplorationSchedule
+
+    config = ExperimentConfig(name="lean", scenario=3, seed=7, total_steps=384,
+                              env={"action": "pedals"},
+                              exploration={"every": 100, "schedule": "steps"},
+                              ppo={"n_steps": 128, "batch_size": 64, "n_epochs": 2})
+    configure_torch()
+    results = []
+    for reference in (False, True):
+        venv = vectorize([_TimeLimitedFactory(config.env_config_dict(), 50)], config.seed)
+        model = make_model(config, venv, None)
+        if reference:
+            model.collect_rollouts = types.MethodType(_sb3_rollout, model)
+        model.learn(384, callback=ExplorationSchedule(config.exploration))
+        buffer = model.rollout_buffer
+        results.append({
+            **{name: getattr(buffer, name).copy() for name in (
+                "observations", "actions", "rewards", "episode_starts", "values",
+                "log_probs", "advantages", "returns")},
+            **{f"param {k}": v.detach().numpy().copy()
+               for k, v in model.policy.state_dict().items()},
+        })
+        venv.close()
+    lean, sb3 = results
+    assert len(np.unique(lean["log_probs"].round(3))) > 1  # the std changed in the rollout
+    assert sb3["episode_starts"].sum() >= 2  # episodes ended (truncated) in it
+    for name in sb3:
+        assert np.array_equal(lean[name], sb3[name]), name
