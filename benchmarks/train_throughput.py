@@ -3,9 +3,10 @@
 Both runs use the experiment's network, hyperparameters and number of envs (vectorised as
 in training: one env in the trainer's process, more each in a worker process); the null
 env returns zeros and ends an episode every 800 steps. The ratio says how much of training
-time the simulation costs. Also the actor's forward pass at batch 1 (what every rollout
-step runs) in torch and, for scale, the same arithmetic in numpy: torch's fixed cost per
-call at this size.
+time the simulation costs. Also: the real env in a worker process even when it is the
+only one (the price of a process boundary per step, against sharing the trainer's
+caches), and the actor's forward pass at batch 1 (what every rollout step runs) in torch
+and, for scale, the same arithmetic in numpy: torch's fixed cost per call at this size.
 
 Usage: python -m benchmarks.train_throughput [--config configs/exp3.yaml] [--steps N]
        [--repeats R] [--json PATH]
@@ -19,9 +20,10 @@ import time
 
 import gymnasium as gym
 import numpy as np
+from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from agent.config import load_experiment
-from agent.envs import EnvFactory, vectorize
+from agent.envs import START_METHOD, EnvFactory, vectorize
 from agent.policy import configure_torch, make_model
 from benchmarks.machine import describe, print_header, print_table, write_json
 
@@ -72,10 +74,16 @@ class PhaseTimer:
         return timed
 
 
-def measure(config, factory, steps: int) -> dict[str, float]:
+def measure(config, factory, steps: int, worker: bool = False) -> dict[str, float]:
     """Steps/s of ``steps`` training steps after one warm-up rollout and update, and the
-    time per step [µs] in rollouts and in updates."""
-    venv = vectorize([factory for _ in range(config.n_envs)], config.seed)
+    time per step [µs] in rollouts and in updates (``worker``: every env in a worker
+    process, even a single one)."""
+    factories = [factory for _ in range(config.n_envs)]
+    if worker:
+        venv = SubprocVecEnv(factories, start_method=START_METHOD)
+        venv.seed(config.seed)
+    else:
+        venv = vectorize(factories, config.seed)
     model = make_model(config, venv, None)
     model.learn(config.ppo.n_steps * config.n_envs)  # warm-up: one rollout and update
     timer = PhaseTimer(model)
@@ -134,23 +142,29 @@ def main() -> None:
     probe = real()
     null = NullFactory(probe.observation_space, probe.action_space)
     probe.close()
-    runs: dict[str, list[dict[str, float]]] = {"real": [], "null": []}
-    for _ in range(args.repeats):  # in turn, so that drift affects both alike
+    runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "worker": []}
+    for _ in range(args.repeats):  # in turn, so that drift affects all alike
         runs["real"].append(measure(config, real, args.steps))
         runs["null"].append(measure(config, null, args.steps))
+        runs["worker"].append(measure(config, real, args.steps, worker=True))
     figures = {env: {key: statistics.median(r[key] for r in rs) for key in rs[0]}
                for env, rs in runs.items()}
     figures["real_over_null"] = figures["real"]["steps_per_s"] / figures["null"]["steps_per_s"]
+    figures["worker_over_real"] = (figures["worker"]["steps_per_s"]
+                                   / figures["real"]["steps_per_s"])
     venv = vectorize([null], config.seed)
     figures["actor_forward_us"] = actor_forward_us(make_model(config, venv, None))
     venv.close()
     print(f"config {args.config}: {config.n_envs} envs, rollout {config.ppo.n_steps}, "
           f"batch {config.ppo.batch_size}, {config.ppo.n_epochs} epochs; "
           f"medians of {args.repeats} x {args.steps} steps")
-    rows = [(f"PPO on the {env} env", f"{f['steps_per_s']:,.0f} steps/s (rollout "
-             f"{f['rollout_us']:.0f} us + update {f['update_us']:.0f} us per step)")
-            for env, f in figures.items() if env in ("real", "null")]
+    names = {"real": "PPO on the real env", "null": "PPO on the null env",
+             "worker": "real env in a worker process"}
+    rows = [(name, f"{figures[env]['steps_per_s']:,.0f} steps/s (rollout "
+             f"{figures[env]['rollout_us']:.0f} us + update "
+             f"{figures[env]['update_us']:.0f} us per step)") for env, name in names.items()]
     rows.append(("ratio real / null", f"{figures['real_over_null']:.2f}"))
+    rows.append(("ratio worker / real", f"{figures['worker_over_real']:.2f}"))
     forward = figures["actor_forward_us"]
     rows.append(("actor forward at batch 1", f"torch {forward['torch']:.1f} us, same layers "
                  f"in numpy {forward['numpy']:.1f} us"))
