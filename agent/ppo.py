@@ -29,10 +29,11 @@ LOG_SQRT_2PI = math.log(math.sqrt(2.0 * math.pi))
 
 
 class FixedStdPolicy(ActorCriticPolicy):
-    """An actor-critic policy whose rollout step (``forward``) runs the actor only.
+    """An actor-critic policy whose action step (``forward``) runs the actor only.
 
-    ``forward`` returns NaN as the values: :class:`DeferredValuePPO` fills them in for the
-    whole rollout at once. It calls the layers' ``forward`` directly (the same operations
+    ``forward`` returns NaN as the values (:class:`DeferredValuePPO`, whose rollout loop
+    does what ``forward`` does without calling it, fills them in for the whole rollout at
+    once). It calls the layers' ``forward`` directly (the same operations
     without ``nn.Module``'s call machinery) and reuses ``exp(±log_std)`` while ``log_std``
     is unchanged. Everything else (``evaluate_actions``, ``predict``, ``predict_values``)
     is SB3's.
@@ -102,35 +103,41 @@ class DeferredValuePPO(PPO):
         rollout_buffer.reset()
         callback.on_rollout_start()
         record = _RolloutRecord(n_rollout_steps, rollout_buffer.actions.shape[1:])
-        low, high = self.action_space.low, self.action_space.high
         for step in range(n_rollout_steps):
-            with torch.no_grad():
-                mean = policy.actor_mean(torch.as_tensor(self._last_obs))
-                std, inverse = policy.std_and_inverse()
-                actions = (mean + std * torch.randn_like(mean)).numpy()
-            record.keep(step, mean, actions, policy.log_std, inverse)
-            clipped_actions = np.clip(actions, low, high)
-            new_obs, rewards, dones, infos = env.step(clipped_actions)
-            self.num_timesteps += env.num_envs
-            callback.update_locals({"new_obs": new_obs, "actions": actions,
-                                    "clipped_actions": clipped_actions, "rewards": rewards,
-                                    "dones": dones, "infos": infos})
-            if not callback.on_step():
+            if not self._rollout_step(env, callback, rollout_buffer, record, step):
                 return False
-            self._update_info_buffer(infos, dones)
-            self._bootstrap_timeouts(rewards, dones, infos)
-            _write_row(rollout_buffer, step, self._last_obs, actions, rewards,
-                       self._last_episode_starts)
-            self._last_obs = new_obs
-            self._last_episode_starts = dones
         record.fill_log_probs(rollout_buffer)
         fill_values(policy, rollout_buffer)
         with torch.no_grad():
             last = policy.predict_values(obs_as_tensor(self._last_obs, self.device))
         rollout_buffer.compute_returns_and_advantage(last_values=last,
                                                      dones=self._last_episode_starts)
-        callback.update_locals({"rewards": rewards, "dones": dones, "infos": infos})
         callback.on_rollout_end()
+        return True
+
+    def _rollout_step(self, env: VecEnv, callback: BaseCallback, buffer: RolloutBuffer,
+                      record: _RolloutRecord, step: int) -> bool:
+        """Act, step the envs, call back and write row ``step``; False if a callback
+        stops training."""
+        policy = self.policy
+        with torch.no_grad():
+            mean = policy.actor_mean(torch.as_tensor(self._last_obs))
+            std, inverse = policy.std_and_inverse()
+            actions = (mean + std * torch.randn_like(mean)).numpy()
+        record.keep(step, mean, actions, policy.log_std, inverse)
+        clipped_actions = np.clip(actions, self.action_space.low, self.action_space.high)
+        new_obs, rewards, dones, infos = env.step(clipped_actions)
+        self.num_timesteps += env.num_envs
+        callback.update_locals({"new_obs": new_obs, "actions": actions,
+                                "clipped_actions": clipped_actions, "rewards": rewards,
+                                "dones": dones, "infos": infos})
+        if not callback.on_step():
+            return False
+        self._update_info_buffer(infos, dones)
+        self._bootstrap_timeouts(rewards, dones, infos)
+        _write_row(buffer, step, self._last_obs, actions, rewards, self._last_episode_starts)
+        self._last_obs = new_obs
+        self._last_episode_starts = dones
         return True
 
     def _bootstrap_timeouts(self, rewards: np.ndarray, dones: np.ndarray,
