@@ -199,6 +199,10 @@ class StudyConfig(StrictModel):
     experiments: tuple[Path, ...] = Field(min_length=1)
     #: Experiments trained at once, each in its own process (0: one per experiment).
     workers: int = Field(0, ge=0)
+    #: CPU cores the trainings share: when more train at once than this, they take turns
+    #: (a turn: one rollout and its update), so that at most this many compute at any
+    #: moment; results are unchanged (0: this machine's usable cores).
+    cores: int = Field(0, ge=0)
     #: Test worker processes (0: one per CPU core).
     test_workers: int = Field(0, ge=0)
     test: TestConfig = TestConfig()

@@ -24,6 +24,7 @@ from agent.envs import START_METHOD
 from agent.tables import folder_lock, write_json, write_text
 from agent.testing import default_workers, plan, run_test
 from agent.training import Paths, train
+from agent.turns import Turns, install, usable_cores
 from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
@@ -61,9 +62,15 @@ def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Pat
             log.info("%s: already trained, skipping", e.name)
     if not todo:
         return models
-    workers = study.workers or len(todo)
+    workers = min(study.workers or len(todo), len(todo))
     context = mp.get_context(START_METHOD)
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    cores = study.cores or usable_cores()
+    shared = Turns(cores, context) if workers > cores else None
+    if shared is not None:
+        log.info("%d trainings at once on %d cores: they take turns, rollout by rollout",
+                 workers, cores)
+    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                initializer=install, initargs=(shared,)) as pool:
         futures = [pool.submit(train, exp, root / exp.name, i) for i, exp in todo]
         for future in cf.as_completed(futures):
             future.result()

@@ -31,6 +31,7 @@ from agent.policy import ExplorationSchedule, configure_torch, freeze_std, make_
 from agent.ppo import DeferredValuePPO
 from agent.selection import Candidate, choose, merge, update_top
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
+from agent.turns import TakeTurns, installed
 from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
@@ -288,9 +289,16 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
             if resume is not None:
                 _continue_where_stopped(model, venv, resume)
             started = time.perf_counter()
-            model.learn(remaining, callback=CallbackList([schedule, monitor]),
-                        reset_num_timesteps=state is None, tb_log_name=config.name,
-                        progress_bar=False)
+            turns = installed()
+            taking = TakeTurns(turns) if turns is not None else None
+            callbacks = [c for c in (taking, schedule, monitor) if c is not None]
+            try:
+                model.learn(remaining, callback=CallbackList(callbacks),
+                            reset_num_timesteps=state is None, tb_log_name=config.name,
+                            progress_bar=False)
+            finally:
+                if taking is not None:
+                    taking.give_back()
             log.info("%s: %d steps in %.0f s", config.name, remaining,
                      time.perf_counter() - started)
             monitor.save_checkpoint()

@@ -3,6 +3,7 @@
 output: runs/study
 experiments: [exp1.yaml, exp2.yaml, exp3.yaml]   # relative to this file
 workers: 0          # experiments trained side by side (0: all at once)
+cores: 0            # of them, how many compute at once; the others wait their turn (0: all cores)
 test:
   episodes: 60
   cases: [a, b, c, d, e, mpc, blind]

@@ -83,11 +83,12 @@ def read_state(out: Path) -> dict:
     return json.loads((out / "checkpoints" / "state.json").read_text())
 
 
-def tiny_study(folder: Path, output: Path) -> Path:
+def tiny_study(folder: Path, output: Path, experiments: tuple[str, ...] = ("exp3",)) -> Path:
     path = folder / "tiny.yaml"
+    listed = ", ".join(str(CONFIGS / f"{name}.yaml") for name in experiments)
     path.write_text(
         f"output: {output}\n"
-        f"experiments: [{CONFIGS / 'exp3.yaml'}]\n"
+        f"experiments: [{listed}]\n"
         "test: {episodes: 2, cases: [c, mpc], scenario4: false, traces: 1}\n"
         "overrides:\n"
         "  total_steps: 1024\n"
@@ -99,14 +100,19 @@ def tiny_study(folder: Path, output: Path) -> Path:
 
 
 def test_same_seed_same_training_and_test_tables(tmp_path):
+    """Twice the same study; the second run's two trainings take turns on one core."""
     runs = []
-    for name in ("one", "two"):
-        done = pudrive("study", str(tiny_study(tmp_path, tmp_path / name)))
+    for name, extra in (("one", []), ("two", ["--set", "cores=1"])):
+        config = tiny_study(tmp_path, tmp_path / name, ("exp1", "exp3"))
+        done = pudrive("study", str(config), *extra)
         assert done.returncode == 0, done.stderr[-3000:]
+        assert ("take turns" in done.stderr) == bool(extra), done.stderr[-3000:]
         runs.append(tmp_path / name)
-    first, second = (pd.read_parquet(r / "exp3" / "train_episodes.parquet") for r in runs)
-    assert len(first) > 2
-    pd.testing.assert_frame_equal(first, second, check_exact=True)
+    for experiment in ("exp1", "exp3"):
+        first, second = (pd.read_parquet(r / experiment / "train_episodes.parquet")
+                         for r in runs)
+        assert len(first) > 2
+        pd.testing.assert_frame_equal(first, second, check_exact=True)
     pd.testing.assert_frame_equal(pd.read_parquet(runs[0] / "test" / "episodes.parquet"),
                                   pd.read_parquet(runs[1] / "test" / "episodes.parquet"),
                                   check_exact=True)
