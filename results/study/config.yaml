@@ -5,6 +5,7 @@ study:
   - exp2.yaml
   - exp3.yaml
   workers: 0
+  cores: 0
   test_workers: 0
   test:
     episodes: 60
