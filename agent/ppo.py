@@ -32,8 +32,8 @@ class FixedStdPolicy(ActorCriticPolicy):
     """An actor-critic policy whose action step (``forward``) runs the actor only.
 
     ``forward`` returns NaN as the values (:class:`DeferredValuePPO`, whose rollout loop
-    does what ``forward`` does without calling it, fills them in for the whole rollout at
-    once). It calls the layers' ``forward`` directly (the same operations
+    acts through :meth:`sample` and defers the log-probabilities, fills them in for the
+    whole rollout at once). It calls the layers' ``forward`` directly (the same operations
     without ``nn.Module``'s call machinery) and reuses ``exp(±log_std)`` while ``log_std``
     is unchanged. Everything else (``evaluate_actions``, ``predict``, ``predict_values``)
     is SB3's.
@@ -44,13 +44,19 @@ class FixedStdPolicy(ActorCriticPolicy):
 
     def forward(self, obs: torch.Tensor, deterministic: bool = False
                 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        mean = self.actor_mean(obs)
-        std, inverse = self.std_and_inverse()
-        noise = 0.0 if deterministic else std * torch.randn_like(mean)
-        actions = mean + noise
+        mean, actions, inverse = self.sample(obs, deterministic)
         log_prob = gaussian_log_prob(actions, mean, self.log_std, inverse)
         values = torch.full((obs.shape[0], 1), float("nan"))
         return actions, values, log_prob
+
+    def sample(self, obs: torch.Tensor, deterministic: bool = False
+               ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """The actor's mean, an action drawn around it with the fixed std (the mean
+        itself if ``deterministic``) and ``exp(−log_std)``."""
+        mean = self.actor_mean(obs)
+        std, inverse = self.std_and_inverse()
+        noise = 0.0 if deterministic else std * torch.randn_like(mean)
+        return mean, mean + noise, inverse
 
     def actor_mean(self, obs: torch.Tensor) -> torch.Tensor:
         """The actor's mean action: what SB3's ``extract_features``, ``forward_actor``
@@ -82,14 +88,14 @@ def gaussian_log_prob(actions: torch.Tensor, mean: torch.Tensor, log_std: torch.
 class DeferredValuePPO(PPO):
     """SB3's PPO with :class:`FixedStdPolicy` and a leaner rollout loop.
 
-    A rollout step runs the actor's mean and draws the noise as ``FixedStdPolicy.forward``
-    does, steps the env and writes the buffer's row in place. What the step does not need
-    waits for the rollout to be complete: the log-probabilities of its actions (one batched
-    pass of the same element-wise operations, with each step's own std) and the critic's
-    values (one batched pass), then returns and advantages. The buffer, the random draws
-    and the callbacks' calls are those of SB3's ``collect_rollouts``; callbacks see the
-    step's ``new_obs``, ``actions``, ``clipped_actions``, ``rewards``, ``dones`` and
-    ``infos`` in ``self.locals`` (not yet its values or log-probabilities).
+    A rollout step draws its action with ``FixedStdPolicy.sample``, steps the env and
+    writes the buffer's row in place. What the step does not need waits for the rollout
+    to be complete: the log-probabilities of its actions (one batched pass of the same
+    element-wise operations, with each step's own std) and the critic's values (one
+    batched pass), then returns and advantages. The buffer, the random draws and the
+    callbacks' calls are those of SB3's ``collect_rollouts``; callbacks see the step's
+    ``new_obs``, ``actions``, ``clipped_actions``, ``rewards``, ``dones`` and ``infos``
+    in ``self.locals`` (not yet its values or log-probabilities).
     """
 
     def collect_rollouts(self, env: VecEnv, callback: BaseCallback,
@@ -121,9 +127,8 @@ class DeferredValuePPO(PPO):
         stops training."""
         policy = self.policy
         with torch.no_grad():
-            mean = policy.actor_mean(torch.as_tensor(self._last_obs))
-            std, inverse = policy.std_and_inverse()
-            actions = (mean + std * torch.randn_like(mean)).numpy()
+            mean, sampled, inverse = policy.sample(torch.as_tensor(self._last_obs))
+        actions = sampled.numpy()
         record.keep(step, mean, actions, policy.log_std, inverse)
         clipped_actions = np.clip(actions, self.action_space.low, self.action_space.high)
         new_obs, rewards, dones, infos = env.step(clipped_actions)

@@ -233,7 +233,10 @@ def test_the_lean_rollout_loop_trains_exactly_as_sb3s_loop():
         })
         venv.close()
     lean, sb3 = results
-    assert len(np.unique(lean["log_probs"].round(3))) > 1  # the std changed in the rollout
+    from agent.policy import exploration_std
+
+    stds = {exploration_std(config.exploration, t) for t in range(256, 384)}
+    assert len(stds) == 2  # the std changed within the last rollout
     assert sb3["episode_starts"].sum() >= 2  # episodes ended (truncated) in it
     for name in sb3:
         assert np.array_equal(lean[name], sb3[name]), name
