@@ -52,8 +52,9 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def cmd_test(args: argparse.Namespace) -> int:
     from agent.run_folder import load_resolved
-    from agent.testing import default_workers, plan, run_test
+    from agent.testing import plan, run_test
     from agent.training import Paths
+    from agent.turns import usable_cores
 
     _setup_logging()
     root = _run_dir(args.run_dir)
@@ -64,7 +65,7 @@ def cmd_test(args: argparse.Namespace) -> int:
         raise UserError(f"no trained model for {', '.join(missing)}; run `pudrive study` first",
                         root)
     episodes = run_test(plan(study.test, experiments, models), root / "test",
-                        study.test_workers or default_workers())
+                        study.test_workers or usable_cores())
     print(f"tested {len(episodes)} episodes: {root / 'test' / 'episodes.parquet'}")
     return 0
 

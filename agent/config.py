@@ -203,7 +203,7 @@ class StudyConfig(StrictModel):
     #: (a turn: one rollout and its update), so that at most this many compute at any
     #: moment; results are unchanged (0: this machine's usable cores).
     cores: int = Field(0, ge=0)
-    #: Test worker processes (0: one per CPU core).
+    #: Test worker processes (0: one per usable CPU core).
     test_workers: int = Field(0, ge=0)
     test: TestConfig = TestConfig()
     #: Keys applied to every experiment (e.g. ``total_steps`` for a short study).

@@ -22,7 +22,7 @@ import yaml
 from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.envs import START_METHOD
 from agent.tables import folder_lock, write_json, write_text
-from agent.testing import default_workers, plan, run_test
+from agent.testing import plan, run_test
 from agent.training import Paths, train
 from agent.turns import Turns, install, usable_cores
 from sumo_scenario.errors import UserError
@@ -105,7 +105,7 @@ def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: P
     timings["train_s"] = round(time.perf_counter() - started, 1)
     started = time.perf_counter()
     episodes = run_test(plan(study.test, experiments, models), root / "test",
-                        study.test_workers or default_workers())
+                        study.test_workers or usable_cores())
     timings["test_s"] = round(time.perf_counter() - started, 1)
     report = write_report(root)
     write_json(root / "timings.json", timings)

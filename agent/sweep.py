@@ -1,7 +1,8 @@
 """Batch sweeps: a grid or list of points, each a full train-and-test study run.
 
-Two executors, one code path: ``local`` (a process pool sized to the cores) and ``ray``
-(each point a Ray task needing one CPU, with Ray's scheduling and retries). Finished
+Two executors, one code path: ``local`` (a process pool of points sharing the machine's
+cores, see :func:`local_share`) and ``ray`` (each point a Ray task needing one CPU, with
+Ray's scheduling and retries). Finished
 points are skipped on a rerun; a failed point is retried and, if it fails again, reported
 with its error while the others complete. Results are gathered into one table and one
 comparison report.
@@ -13,7 +14,6 @@ import concurrent.futures as cf
 import itertools
 import logging
 import multiprocessing as mp
-import os
 import re
 import traceback
 from pathlib import Path
@@ -26,6 +26,7 @@ from agent.calibration import CriterionConfig
 from agent.config import deep_merge
 from agent.envs import START_METHOD
 from agent.tables import folder_lock, read_table, write_json, write_table, write_text
+from agent.turns import usable_cores
 from sumo_scenario.config import StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError
 
@@ -45,7 +46,9 @@ class SweepConfig(StrictModel):
     executor: Literal["local", "ray"] = "local"
     #: Ray cluster address (``ray`` executor); None starts a local Ray instance.
     address: str | None = None
-    #: Points run at once by the local executor (0: one per core).
+    #: Points run at once by the local executor (0: as many as the cores can train side
+    #: by side, i.e. the usable cores // the study's experiments, at least 1). Each point's
+    #: trainings and tests share the usable cores // this many.
     workers: int = Field(0, ge=0)
     #: How many times a failed point is tried again.
     retries: int = Field(1, ge=0)
@@ -146,25 +149,48 @@ def _sweep_locked(config: SweepConfig, path: Path, base: Path, root: Path,
         points = expand(config)
     except UserError as exc:
         raise UserError(exc.message, path, exc.key) from None
+    if config.executor == "ray":  # each point a one-CPU task
+        at_once, resources = 0, {"workers": 1, "test_workers": 1}
+    else:
+        at_once, share = local_share(config.workers, usable_cores(),
+                                     max(_trainings(base, point) for point in points))
+        resources = {"cores": share, "test_workers": share}
     jobs = []
     for i, point in enumerate(points):
         name = point_name(i, point)
         overrides = deep_merge(nest(point), {"output": str(root / "points" / name),
-                                         "workers": 1, "test_workers": 1})
+                                         **resources})
         jobs.append((str(base), overrides, name, point))
     if report_only:
         results = [_finished(sets, name) for _, sets, name, _ in jobs]
     elif config.executor == "ray":
         results = _run_ray(jobs, config)
     else:
-        results = _run_local(jobs, config)
+        results = _run_local(jobs, config, at_once)
     write_json(root / "points.json", [{**r, "values": p} for r, (*_, p) in
                                      zip(results, jobs, strict=True)])
     return write_sweep_report(root, jobs, results, config.criterion)
 
 
-def _run_local(jobs: list, config: SweepConfig) -> list[dict[str, Any]]:
-    workers = config.workers or os.cpu_count() or 1
+def local_share(workers: int, cores: int, trainings: int) -> tuple[int, int]:
+    """Points at once and each point's cores, for ``cores`` usable cores and points of up
+    to ``trainings`` experiments. ``workers`` > 0 fixes the points at once; 0 runs as
+    many as keep every core training (one at a time when a point alone trains on all of
+    them, so that no core idles while the last point trains its experiments one by one)."""
+    at_once = workers or max(1, cores // max(1, trainings))
+    return at_once, max(1, cores // at_once)
+
+
+def _trainings(base: Path, point: dict[str, Any]) -> int:
+    """How many experiments the point's study trains (1 if its config cannot be read:
+    the point then fails on its own, with its error in the report)."""
+    try:
+        return len(deep_merge(read_yaml(base), nest(point)).get("experiments") or ()) or 1
+    except (UserError, OSError, TypeError):
+        return 1
+
+
+def _run_local(jobs: list, config: SweepConfig, workers: int) -> list[dict[str, Any]]:
     context = mp.get_context(START_METHOD)
     results: dict[str, dict[str, Any]] = {}
     pending = list(jobs)

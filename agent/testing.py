@@ -13,7 +13,6 @@ import hashlib
 import json
 import logging
 import multiprocessing as mp
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -210,7 +209,3 @@ def gather(jobs: list[TestJob], folder: Path) -> pd.DataFrame:
     if trace_parts:
         write_table(pd.concat(trace_parts, ignore_index=True), folder / "traces")
     return episodes
-
-
-def default_workers() -> int:
-    return max(1, os.cpu_count() or 1)

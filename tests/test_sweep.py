@@ -16,7 +16,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from agent.sweep import SweepConfig, expand, nest, point_name
+from agent.sweep import SweepConfig, _trainings, expand, local_share, nest, point_name
 from tests.test_cli_study import CONFIGS, pudrive
 
 
@@ -34,6 +34,22 @@ def tiny_sweep(folder: Path, output: Path, extra: str = "") -> Path:
     sweep = folder / "sweep.yaml"
     sweep.write_text(f"output: {output}\nbase: study.yaml\ngrid:\n  seed: [1, 2]\n{extra}")
     return sweep
+
+
+def test_local_points_share_the_cores_so_that_none_idles(tmp_path):
+    # three experiments per point on two cores: one point at a time, its trainings taking
+    # turns on both cores (two points at once would leave a core idle for the third
+    # point's three trainings in a row)
+    assert local_share(0, cores=2, trainings=3) == (1, 2)
+    assert local_share(0, cores=2, trainings=1) == (2, 1)  # one training each: side by side
+    assert local_share(0, cores=8, trainings=3) == (2, 4)
+    assert local_share(3, cores=2, trainings=1) == (3, 1)  # the user's choice stands
+    study = tmp_path / "study.yaml"
+    study.write_text("experiments: [exp1.yaml, exp2.yaml, exp3.yaml]\n")
+    assert _trainings(study, {}) == 3
+    assert _trainings(study, {"experiments": ["exp1.yaml"]}) == 1
+    study.write_text("experiments: [unclosed\n")
+    assert _trainings(study, {}) == 1  # the point fails on its own, with its error
 
 
 def test_points_expand_and_name():
