@@ -23,11 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.bare_sumo import EPISODE_STEPS, BareSumoLoop
 from benchmarks.machine import describe, print_header, print_table, write_json
 from sumo_scenario.env import UncertainPerceptionEnv
-from sumo_scenario.kernel import SumoKernel
 from sumo_scenario.paths import DATA_DIR
-from sumo_scenario.scenario_files import load_scenario
 
 SHIPPED = DATA_DIR / "road.rou.xml"
 
@@ -49,27 +48,16 @@ def env_rate(config: dict, steps: int) -> float:
 
 
 def bare_rate(config: dict, steps: int) -> float:
-    """A bare libsumo loop on the same files: set the ego's speed, step, read positions."""
-    import libsumo
-
-    env = UncertainPerceptionEnv(config)
-    kernel = SumoKernel(env.config.sumo, load_scenario(env.config.sumo))
-    env.close()
-    kernel.start(0)
-    libsumo.simulationStep()
-    libsumo.vehicle.setSpeedMode("ego", 32)
+    """Steps/s of the bare libsumo loop on the same files (:class:`BareSumoLoop`)."""
+    loop = BareSumoLoop(config)
+    loop.start()
     start = time.perf_counter()
     for i in range(steps):
-        libsumo.vehicle.setSpeed("ego", 3.0 + (i % 10) * 0.1)
-        libsumo.simulationStep()
-        for vid in libsumo.vehicle.getIDList():
-            libsumo.vehicle.getPosition(vid)
-        if i % 700 == 699:  # an episode's worth of steps, then reload as the env would
-            kernel.start(i)
-            libsumo.simulationStep()
-            libsumo.vehicle.setSpeedMode("ego", 32)
+        loop.step(3.0 + (i % 10) * 0.1)
+        if i % EPISODE_STEPS == EPISODE_STEPS - 1:
+            loop.start()
     rate = steps / (time.perf_counter() - start)
-    kernel.close()
+    loop.close()
     return rate
 
 

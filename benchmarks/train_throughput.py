@@ -3,7 +3,10 @@
 Both runs use the experiment's network, hyperparameters and number of envs (vectorised as
 in training: one env in the trainer's process, more each in a worker process); the null
 env returns zeros and ends an episode every 800 steps. The ratio says how much of training
-time the simulation costs. Also: the real env in a worker process even when it is the
+time the simulation costs. Also: the null env whose every step also runs the bare libsumo
+loop of ``benchmarks.bare_sumo`` (SUMO's own work and nothing of the env around it): its
+ratio to the null env is the ceiling that any env stepping SUMO in the trainer's process
+can reach on this machine; the real env in a worker process even when it is the
 only one (the price of a process boundary per step, against sharing the trainer's
 caches), and the actor's forward pass at batch 1 (what every rollout step runs) in torch
 and, for scale, the same arithmetic in numpy: torch's fixed cost per call at this size.
@@ -25,6 +28,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 from agent.config import load_experiment
 from agent.envs import START_METHOD, EnvFactory, vectorize
 from agent.policy import configure_torch, make_model
+from benchmarks.bare_sumo import BareSumoLoop
 from benchmarks.machine import describe, print_header, print_table, write_json
 
 
@@ -47,12 +51,35 @@ class NullEnv(gym.Env):
         return self._zeros.copy(), 0.0, self._t >= 800, False, {}
 
 
-class NullFactory:
-    def __init__(self, observation_space, action_space):
-        self.spaces = (observation_space, action_space)
+class BareSumoEnv(NullEnv):
+    """The null env, each step also driving the bare libsumo loop (the action sets the
+    ego's speed), each reset reloading its scene."""
 
-    def __call__(self):
-        return NullEnv(*self.spaces)
+    def __init__(self, observation_space: gym.spaces.Box, action_space: gym.spaces.Box,
+                 env_config: dict):
+        super().__init__(observation_space, action_space)
+        self._loop = BareSumoLoop(env_config)
+
+    def reset(self, *, seed=None, options=None):
+        self._loop.start()
+        return super().reset(seed=seed, options=options)
+
+    def step(self, action):
+        self._loop.step(3.0 + 0.1 * float(action[0]))
+        return super().step(action)
+
+    def close(self):
+        self._loop.close()
+
+
+class SpacesFactory:
+    """Builds ``env_class(observation_space, action_space, *args)`` in any process."""
+
+    def __init__(self, env_class: type[NullEnv], *args):
+        self.env_class, self.args = env_class, args
+
+    def __call__(self) -> NullEnv:
+        return self.env_class(*self.args)
 
 
 class PhaseTimer:
@@ -140,16 +167,21 @@ def main() -> None:
     config = load_experiment(args.config)
     real = EnvFactory(config.env_config_dict())
     probe = real()
-    null = NullFactory(probe.observation_space, probe.action_space)
+    spaces = (probe.observation_space, probe.action_space)
     probe.close()
-    runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "worker": []}
+    null = SpacesFactory(NullEnv, *spaces)
+    bare = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict())
+    runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "bare": [],
+                                               "worker": []}
     for _ in range(args.repeats):  # in turn, so that drift affects all alike
         runs["real"].append(measure(config, real, args.steps))
         runs["null"].append(measure(config, null, args.steps))
+        runs["bare"].append(measure(config, bare, args.steps))
         runs["worker"].append(measure(config, real, args.steps, worker=True))
     figures = {env: {key: statistics.median(r[key] for r in rs) for key in rs[0]}
                for env, rs in runs.items()}
     figures["real_over_null"] = figures["real"]["steps_per_s"] / figures["null"]["steps_per_s"]
+    figures["bare_over_null"] = figures["bare"]["steps_per_s"] / figures["null"]["steps_per_s"]
     figures["worker_over_real"] = (figures["worker"]["steps_per_s"]
                                    / figures["real"]["steps_per_s"])
     venv = vectorize([null], config.seed)
@@ -159,11 +191,13 @@ def main() -> None:
           f"batch {config.ppo.batch_size}, {config.ppo.n_epochs} epochs; "
           f"medians of {args.repeats} x {args.steps} steps")
     names = {"real": "PPO on the real env", "null": "PPO on the null env",
-             "worker": "real env in a worker process"}
+             "bare": "PPO on the bare libsumo loop", "worker": "real env in a worker process"}
     rows = [(name, f"{figures[env]['steps_per_s']:,.0f} steps/s (rollout "
              f"{figures[env]['rollout_us']:.0f} us + update "
              f"{figures[env]['update_us']:.0f} us per step)") for env, name in names.items()]
     rows.append(("ratio real / null", f"{figures['real_over_null']:.2f}"))
+    rows.append(("ratio bare libsumo loop / null (the ceiling of any env on SUMO)",
+                 f"{figures['bare_over_null']:.2f}"))
     rows.append(("ratio worker / real", f"{figures['worker_over_real']:.2f}"))
     forward = figures["actor_forward_us"]
     rows.append(("actor forward at batch 1", f"torch {forward['torch']:.1f} us, same layers "

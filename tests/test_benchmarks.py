@@ -39,7 +39,8 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
     stdout, data = _run("train_throughput", "--steps", "256", "--repeats", "1",
                         tmp_path=tmp_path)
     assert "ratio real / null" in stdout and "ratio worker / real" in stdout
-    for env in ("real", "null", "worker"):
+    assert "ratio bare libsumo loop / null" in stdout
+    for env in ("real", "null", "bare", "worker"):
         assert data["figures"][env]["steps_per_s"] > 0
         assert data["figures"][env]["rollout_us"] > 0 and data["figures"][env]["update_us"] > 0
     assert min(data["figures"]["actor_forward_us"].values()) > 0
