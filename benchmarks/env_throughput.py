@@ -5,6 +5,8 @@ Prints, in one run (medians of repeated timings):
 - a bare libsumo loop over the same scene that only sets the ego's speed, steps, and
   reads every vehicle's position;
 - their ratio;
+- the time of the libsumo calls one env step makes (speed commands, step, subscription,
+  collisions, time) without the env's own work: what any env reading this much pays;
 - the env's step time with 0, 10, 50 and 200 background vehicles;
 - the env's step time when each step follows one forward pass of the experiments' actor
   (batch 1, as in a training rollout), and when it follows a read of as many bytes as the
@@ -59,6 +61,34 @@ def bare_rate(config: dict, steps: int) -> float:
     rate = steps / (time.perf_counter() - start)
     loop.close()
     return rate
+
+
+def sumo_calls_step_time(config: dict, steps: int) -> float:
+    """Median time [µs] of the libsumo calls one env step makes, without the env's own
+    work: the ego's and the leaders' speed commands, SUMO's step, the ego's context
+    subscription, the collisions and the time. What any env on libsumo that reads what
+    this one reads pays per step."""
+    import libsumo
+
+    env = UncertainPerceptionEnv(config)
+    env.reset(seed=0)  # the env's scene and its subscription
+    ego, leaders = env.ego_id, [leader.vid for leader in env.controller.leaders]
+    vehicle, simulation = libsumo.vehicle, libsumo.simulation
+    times = []
+    for i in range(steps):
+        t0 = time.perf_counter()
+        vehicle.setSpeed(ego, 2.0)
+        for vid in leaders:
+            vehicle.setSpeed(vid, 2.0)
+        libsumo.simulationStep()
+        vehicle.getContextSubscriptionResults(ego)
+        simulation.getCollisions()
+        simulation.getTime()
+        times.append(time.perf_counter() - t0)
+        if i % EPISODE_STEPS == EPISODE_STEPS - 1:
+            env.reset(seed=0)
+    env.close()
+    return statistics.median(times) * 1e6
 
 
 def background_routes(folder: Path, count: int) -> Path:
@@ -159,11 +189,15 @@ def main() -> None:
     env_rates = [env_rate(config, args.steps) for _ in range(args.repeats)]
     bare_rates = [bare_rate(config, args.steps) for _ in range(args.repeats)]
     env_med, bare_med = statistics.median(env_rates), statistics.median(bare_rates)
+    calls = statistics.median(sumo_calls_step_time(config, args.steps)
+                              for _ in range(args.repeats))
     figures = {"env_steps_per_s": env_med, "bare_steps_per_s": bare_med,
-               "env_over_bare": env_med / bare_med, "step_us": {}, "bare_step_us": {}}
+               "env_over_bare": env_med / bare_med, "sumo_calls_us": calls,
+               "step_us": {}, "bare_step_us": {}}
     rows = [("env steps/s (scenario 3, random actions, resets)", f"{env_med:,.0f}"),
             ("bare libsumo loop steps/s, same scene", f"{bare_med:,.0f}"),
-            ("env / bare", f"{env_med / bare_med:.2f}")]
+            ("env / bare", f"{env_med / bare_med:.2f}"),
+            ("libsumo calls of one env step, alone", f"{calls:.1f} us")]
     with tempfile.TemporaryDirectory() as folder:
         for count in (0, 10, 50, 200):
             routes = background_routes(Path(folder), count)

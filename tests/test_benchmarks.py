@@ -28,6 +28,7 @@ def test_env_benchmark_reports_every_figure(tmp_path):
     figures = data["figures"]
     assert figures["env_steps_per_s"] > 0 and figures["bare_steps_per_s"] > 0
     assert set(figures["step_us"]) == {"0", "10", "50", "200"}
+    assert figures["sumo_calls_us"] > 0 and "libsumo calls of one env step" in stdout
     assert figures["env_over_bare"] == figures["env_steps_per_s"] / figures["bare_steps_per_s"]
     mixed = figures["interleaved_step_us"]
     assert min(mixed["alone"], mixed["after_actor"], mixed["after_read"]) > 0
