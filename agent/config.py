@@ -43,6 +43,7 @@ PAPER = {
     "n_envs": 1,
     "validation.include_final": False,
     "env.action": "signed",  # the text's one value (the paper's code had two pedals)
+    "evaluation": "deterministic",  # σ set to zero in validation and test
 }
 #: Values the paper does not state, against Stable-Baselines3's defaults.
 SB3_DEFAULTS = {
@@ -114,7 +115,7 @@ class ValidationConfig(StrictModel):
 
     #: Validate after every this many training episodes.
     every_episodes: int = Field(100, ge=1)
-    #: Deterministic episodes per validation (the same seeds every time).
+    #: Episodes per validation (the same seeds every time; acting as ``evaluation`` says).
     episodes: int = Field(20, ge=1)
     #: Checkpoints of the highest training returns kept as candidates.
     top_k: int = Field(3, ge=1)
@@ -148,6 +149,10 @@ class ExperimentConfig(StrictModel):
     ppo: PPOConfig = PPOConfig()
     exploration: ExplorationConfig = ExplorationConfig()
     validation: ValidationConfig = ValidationConfig()
+    #: How validation and test episodes act: ``deterministic``, the policy's mean (the
+    #: paper: σ set to zero); ``sampled``, the mean plus Gaussian noise at the std the
+    #: checkpoint trained with (``agent.evaluation.SampledPolicy``).
+    evaluation: Literal["deterministic", "sampled"] = "deterministic"
     #: A resumable checkpoint at the first rollout start after every this many steps.
     checkpoint_every: int = Field(50_000, ge=1)  # [steps]
     #: Why a value differs from the paper's: ``{"ppo.learning_rate": "reason"}``.

@@ -65,7 +65,8 @@ class IdmDriver:
         self.action = action  # the env's action mode: "signed" or "pedals"
         self._previous_gap = math.inf
 
-    def reset(self) -> None:
+    def reset(self, seed: int | None = None) -> None:
+        """Forget the last episode (``seed``: unused, the driver draws nothing)."""
         self._previous_gap = math.inf
 
     def __call__(self, obs: np.ndarray, info: dict) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Deterministic episodes of a policy: validation and test."""
+"""Episodes of a policy, acting deterministically or sampled: validation and test."""
 
 from __future__ import annotations
 
@@ -34,26 +34,75 @@ class Episode:
     mpc_schedule: list
 
 
-def model_policy(model) -> Policy:
-    """The deterministic action (the policy mean) of an SB3 model."""
-    return deterministic_policy(model.policy)
+#: Entropy mixed with an episode's seed for a sampled policy's noise, so that it is a
+#: stream of its own beside the env's (``UncertainPerceptionEnv.reset``).
+NOISE_STREAM = 0x5A3D1E
+
+#: ``ExperimentConfig.evaluation``'s values.
+EVALUATIONS = ("deterministic", "sampled")
+
+
+def model_policy(model, evaluation: str = "deterministic") -> Policy:
+    """The policy of an SB3 model as validation and test episodes run it."""
+    return evaluation_policy(model.policy, evaluation)
+
+
+def evaluation_policy(policy, evaluation: str) -> Policy:
+    """An SB3 actor-critic policy acting ``deterministic`` or ``sampled``."""
+    if evaluation not in EVALUATIONS:
+        raise ValueError(f"evaluation must be one of {EVALUATIONS}, got {evaluation!r}")
+    return deterministic_policy(policy) if evaluation == "deterministic" else SampledPolicy(
+        policy)
+
+
+def _mean_action(policy) -> Callable[[np.ndarray], np.ndarray]:
+    """``obs -> mean action`` (float32, unclipped) of an SB3 actor-critic policy, for
+    this project's policy (:class:`agent.ppo.FixedStdPolicy`) without building the
+    action distribution (together half of the cost per step)."""
+    mean_of = getattr(policy, "actor_mean", None) or (
+        lambda batch: policy.get_distribution(batch).get_actions(deterministic=True))
+
+    def mean(obs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return mean_of(torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)).numpy()[0]
+
+    return mean
 
 
 def deterministic_policy(policy) -> Policy:
     """The mean action of an SB3 actor-critic policy for one observation, clipped to the
     action space: what ``model.predict(obs, deterministic=True)`` returns, without its
-    input checks, and for this project's policy (:class:`agent.ppo.FixedStdPolicy`)
-    without building the action distribution (together half of the cost per step)."""
+    input checks."""
     low, high = policy.action_space.low, policy.action_space.high
-    mean_of = getattr(policy, "actor_mean", None) or (
-        lambda batch: policy.get_distribution(batch).get_actions(deterministic=True))
+    mean = _mean_action(policy)
 
     def act(obs: np.ndarray, info: dict) -> np.ndarray:
-        with torch.no_grad():
-            mean = mean_of(torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0))
-        return np.clip(mean.numpy()[0], low, high)
+        return np.clip(mean(obs), low, high)
 
     return act
+
+
+class SampledPolicy:
+    """The mean action plus Gaussian noise at the policy's own std (``exp(log_std)``, the
+    exploration std its checkpoint trained with), clipped to the action space. An
+    episode's noise comes from a generator seeded by its seed (:meth:`reset`), so it is
+    the same whichever process runs it, and paired episodes share their noise."""
+
+    def __init__(self, policy) -> None:
+        self._mean = _mean_action(policy)
+        self._std = policy.log_std.detach().exp().numpy().astype(float)
+        self._low, self._high = policy.action_space.low, policy.action_space.high
+        self._rng: np.random.Generator | None = None
+
+    def reset(self, seed: int) -> None:
+        """Start the noise of the episode with ``seed``."""
+        self._rng = np.random.default_rng([NOISE_STREAM, seed])
+
+    def __call__(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        if self._rng is None:
+            raise RuntimeError("reset(seed) before the first action")
+        noise = self._std * self._rng.standard_normal(self._std.shape)
+        return np.clip(self._mean(obs) + noise, self._low, self._high)
 
 
 def run_episode(env: EpisodeEnv, policy: Policy, seed: int,
@@ -61,7 +110,7 @@ def run_episode(env: EpisodeEnv, policy: Policy, seed: int,
     """One episode from ``reset(seed=seed)`` to its end."""
     obs, info = env.reset(seed=seed, options=options)
     if hasattr(policy, "reset"):
-        policy.reset()
+        policy.reset(seed)
     trace = Trace()
     while True:
         obs, reward, terminated, truncated, info = env.step(policy(obs, info))
@@ -73,7 +122,7 @@ def run_episode(env: EpisodeEnv, policy: Policy, seed: int,
 
 
 def validate_policy(env: EpisodeEnv, policy: Policy, seeds: list[int]) -> dict[str, float]:
-    """Mean return and outcome rates over deterministic episodes with ``seeds``."""
+    """Mean return and outcome rates over the episodes with ``seeds``."""
     episodes = [run_episode(env, policy, s) for s in seeds]
     outcomes = [e.metrics["outcome"] for e in episodes]
     return {
@@ -97,10 +146,13 @@ class Validator:
                                             initializer=_open_worker_env,
                                             initargs=(env_config,))
 
-    def validate(self, policy, seeds: list[int]) -> dict[str, float]:
-        """:func:`validate_policy` of the deterministic ``policy`` (an SB3 policy, sent to
-        the worker as a pickled copy: plain bytes, not torch's shared-memory tensors)."""
-        return self._pool.submit(_validate_in_worker, pickle.dumps(policy), seeds).result()
+    def validate(self, policy, seeds: list[int], evaluation: str = "deterministic",
+                 ) -> dict[str, float]:
+        """:func:`validate_policy` of ``policy`` (an SB3 policy, sent to the worker as a
+        pickled copy: plain bytes, not torch's shared-memory tensors) acting as
+        ``evaluation`` says (:func:`evaluation_policy`)."""
+        return self._pool.submit(_validate_in_worker, pickle.dumps(policy), seeds,
+                                 evaluation).result()
 
     def close(self) -> None:
         self._pool.shutdown(cancel_futures=True)
@@ -120,5 +172,7 @@ def _open_worker_env(env_config: dict[str, Any]) -> None:
     _worker_env = gym.make(sumo_scenario.ENV_ID, config=env_config)
 
 
-def _validate_in_worker(policy: bytes, seeds: list[int]) -> dict[str, float]:
-    return validate_policy(_worker_env, deterministic_policy(pickle.loads(policy)), seeds)
+def _validate_in_worker(policy: bytes, seeds: list[int], evaluation: str,
+                        ) -> dict[str, float]:
+    return validate_policy(_worker_env, evaluation_policy(pickle.loads(policy), evaluation),
+                           seeds)

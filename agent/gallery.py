@@ -40,7 +40,7 @@ def collision_frame(root: Path, study: StudyConfig, experiments: list[Experiment
     episode = choose(root, study, experiments, name, case, number, None)
     env = gym.make(sumo_scenario.ENV_ID, config=episode.config, render_mode="rgb_array")
     try:
-        policy = load_policy(episode.model, env.unwrapped.config.action)
+        policy = load_policy(episode.model, env.unwrapped.config.action, episode.evaluation)
         metrics = run_episode(env, policy, episode.seed).metrics
         picture = env.unwrapped.frame(f"{episode.title}   {metrics['outcome']} at step "
                                       f"{metrics['steps']}")

@@ -41,6 +41,7 @@ class TestJob:
     seeds: tuple[int, ...]
     first_episode: int
     traces: int  # keep traces for episodes numbered below this
+    evaluation: str = "deterministic"  # how a model acts (ExperimentConfig.evaluation)
 
     @property
     def stem(self) -> str:
@@ -76,19 +77,19 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
             cases.append(SCENARIO4)
         for case in cases:
             jobs += _chunks(exp.name, str(models[exp.name]), case, test_env_config(exp, case),
-                            seeds, test.traces)
+                            seeds, test.traces, exp.evaluation)
     return jobs
 
 
 def _chunks(name: str, model: str, case: str, config: dict[str, Any], seeds: list[int],
-            traces: int) -> list[TestJob]:
-    return [TestJob(name, model, case, config, tuple(seeds[start:start + CHUNK]), start, traces)
-            for start in range(0, len(seeds), CHUNK)]
+            traces: int, evaluation: str = "deterministic") -> list[TestJob]:
+    return [TestJob(name, model, case, config, tuple(seeds[start:start + CHUNK]), start,
+                    traces, evaluation) for start in range(0, len(seeds), CHUNK)]
 
 
-def load_policy(model: str, action: str = "signed"):
-    """A trained model's deterministic policy, or a reference driver (``driver:NAME``)
-    acting in the env's ``action`` mode."""
+def load_policy(model: str, action: str = "signed", evaluation: str = "deterministic"):
+    """A trained model's policy acting as ``evaluation`` says (deterministic or sampled),
+    or a reference driver (``driver:NAME``) acting in the env's ``action`` mode."""
     if model.startswith(DRIVER):
         from agent.drivers import IdmDriver
 
@@ -103,7 +104,7 @@ def load_policy(model: str, action: str = "signed"):
         raise UserError(f"not a readable model ({type(exc).__name__}: "
                         f"{str(exc).splitlines()[0] if str(exc) else ''}); train it "
                         "again (delete the file)", model) from None
-    return model_policy(loaded)
+    return model_policy(loaded, evaluation)
 
 
 def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
@@ -116,7 +117,7 @@ def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
 
     configure_torch()
     env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)
-    policy = load_policy(job.model, env.unwrapped.config.action)
+    policy = load_policy(job.model, env.unwrapped.config.action, job.evaluation)
     rows, traces = [], []
     try:
         for offset, seed in enumerate(job.seeds):
@@ -142,10 +143,12 @@ def file_digest(path: Path) -> str:
 
 
 def job_key(job: TestJob, digests: dict[str, str]) -> str:
-    """What produced a chunk: the model file's hash (or the driver's name), the env
-    config, the seeds and the traces kept. A saved chunk is reused only under its key."""
+    """What produced a chunk: the model file's hash (or the driver's name), how it acts,
+    the env config, the seeds and the traces kept. A saved chunk is reused only under its
+    key."""
     model = job.model if job.model.startswith(DRIVER) else digests[job.model]
-    text = json.dumps({"model": model, "env_config": job.env_config, "seeds": job.seeds,
+    text = json.dumps({"model": model, "evaluation": job.evaluation,
+                       "env_config": job.env_config, "seeds": job.seeds,
                        "traces": job.traces}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 

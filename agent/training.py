@@ -182,7 +182,8 @@ class TrainingMonitor(BaseCallback):
         atomic_write(Path(candidate.path), lambda tmp: torch.save(state, tmp))
 
     def _validate(self, episode: int) -> None:
-        result = self.validator.validate(self.model.policy, validation_seeds(self.config))
+        result = self.validator.validate(self.model.policy, validation_seeds(self.config),
+                                         self.config.evaluation)
         self.validations.append({"episode": episode, "timesteps": self.num_timesteps, **result})
         self._keep_if_validated_top(episode, result["mean_return"])
         for key, value in result.items():
@@ -392,7 +393,8 @@ def _select(config: ExperimentConfig, paths: Paths, model: PPO, monitor: Trainin
     for candidate in candidates:
         weights = torch.load(candidate.path, weights_only=True) if candidate.path else final
         model.policy.load_state_dict(weights)
-        results[candidate.episode] = validator.validate(model.policy, validation_seeds(config))
+        results[candidate.episode] = validator.validate(model.policy, validation_seeds(config),
+                                                        config.evaluation)
         validated[candidate.episode] = results[candidate.episode]["mean_return"]
     best = choose(validated, candidates)
     model.policy.load_state_dict(torch.load(best.path, weights_only=True) if best.path else final)

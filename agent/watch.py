@@ -35,6 +35,7 @@ class Episode:
     seed: int
     config: dict[str, Any]
     model: str  # a model path or driver:NAME
+    evaluation: str = "deterministic"  # how a model acts (ExperimentConfig.evaluation)
 
     @property
     def title(self) -> str:
@@ -62,6 +63,7 @@ def choose(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
     """The test episode ``number`` (or the episode ``seed``) of ``name`` on ``case``."""
     by_name = {e.name: e for e in experiments}
     name = name or next((e.name for e in experiments if e.scenario == 3), experiments[0].name)
+    evaluation = "deterministic"
     if name in DRIVERS:
         model, config = f"{DRIVER}{name}", driver_env_config(experiments, case)
         if case == "s4":
@@ -72,13 +74,15 @@ def choose(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
             raise UserError(f"scenario 4 tests an informed agent; {name} is not one", root,
                             "case")
         model, config = str(root / name / "model.zip"), test_env_config(exp, case)
+        evaluation = exp.evaluation
         if not Path(model).is_file():
             raise UserError(f"no trained model for {name}; run the study first", root)
     else:
         raise UserError(f"no experiment {name!r}; have {', '.join([*by_name, *DRIVERS])}",
                         root, "experiment")
     chosen = study.test.seed + number if seed is None else seed
-    return Episode(name, case, None if seed is not None else number, chosen, config, model)
+    return Episode(name, case, None if seed is not None else number, chosen, config, model,
+                   evaluation)
 
 
 def record(episode: Episode, output: Path, every: int = 4, fps: float = 20.0,
@@ -97,7 +101,7 @@ def record(episode: Episode, output: Path, every: int = 4, fps: float = 20.0,
         config = {**config, "sumo": {**config.get("sumo", {}), "backend": "traci", "gui": True}}
     env = gym.make(sumo_scenario.ENV_ID, config=config,
                    render_mode=None if gui else "rgb_array")
-    policy = load_policy(episode.model, env.unwrapped.config.action)
+    policy = load_policy(episode.model, env.unwrapped.config.action, episode.evaluation)
     try:
         if gui:
             result = run_episode(env, policy, episode.seed)
@@ -113,7 +117,7 @@ def _frames(env, policy, episode: Episode, every: int) -> tuple[list[np.ndarray]
     unwrapped = env.unwrapped
     obs, info = env.reset(seed=episode.seed)
     if hasattr(policy, "reset"):
-        policy.reset()
+        policy.reset(episode.seed)
     frames = [unwrapped.frame(episode.title)]
     bar = tqdm(desc=f"render {episode.name} {episode.case}", unit="step", dynamic_ncols=True)
     while True:

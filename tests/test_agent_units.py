@@ -135,6 +135,30 @@ def test_experiment_config_validates_env_and_lists_deviations():
     # the shipped route file's leaders cruise at 2.1 m/s, the SPEC decided 4 m/s
     assert rows["leaders.cruise_speed"]["used"] == 2.1
     assert not any(k.startswith("leaders.") and k != "leaders.cruise_speed" for k in rows)
+    assert "evaluation" not in rows
+    sampled = ExperimentConfig(name="x", scenario=1, evaluation="sampled")
+    assert {r["key"]: r for r in deviations(sampled)}["evaluation"]["paper"] == "deterministic"
+
+
+def test_test_chunks_act_as_their_experiment_says_and_are_keyed_by_it():
+    """A model's test chunks carry its experiment's ``evaluation`` (drivers act as they
+    do), and a chunk saved under one evaluation is not reused for the other."""
+    import dataclasses
+
+    from agent.config import TestConfig
+    from agent.testing import DRIVER, job_key, plan
+
+    experiments = [ExperimentConfig(name="one", scenario=1),
+                   ExperimentConfig(name="two", scenario=2, evaluation="sampled")]
+    models = {"one": Path("one.zip"), "two": Path("two.zip")}
+    jobs = plan(TestConfig(episodes=10, cases=("e",)), experiments, models)
+    modes = {j.experiment if not j.model.startswith(DRIVER) else "driver": j.evaluation
+             for j in jobs}
+    assert modes == {"driver": "deterministic", "one": "deterministic", "two": "sampled"}
+    job = next(j for j in jobs if j.experiment == "two")
+    digests = {"two.zip": "same bytes"}
+    other = dataclasses.replace(job, evaluation="deterministic")
+    assert job_key(job, digests) != job_key(other, digests)
 
 
 def test_scenario_deviations_come_from_the_effective_env_and_are_listed_once():

@@ -134,6 +134,24 @@ def test_same_seed_same_training_and_test_tables(tmp_path):
     assert last.startswith("pudrive: error: ") and f"{model}: not a readable model" in last
 
 
+def test_a_sampled_evaluation_study_is_the_same_on_one_and_on_two_test_workers(tmp_path):
+    """``evaluation: sampled``: validation and test episodes draw their noise from their
+    own seeds, so the tables do not depend on which worker ran an episode, and the
+    report lists the deviation from the paper's deterministic protocol."""
+    runs = []
+    for workers in (1, 2):
+        config = tiny_study(tmp_path, tmp_path / f"w{workers}")
+        done = pudrive("study", str(config), "--set", "evaluation=sampled",
+                       "--set", f"test_workers={workers}")
+        assert done.returncode == 0, done.stderr[-3000:]
+        runs.append(tmp_path / f"w{workers}")
+    for table in ("exp3/validation.parquet", "test/episodes.parquet"):
+        pd.testing.assert_frame_equal(pd.read_parquet(runs[0] / table),
+                                      pd.read_parquet(runs[1] / table), check_exact=True)
+    report = (runs[0] / "report.md").read_text()
+    assert "| exp3 | `evaluation` | deterministic | sampled |" in report
+
+
 def test_killed_training_resumes_from_its_checkpoint(tmp_path):
     out = tmp_path / "run"
     args = ["train", str(CONFIGS / "exp1.yaml"), "--output", str(out),

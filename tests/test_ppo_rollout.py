@@ -138,6 +138,64 @@ def test_the_test_protocols_policy_acts_as_sb3s_deterministic_predict(rollout):
     assert 0 < clipped < 2 * len(observations)
 
 
+def test_a_sampled_policy_adds_the_checkpoints_own_noise_seeded_by_the_episode(rollout):
+    """``SampledPolicy``: the mean plus noise of the policy's std, clipped; the same
+    episode seed draws the same noise, another seed other noise."""
+    import copy
+
+    from agent.evaluation import SampledPolicy, deterministic_policy, evaluation_policy
+
+    model, buffer = rollout
+    observations = buffer.observations.reshape(128, -1)
+    policy = copy.deepcopy(model.policy)
+    set_std_of(policy, 0.05)
+    mean = deterministic_policy(policy)
+    sampled = evaluation_policy(policy, "sampled")
+    assert isinstance(sampled, SampledPolicy)
+
+    def actions(seed: int) -> np.ndarray:
+        sampled.reset(seed)
+        return np.array([sampled(obs, {}) for obs in observations])
+
+    first = actions(7)
+    assert np.array_equal(first, actions(7))
+    assert not np.array_equal(first, actions(8))
+    means = np.array([mean(obs, {}) for obs in observations])
+    inside = (np.abs(first) < 1.0) & (np.abs(means) < 0.9)
+    noise = (first - means)[inside]
+    assert len(noise) > 50 and 0.035 < noise.std() < 0.065  # std 0.05
+    assert np.all(np.abs(first) <= 1.0)
+    with pytest.raises(ValueError, match="evaluation"):
+        evaluation_policy(policy, "greedy")
+
+
+def set_std_of(policy, std: float) -> None:
+    with torch.no_grad():
+        policy.log_std.fill_(np.log(std))
+
+
+def test_validation_in_its_worker_acts_as_the_experiment_says():
+    """The validator's episodes: sampled ones are reproducible and not the deterministic
+    ones (the sampled policy's noise reaches the worker)."""
+    from agent.evaluation import Validator
+
+    config = ExperimentConfig(name="v", scenario=1, seed=3, total_steps=128,
+                              env={"limits": {"t_max": 60, "t_bound": 30}})
+    configure_torch()
+    venv = vectorize([EnvFactory(config.env_config_dict())], config.seed)
+    model = make_model(config, venv, None)
+    venv.close()
+    set_std_of(model.policy, 0.5)
+    validator = Validator(config.env_config_dict(), "spawn")
+    try:
+        runs = [validator.validate(model.policy, [1, 2], mode)
+                for mode in ("sampled", "sampled", "deterministic")]
+    finally:
+        validator.close()
+    assert runs[0] == runs[1]
+    assert runs[0]["mean_return"] != runs[2]["mean_return"]
+
+
 def test_a_replayed_episode_continues_exactly_as_the_recorded_one():
     """EpisodeRecorder: a fresh env replaying a record (seedless reset drawn from the
     env's RNG, then the actions) gives the same next steps and the same next episode."""
