@@ -14,6 +14,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from agent.turns import usable_cores
+
 PACKAGES = ("numpy", "numba", "libsumo", "gymnasium", "torch", "stable_baselines3")
 
 
@@ -27,8 +29,7 @@ def describe() -> dict[str, Any]:
             versions[name] = None
     return {
         "cores": os.cpu_count(),
-        "usable_cores": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
-        else os.cpu_count(),
+        "usable_cores": usable_cores(),
         "processor": _processor(),
         "python": platform.python_version(),
         "versions": versions,
