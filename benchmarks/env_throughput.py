@@ -7,6 +7,9 @@ Prints, in one run (medians of repeated timings):
 - their ratio;
 - the time of the libsumo calls one env step makes (speed commands, step, subscription,
   collisions, time) without the env's own work: what any env reading this much pays;
+- the time of SUMO's reload of the scene (what a reset cannot avoid) and the env's
+  episodes per step under random actions, and from the two and the calls above the
+  ceiling of any env on libsumo that reads what this one reads, on these episodes;
 - the env's step time with 0, 10, 50 and 200 background vehicles;
 - the env's step time when each step follows one forward pass of the experiments' actor
   (batch 1, as in a training rollout), and when it follows a read of as many bytes as the
@@ -33,20 +36,22 @@ from sumo_scenario.paths import DATA_DIR
 SHIPPED = DATA_DIR / "road.rou.xml"
 
 
-def env_rate(config: dict, steps: int) -> float:
-    """Env steps/s with uniform random actions, resets included."""
+def env_rate(config: dict, steps: int) -> tuple[float, int]:
+    """Env steps/s with uniform random actions, resets included, and the resets made."""
     env = UncertainPerceptionEnv(config)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (steps, 1)).astype(np.float32)
     env.reset(seed=0)
+    resets = 0
     start = time.perf_counter()
     for i in range(steps):
         _, _, terminated, truncated, _ = env.step(actions[i])
         if terminated or truncated:
             env.reset()
+            resets += 1
     rate = steps / (time.perf_counter() - start)
     env.close()
-    return rate
+    return rate, resets
 
 
 def bare_rate(config: dict, steps: int) -> float:
@@ -61,6 +66,19 @@ def bare_rate(config: dict, steps: int) -> float:
     rate = steps / (time.perf_counter() - start)
     loop.close()
     return rate
+
+
+def reload_time(config: dict, reloads: int) -> float:
+    """Median time [ms] of SUMO reloading the env's scene and taking the ego
+    (:meth:`BareSumoLoop.start`): the part of a reset no env on libsumo can avoid."""
+    loop = BareSumoLoop(config)
+    times = []
+    for _ in range(reloads):
+        t0 = time.perf_counter()
+        loop.start()
+        times.append(time.perf_counter() - t0)
+    loop.close()
+    return statistics.median(times) * 1e3
 
 
 def sumo_calls_step_time(config: dict, steps: int) -> float:
@@ -186,18 +204,29 @@ def main() -> None:
     print_header(info)
     config = {"scenario": 3}
     env_rate(config, 200)  # compiles the mask's kernels (or loads their cache) untimed
-    env_rates = [env_rate(config, args.steps) for _ in range(args.repeats)]
+    env_runs = [env_rate(config, args.steps) for _ in range(args.repeats)]
     bare_rates = [bare_rate(config, args.steps) for _ in range(args.repeats)]
-    env_med, bare_med = statistics.median(env_rates), statistics.median(bare_rates)
+    env_med = statistics.median(rate for rate, _ in env_runs)
+    bare_med = statistics.median(bare_rates)
     calls = statistics.median(sumo_calls_step_time(config, args.steps)
                               for _ in range(args.repeats))
+    reload_ms = statistics.median(reload_time(config, 50) for _ in range(args.repeats))
+    resets = env_runs[0][1]  # the same actions in every repeat
+    floor_us = calls + reload_ms * 1e3 * resets / args.steps
+    episode = f"{args.steps / resets:,.0f}" if resets else f"no reset in {args.steps:,}"
     figures = {"env_steps_per_s": env_med, "bare_steps_per_s": bare_med,
                "env_over_bare": env_med / bare_med, "sumo_calls_us": calls,
+               "reload_ms": reload_ms, "resets": resets,
+               "libsumo_ceiling_steps_per_s": 1e6 / floor_us,
                "step_us": {}, "bare_step_us": {}}
     rows = [("env steps/s (scenario 3, random actions, resets)", f"{env_med:,.0f}"),
             ("bare libsumo loop steps/s, same scene", f"{bare_med:,.0f}"),
             ("env / bare", f"{env_med / bare_med:.2f}"),
-            ("libsumo calls of one env step, alone", f"{calls:.1f} us")]
+            ("libsumo calls of one env step, alone", f"{calls:.1f} us"),
+            ("SUMO's reload of the scene (a reset's floor)", f"{reload_ms:.2f} ms"),
+            ("env steps per episode, random actions", episode),
+            ("ceiling of any env on libsumo reading as much, these episodes",
+             f"{1e6 / floor_us:,.0f} steps/s ({floor_us:.1f} us per step)")]
     with tempfile.TemporaryDirectory() as folder:
         for count in (0, 10, 50, 200):
             routes = background_routes(Path(folder), count)

@@ -29,6 +29,9 @@ def test_env_benchmark_reports_every_figure(tmp_path):
     assert figures["env_steps_per_s"] > 0 and figures["bare_steps_per_s"] > 0
     assert set(figures["step_us"]) == {"0", "10", "50", "200"}
     assert figures["sumo_calls_us"] > 0 and "libsumo calls of one env step" in stdout
+    assert figures["reload_ms"] > 0 and "SUMO's reload of the scene" in stdout
+    floor_us = figures["sumo_calls_us"] + figures["reload_ms"] * 1e3 * figures["resets"] / 200
+    assert figures["libsumo_ceiling_steps_per_s"] == 1e6 / floor_us
     assert figures["env_over_bare"] == figures["env_steps_per_s"] / figures["bare_steps_per_s"]
     mixed = figures["interleaved_step_us"]
     assert min(mixed["alone"], mixed["after_actor"], mixed["after_read"]) > 0
