@@ -4,8 +4,9 @@ study:
   - exp1.yaml
   - exp2.yaml
   - exp3.yaml
-  workers: 1
-  test_workers: 1
+  workers: 0
+  cores: 2
+  test_workers: 2
   test:
     episodes: 60
     cases:
@@ -67,6 +68,7 @@ experiments:
       validated_k: 3
       include_final: true
       seed: 100000
+    evaluation: deterministic
     checkpoint_every: 50000
     reasons:
       ppo.learning_rate: The paper's 1e-5 did not learn within 3e5 steps in SB3 (SPEC
@@ -150,6 +152,7 @@ experiments:
       validated_k: 3
       include_final: true
       seed: 100000
+    evaluation: deterministic
     checkpoint_every: 50000
     reasons:
       ppo.learning_rate: The paper's 1e-5 did not learn within 3e5 steps in SB3 (SPEC
@@ -233,6 +236,7 @@ experiments:
       validated_k: 3
       include_final: true
       seed: 100000
+    evaluation: deterministic
     checkpoint_every: 50000
     reasons:
       ppo.learning_rate: The paper's 1e-5 did not learn within 3e5 steps in SB3 (SPEC

@@ -40,6 +40,7 @@ validation:
   validated_k: 3
   include_final: true
   seed: 100000
+evaluation: deterministic
 checkpoint_every: 50000
 reasons:
   ppo.learning_rate: The paper's 1e-5 did not learn within 3e5 steps in SB3 (SPEC
@@ -61,17 +62,20 @@ reasons:
     candidates had 0 % validation success while its final policy had 100 %). The final
     policy is validated as a fourth candidate; the same validation rule then chooses.'
   env.action: 'The paper''s code, not its text: two outputs, throttle and brake, each
-    mapped to [0, 1], the larger applied. With the text''s one value a policy that
-    holds its speed sits near 0, where symmetric noise brakes (8 m/s2) harder than
-    it throttles (3.5 m/s2), so the stochastic policy that training shapes drives
-    slower than the deterministic one that is validated and tested (issue 9''s probes:
-    deterministic validations collided while training episodes succeeded).'
-  exploration.schedule: 'The paper''s values on a line instead of steps: with steps,
-    one seed''s training collapsed at the 1.5e6-step drop from 0.05 to 0.025 (a four-fold
-    change in the scale of the log-probability gradients; issue 9''s probes).'
-  validation.validated_k: The paper validates every 100 episodes; those validated
-    checkpoints are candidates beside the top-3 by training return, whose deterministic
-    policies validated at 0 % in issue 9's probes.
+    mapped to [0, 1], the larger applied. The calibration (README; results/calibration*):
+    at 2e6 steps both actions met the criterion on seed 1 (signed 100 % success, speed
+    0.93 of idm_true; pedals 90 %, 1.01), but with one value training collapsed once
+    the std reached its floor (every training episode stuck from 1.55e6 steps), while
+    the pedal agent''s training success rose steadily to 75-88 %.'
+  exploration.schedule: 'The paper''s values ("reduced linearly") on a line instead
+    of steps: with steps, one seed''s training collapsed at the 1.5e6-step drop from
+    0.05 to 0.025 (issue 9''s probes). Every calibration point used the line.'
+  validation.validated_k: The paper validates every 100 episodes; the 3 best of those
+    validated checkpoints are candidates beside the top-3 by training return, whose
+    deterministic policies mostly collided in validation. Both stage-2 calibration
+    models were such checkpoints (episodes 900 and 1,800, validated at 100 % and 65
+    %), not the final policies.
   leaders.cruise_speed: The paper's code drove the vehicles ahead at 25 % of Town
     2's 30 km/h (about 2.1 m/s); at the SPEC's 4 m/s the agents crawled 44-84 m behind,
-    beyond the mask's 40 m, so perception could not matter (the calibration, README).
+    beyond the mask's 40 m, so perception could not matter. At 2.1 m/s every calibration
+    point kept the front vehicle in the mask's reach in 100 % of the late steps.

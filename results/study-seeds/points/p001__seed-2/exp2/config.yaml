@@ -40,6 +40,7 @@ validation:
   validated_k: 3
   include_final: true
   seed: 100000
+evaluation: deterministic
 checkpoint_every: 50000
 reasons:
   ppo.learning_rate: The paper's 1e-5 did not learn within 3e5 steps in SB3 (SPEC
