@@ -129,6 +129,10 @@ class ValidationConfig(StrictModel):
     seed: int = Field(100_000, ge=0)
 
 
+#: How validation and test episodes act (``ExperimentConfig.evaluation``).
+Evaluation = Literal["deterministic", "sampled"]
+
+
 class ExperimentConfig(StrictModel):
     """One experiment: an agent trained on one scenario."""
 
@@ -152,7 +156,7 @@ class ExperimentConfig(StrictModel):
     #: How validation and test episodes act: ``deterministic``, the policy's mean (the
     #: paper: σ set to zero); ``sampled``, the mean plus Gaussian noise at the std the
     #: checkpoint trained with (``agent.evaluation.SampledPolicy``).
-    evaluation: Literal["deterministic", "sampled"] = "deterministic"
+    evaluation: Evaluation = "deterministic"
     #: A resumable checkpoint at the first rollout start after every this many steps.
     checkpoint_every: int = Field(50_000, ge=1)  # [steps]
     #: Why a value differs from the paper's: ``{"ppo.learning_rate": "reason"}``.

@@ -7,11 +7,12 @@ import multiprocessing as mp
 import pickle
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, get_args
 
 import numpy as np
 import torch
 
+from agent.config import Evaluation
 from agent.metrics import Trace, episode_metrics
 
 #: ``policy(obs, info) -> action``; learned policies use only ``obs``, the true-state
@@ -39,7 +40,7 @@ class Episode:
 NOISE_STREAM = 0x5A3D1E
 
 #: ``ExperimentConfig.evaluation``'s values.
-EVALUATIONS = ("deterministic", "sampled")
+EVALUATIONS = get_args(Evaluation)
 
 
 def model_policy(model, evaluation: str = "deterministic") -> Policy:
