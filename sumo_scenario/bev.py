@@ -10,17 +10,14 @@ through an RGB→grey conversion on BGR data).
 from __future__ import annotations
 
 import itertools
-from math import floor
 from pathlib import Path
 
 import numpy as np
 
 from sumo_scenario.config import BevConfig
-from sumo_scenario.raster import draw_vehicles, rasterise, vehicle_pose
+from sumo_scenario.raster import draw_perceived, rasterise, sample_frame
 
 UNLABELED, VEHICLE, ROAD, SIDEWALK, ROAD_LINE = 0, 42, 90, 118, 170
-#: Ego poses whose sample points are cached (see ``BevRasterizer._frame``).
-FRAME_CACHE_SIZE = 5000
 
 
 class StaticMap:
@@ -49,17 +46,6 @@ class StaticMap:
         if line_width > 0:
             for lane in roads:
                 self._draw_lines(lane.getShape(), lane.getWidth() / 2, line_width)
-        self._flat = self.grid.reshape(-1)
-        self.inverse = 1.0 / resolution
-
-    def sample(self, points: np.ndarray) -> np.ndarray:
-        """Grey values at complex world points [m]; outside the map is unlabeled."""
-        ix = ((points.real - self.origin[0]) * self.inverse).astype(np.intp)
-        iy = ((points.imag - self.origin[1]) * self.inverse).astype(np.intp)
-        iy *= self.grid.shape[1]
-        iy += ix
-        # the margin (``pad``) keeps every sample of a vehicle on the net inside the grid
-        return self._flat.take(iy, mode="clip")
 
     def _at(self, point: np.ndarray) -> int:
         ix, iy = np.floor((point - self.origin) / self.resolution).astype(int)
@@ -137,8 +123,11 @@ class BevRasterizer:
         #: sample offsets in the ego frame: forward [m] − i·right [m]
         self.offsets = (fwd - 1j * lat).reshape(-1).copy()
         self.reach = float(np.abs(self.offsets).max())  # [m] farthest sample from the centre
-        self._frames: dict[tuple[int, int, int, int], tuple[np.ndarray, np.ndarray]] = {}
         self._samples_per_cell = k * k
+        grid = static_map.grid
+        #: :func:`raster.sample_frame`'s view of the static map
+        self._raster = (grid.reshape(-1), grid.shape[1], float(static_map.origin[0]),
+                        float(static_map.origin[1]), static_map.resolution)
 
     def render(self, ego_centre: complex, ego_heading: complex, centres: np.ndarray,
                headings: np.ndarray, half_lengths: np.ndarray,
@@ -157,33 +146,25 @@ class BevRasterizer:
                   np.asarray(half_widths, float), self._samples_per_cell, out)
         return out.reshape(self.config.rows, self.config.cols)
 
-    def render_vehicles(self, ego: int, position: np.ndarray, angle: np.ndarray,
-                        length: np.ndarray, width: np.ndarray, keep: np.ndarray) -> np.ndarray:
-        """The mask from SUMO's vehicle states: the ``keep`` vehicles drawn around the
-        vehicle at index ``ego`` (front-bumper ``position`` [m], navigational ``angle``
-        [deg], ``length`` and ``width`` [m], as :class:`kernel.VehicleStates` holds)."""
-        points, static = self._frame(*vehicle_pose(position[ego], angle[ego], length[ego]))
+    def render_perceived(self, case: int, table: np.ndarray, length: np.ndarray,
+                         width: np.ndarray, ego: int, hidden: np.ndarray
+                         ) -> tuple[np.ndarray, int]:
+        """The mask around the vehicle at index ``ego`` without those that the case of
+        index ``case`` hides, from SUMO's vehicle states (``table``, ``length`` and
+        ``width`` [m] as :class:`kernel.VehicleStates` holds them); and f1's index.
+
+        :param hidden: (V,) bool, overwritten with the vehicles left out
+        """
         out = np.empty(self.config.rows * self.config.cols, dtype=np.uint8)
-        draw_vehicles(points, static, position, angle, length, width, keep,
-                      self._samples_per_cell, out)
-        return out.reshape(self.config.rows, self.config.cols)
+        f1 = draw_perceived(case, table, length, width, ego, self.offsets, *self._raster,
+                            self._samples_per_cell, hidden, out)
+        return out.reshape(self.config.rows, self.config.cols), f1
 
     def _frame(self, centre: complex, heading: complex) -> tuple[np.ndarray, np.ndarray]:
-        """Sample points and their static classes for an ego pose.
-
-        The centre is snapped to the static raster's resolution and the heading to 1e−4,
-        so that a pose seen before (the same stretch of road, episode after episode) is a
-        dictionary look-up instead of a resampling.
-        """
-        inverse = self.static.inverse
-        key = (floor(centre.real * inverse + 0.5), floor(centre.imag * inverse + 0.5),
-               floor(heading.real * 1e4 + 0.5), floor(heading.imag * 1e4 + 0.5))
-        frame = self._frames.get(key)
-        if frame is None:
-            if len(self._frames) >= FRAME_CACHE_SIZE:
-                self._frames.clear()
-            res = self.static.resolution
-            points = complex(key[0] * res, key[1] * res) + heading * self.offsets
-            frame = self._frames[key] = (points, self.static.sample(points))
-        return frame
-
+        """Sample points [m] and their static classes for an ego pose
+        (:func:`raster.sample_frame`)."""
+        points = np.empty(len(self.offsets), np.complex128)
+        static = np.empty(len(self.offsets), np.uint8)
+        sample_frame(complex(centre), complex(heading), self.offsets, *self._raster,
+                     points, static)
+        return points, static

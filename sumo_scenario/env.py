@@ -31,8 +31,8 @@ from sumo_scenario.dynamics import (
 from sumo_scenario.errors import UserError
 from sumo_scenario.estimator import UncertaintyEstimator
 from sumo_scenario.failures import PerceptionFailures
-from sumo_scenario.kernel import SumoKernel, VehicleStates
-from sumo_scenario.perturbation import MpcSchedule, invisible, nearest_ahead
+from sumo_scenario.kernel import LANE_POS, SPEED, SumoKernel, VehicleStates, X, Y
+from sumo_scenario.perturbation import CASE_INDEX, MpcSchedule
 from sumo_scenario.raster import vehicle_pose, vehicle_rectangles
 from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
 from sumo_scenario.scenario_files import load_scenario
@@ -66,9 +66,8 @@ class EpisodeState:
     speed: float = 0.0  # [m/s]
     travelled: float = 0.0  # [m]
     states: VehicleStates | None = None
-    # per-step frame, recomputed from lane positions each step
-    in_lane: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
-    offset: np.ndarray = field(default_factory=lambda: np.zeros(0))  # [m] ahead of the ego
+    # per step, recomputed from lane positions
+    front: int = -1  # f1's index in ``states`` (−1: nobody ahead in the ego lane)
     hidden: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     perceived: np.ndarray | None = None  # the mask the agent saw at step t
     reported: str = "e"  # the case the uncertainty component reported at step t
@@ -151,9 +150,10 @@ class UncertainPerceptionEnv(gym.Env):
         self.estimator.reset(estimator_rng)
         self.failures.reset(failure_rng)
         self.kernel.start(episode_seed % 2**31)
-        states = self._place_vehicles(place_rng)
+        placed = self._place_vehicles(place_rng)
+        lane = placed.lane[placed.index(self.ego_id)]
+        states = self.kernel.states(lane)
         ego = states.index(self.ego_id)
-        lane = states.lane[ego]
         location = complex(states.position[ego])
         self._episode = EpisodeState(
             seed=episode_seed,
@@ -177,26 +177,25 @@ class UncertainPerceptionEnv(gym.Env):
         ep = self._require_episode()
         cfg = self.config
         dt = cfg.sumo.step_length
-        requested = signed_action(action, cfg.action)
+        speeds = []
         if cfg.ego_driver == "agent":
-            ep.applied = apply_inertia(requested, ep.applied, cfg.dynamics.inertia)
+            ep.applied = apply_inertia(signed_action(action, cfg.action), ep.applied,
+                                       cfg.dynamics.inertia)
             throttle, brake = split_action(ep.applied)
-            self.kernel.set_speed(self.ego_id,
-                                  next_speed(ep.speed, throttle, brake, dt, cfg.dynamics))
+            speeds.append((self.ego_id, next_speed(ep.speed, throttle, brake, dt, cfg.dynamics)))
         present = ep.states.ids
         for vid, speed in self.controller.commands(self.kernel.time() - ep.start_time,
                                                    dt, ep.rng).items():
             if vid in present:
-                self.kernel.set_speed(vid, speed)
-        self.kernel.step()
+                speeds.append((vid, speed))
+        states, collisions = self.kernel.advance(speeds, ep.ego_lane)
         ep.t += 1
-        states = self.kernel.states()
         if self.ego_id not in states.ids:
             raise UserError(f"the ego '{self.ego_id}' left the simulation before the route "
                             "ended; make its route longer than limits.route_length",
                             self.scenario.route_files[0])
         ep.ego = states.ids.index(self.ego_id)
-        partners = [b if a == self.ego_id else a for a, b in self.kernel.collisions()
+        partners = [b if a == self.ego_id else a for a, b in collisions
                     if self.ego_id in (a, b)]
         collided = bool(partners)
         v_mom = self._move_ego(states)
@@ -357,11 +356,12 @@ class UncertainPerceptionEnv(gym.Env):
         """Update the ego's location, speed and odometer; returns v_mom [m/step]."""
         ep = self._require_episode()
         ego = ep.ego
-        now = complex(states.position[ego])
+        table = states.table
+        now = complex(table[ego, X], table[ego, Y])
         v_mom = abs(ep.target - ep.location) - abs(ep.target - now)
         ep.travelled += abs(now - ep.location)
         ep.location = now
-        ep.speed = float(states.speed[ego])
+        ep.speed = float(table[ego, SPEED])
         return v_mom
 
     def _sumo_driver_action(self, states: VehicleStates) -> float:
@@ -376,25 +376,27 @@ class UncertainPerceptionEnv(gym.Env):
         """Hide what the current case removes, rasterise, and assemble ``o_t``."""
         ep = self._require_episode()
         cfg = self.config
-        ego = ep.ego
         ep.case = case = ep.schedule.case_at(ep.t)
-        ego_lane = ep.ego_lane
-        ep.in_lane = np.array([lane == ego_lane for lane in states.lane], dtype=bool)
-        ep.offset = states.lane_pos - states.lane_pos[ego]
-        ep.hidden = invisible(case, ep.in_lane, ep.offset, ego)
         ep.states = states
-        obs = self._obs
-        ep.perceived = self._perceived_mask(states, case)
-        obs[:self._cells] = ep.perceived.reshape(-1)
+        ep.hidden = np.empty(len(states.ids), dtype=bool)
+        ep.perceived, ep.front = self.bev.render_perceived(
+            CASE_INDEX.get(case, 0), states.table, states.length, states.width, ep.ego,
+            ep.hidden)
+        if case in EXTRA_CASES:
+            ep.perceived = self._failed_mask(states, case)
+        obs, cells = self._obs, self._cells
+        obs[:cells] = ep.perceived.reshape(-1)
         throttle, brake = split_action(ep.applied)
         kmh = ep.speed * 3.6
-        obs[self._cells:self._cells + 4] = (throttle, brake, kmh,
-                                            kmh / cfg.observation.speed_scale)
+        obs[cells] = throttle
+        obs[cells + 1] = brake
+        obs[cells + 2] = kmh
+        obs[cells + 3] = kmh / cfg.observation.speed_scale
         if cfg.uncertainty_info:
             # scenario 4 and the blind control tell the agent its perception is correct
             told_correct = cfg.scenario == 4 or case == BLIND
             ep.reported = "e" if told_correct else self.estimator.report(case)
-            obs[self._cells + NON_VISUAL:] = self.estimator.vector(ep.reported)
+            obs[cells + NON_VISUAL:] = self.estimator.vector(ep.reported)
         return obs.copy()
 
     def _drawables(self, states: VehicleStates, keep: np.ndarray) -> tuple:
@@ -404,18 +406,13 @@ class UncertainPerceptionEnv(gym.Env):
         return (centre, head, *vehicle_rectangles(states.position, states.angle,
                                                   states.length, states.width, keep))
 
-    def _perceived_mask(self, states: VehicleStates, case: str) -> np.ndarray:
-        """The mask the agent sees: the case's vehicles removed, or its failure applied."""
-        ep = self._require_episode()
-        if case not in EXTRA_CASES:
-            return self.bev.render_vehicles(ep.ego, states.position,
-                                            states.angle, states.length, states.width,
-                                            ~ep.hidden)
-        args = self._drawables(states, ~ep.hidden)
+    def _failed_mask(self, states: VehicleStates, case: str) -> np.ndarray:
+        """The mask the agent sees in a failure case (g, p, x): its failure applied."""
+        args = self._drawables(states, np.ones(len(states.ids), dtype=bool))
         self.failures.begin_step(case)
         ego_centre, ego_heading, centres, headings, half_l, half_w = args
         if case == "p":
-            centres = self.failures.displace(states.ids, centres, headings, ep.in_lane,
+            centres = self.failures.displace(states.ids, centres, headings, states.on_lane,
                                              states.index(self.ego_id))
         elif case == "g":
             ego = states.index(self.ego_id)
@@ -453,9 +450,10 @@ class UncertainPerceptionEnv(gym.Env):
     def _front_distances(self, states: VehicleStates) -> tuple[float, float]:
         """Bumper gap and centre distance [m] to the true nearest vehicle ahead (NaN if none)."""
         ep = self._require_episode()
-        f = nearest_ahead(ep.in_lane, ep.offset)
+        f = ep.front
         if f < 0:
             return float("nan"), float("nan")
-        gap = ep.offset[f] - states.length[f]
-        centre = gap + (states.length[f] + states.length[ep.ego]) / 2
+        lane_pos, length = states.table[:, LANE_POS], states.length
+        gap = (lane_pos[f] - lane_pos[ep.ego]) - length[f]
+        centre = gap + (length[f] + length[ep.ego]) / 2
         return float(gap), float(centre)

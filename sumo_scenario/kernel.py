@@ -28,21 +28,54 @@ SPEED_MODE_NO_CHECKS = 32
 LANE_CHANGE_MODE_NONE = 0
 
 
+#: Columns of :attr:`VehicleStates.table`.
+X, Y, ANGLE, SPEED, LANE_POS, ON_LANE = range(6)
+
+
 @dataclass
 class VehicleStates:
-    """All vehicles in the simulation after a step (SUMO's coordinates)."""
+    """All vehicles in the simulation after a step (SUMO's coordinates).
+
+    ``table`` holds one row per vehicle, in the order of ``ids``: the front bumper's
+    x and y [m], the navigational angle [deg] (0 = north, clockwise), the speed [m/s],
+    the front bumper's position along its lane [m], and 1.0 if the vehicle is on the lane
+    :meth:`SumoKernel.states` was asked about (else 0.0).
+    """
 
     ids: list[str]
-    position: np.ndarray  # complex x + iy [m] of the front bumper
-    angle: np.ndarray  # [deg], navigational: 0 = north, clockwise
-    speed: np.ndarray  # [m/s]
-    lane: list[str]
-    lane_pos: np.ndarray  # [m] of the front bumper along its lane
+    table: np.ndarray  # (V, 6) float, columns X … ON_LANE
+    rows: Any  # SUMO's per-vehicle results, for the lane ids
     length: np.ndarray  # [m]
     width: np.ndarray  # [m]
 
     def index(self, vid: str) -> int:
         return self.ids.index(vid)
+
+    @property
+    def position(self) -> np.ndarray:
+        """Complex x + iy [m] of the front bumpers."""
+        return self.table[:, X] + 1j * self.table[:, Y]
+
+    @property
+    def angle(self) -> np.ndarray:
+        return self.table[:, ANGLE]
+
+    @property
+    def speed(self) -> np.ndarray:
+        return self.table[:, SPEED]
+
+    @property
+    def lane_pos(self) -> np.ndarray:
+        return self.table[:, LANE_POS]
+
+    @property
+    def on_lane(self) -> np.ndarray:
+        """Whether each vehicle is on the lane the states were read for."""
+        return self.table[:, ON_LANE] != 0
+
+    @property
+    def lane(self) -> list[str]:
+        return [r[VAR_LANE_ID] for r in self.rows]
 
 
 class SumoKernel:
@@ -61,6 +94,7 @@ class SumoKernel:
         self._sized_ids: tuple[str, ...] = ()
         self._sized: tuple[np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0))
         self._watched: str | None = None
+        self._now = self._delta = 0  # [ms] simulation time and step length
 
     # -- life cycle -------------------------------------------------------------------
 
@@ -108,6 +142,9 @@ class SumoKernel:
         self._sizes.clear()
         self._sized_ids = ()
         self._watched = None
+        simulation = self._sumo.simulation
+        self._now = round(simulation.getTime() * 1000)  # [ms]
+        self._delta = round(simulation.getDeltaT() * 1000)  # [ms]
 
     @property
     def uses_libsumo(self) -> bool:
@@ -153,6 +190,7 @@ class SumoKernel:
     def step(self) -> None:
         """Advance the simulation by one step."""
         self.guarded(self._sumo.simulationStep)
+        self._now += self._delta
 
     def guarded(self, call, *args):
         """``call(*args)``, with SUMO's errors (a failed or dead SUMO) raised as
@@ -175,11 +213,29 @@ class SumoKernel:
         self._sumo.vehicle.subscribeContext(vid, CMD_GET_VEHICLE_VARIABLE, radius, SUBSCRIBED)
         self._watched = vid
 
-    def states(self) -> VehicleStates:
-        """The watched vehicles' state after the last step (all vehicles before ``watch``)."""
-        return self.guarded(self._read_states)
+    def states(self, lane: str | None = None) -> VehicleStates:
+        """The watched vehicles' state after the last step (all vehicles before
+        ``watch``); ``lane`` is the lane whose vehicles ``on_lane`` marks."""
+        return self.guarded(self._read_states, lane)
 
-    def _read_states(self) -> VehicleStates:
+    def advance(self, speeds: list[tuple[str, float]], lane: str | None
+                ) -> tuple[VehicleStates, list[tuple[str, str]]]:
+        """Command each (vehicle, speed [m/s]) of ``speeds``, advance one step, and read
+        the states (:meth:`states` of ``lane``) and the step's collisions."""
+        return self.guarded(self._advance, speeds, lane)
+
+    def _advance(self, speeds: list[tuple[str, float]], lane: str | None
+                 ) -> tuple[VehicleStates, list[tuple[str, str]]]:
+        set_speed = self._sumo.vehicle.setSpeed
+        for vid, speed in speeds:
+            set_speed(vid, speed)
+        self._sumo.simulationStep()
+        self._now += self._delta
+        collisions = self._sumo.simulation.getCollisions()
+        return (self._read_states(lane),
+                [(c.collider, c.victim) for c in collisions] if collisions else [])
+
+    def _read_states(self, lane: str | None) -> VehicleStates:
         if self._watched is None:
             v = self._sumo.vehicle
             results = {vid: {VAR_POSITION: v.getPosition(vid), VAR_ANGLE: v.getAngle(vid),
@@ -190,19 +246,10 @@ class SumoKernel:
             results = self._sumo.vehicle.getContextSubscriptionResults(self._watched)
         ids = list(results)
         rows = results.values()
-        table = np.array([(*r[VAR_POSITION], r[VAR_ANGLE], r[VAR_SPEED], r[VAR_LANEPOSITION])
-                          for r in rows], dtype=float).reshape(-1, 5)
+        table = np.array([(*r[VAR_POSITION], r[VAR_ANGLE], r[VAR_SPEED], r[VAR_LANEPOSITION],
+                           r[VAR_LANE_ID] == lane) for r in rows], dtype=float).reshape(-1, 6)
         length, width = self._size_arrays(ids)
-        return VehicleStates(
-            ids=ids,
-            position=table[:, 0] + 1j * table[:, 1],
-            angle=table[:, 2],
-            speed=table[:, 3],
-            lane=[r[VAR_LANE_ID] for r in rows],
-            lane_pos=table[:, 4],
-            length=length,
-            width=width,
-        )
+        return VehicleStates(ids, table, rows, length, width)
 
     def _size_arrays(self, ids: list[str]) -> tuple[np.ndarray, np.ndarray]:
         """Lengths and widths [m] of ``ids``, kept while the same vehicles are watched."""
@@ -220,14 +267,10 @@ class SumoKernel:
                                    self._sumo.vehicle.getWidth(vid))
         return size
 
-    def collisions(self) -> list[tuple[str, str]]:
-        """(collider, victim) of every collision in the last step."""
-        return [(c.collider, c.victim)
-                for c in self.guarded(self._sumo.simulation.getCollisions)]
-
     def time(self) -> float:
-        """Simulation time [s]."""
-        return self.guarded(self._sumo.simulation.getTime)
+        """Simulation time [s], as SUMO reports it (its integer milliseconds / 1000),
+        counted here rather than asked for every step."""
+        return self._now / 1000.0
 
     # -- commands ---------------------------------------------------------------------
 

@@ -30,6 +30,13 @@ def one_hot(case: str) -> np.ndarray:
     return vec
 
 
+#: The cases :func:`hide` removes vehicles in, by index; any other case (the failures
+#: g, p and x, which act on the mask instead) removes none.
+HIDING_CASES: tuple[str, ...] = ("e", "a", "b", "c", "d", BLIND)
+CASE_INDEX: dict[str, int] = {case: i for i, case in enumerate(HIDING_CASES)}
+_A, _B, _C, _D, _BLIND = (CASE_INDEX[case] for case in ("a", "b", "c", "d", BLIND))
+
+
 def invisible(case: str, in_ego_lane: np.ndarray, offset: np.ndarray,
               ego_index: int) -> np.ndarray:
     """Which vehicles ``case`` removes from the mask: a–d only ego-lane vehicles,
@@ -40,43 +47,56 @@ def invisible(case: str, in_ego_lane: np.ndarray, offset: np.ndarray,
     :param ego_index: the ego's index in the arrays (never removed)
     :return: boolean array, True where the vehicle is not drawn
     """
-    if case == "e":
-        return np.zeros(len(in_ego_lane), dtype=bool)
-    if case == BLIND:
-        hidden = np.ones(len(in_ego_lane), dtype=bool)
-        hidden[ego_index] = False
-        return hidden
-    others = in_ego_lane.copy()
-    others[ego_index] = False
-    ahead = others & (offset > 0)
-    behind = others & (offset <= 0)
-    if case == "a":
-        hidden = np.zeros_like(others)
-        f1 = nearest_ahead(in_ego_lane, offset)
-        if f1 >= 0:
-            hidden[f1] = True
-        return hidden
-    if case == "b":
-        return behind
-    if case == "c":
-        return ahead
-    if case == "d":
-        return others
-    return np.zeros_like(others)
+    hidden = np.empty(len(offset), dtype=bool)
+    hide(CASE_INDEX.get(case, 0), in_ego_lane, offset, ego_index, hidden)
+    return hidden
 
 
 @numba.njit(cache=True, nogil=True)
-def nearest_ahead(in_ego_lane: np.ndarray, offset: np.ndarray) -> int:
+def hide(case: int, in_ego_lane: np.ndarray, lane_pos: np.ndarray, ego: int,
+         hidden: np.ndarray) -> int:
+    """Write into ``hidden`` which vehicles the case of index ``case`` (in
+    ``HIDING_CASES``) removes, and return ``f1`` (:func:`nearest_ahead`).
+
+    :param in_ego_lane: per vehicle, whether (non-zero) it is in the ego's lane
+    :param lane_pos: per vehicle, its position along its lane [m] (or already its offset
+        from the ego's)
+    :param ego: the ego's index (never removed)
+    """
+    f1 = nearest_ahead(in_ego_lane, lane_pos, ego)
+    here = lane_pos[ego]
+    for i in range(len(lane_pos)):
+        other = in_ego_lane[i] != 0 and i != ego
+        if case == _BLIND:
+            hidden[i] = i != ego
+        elif case == _A:  # f1
+            hidden[i] = i == f1
+        elif case == _B:  # behind
+            hidden[i] = other and lane_pos[i] - here <= 0
+        elif case == _C:  # ahead
+            hidden[i] = other and lane_pos[i] - here > 0
+        elif case == _D:  # every other in the lane
+            hidden[i] = other
+        else:
+            hidden[i] = False
+    return f1
+
+
+@numba.njit(cache=True, nogil=True)
+def nearest_ahead(in_ego_lane: np.ndarray, lane_pos: np.ndarray, ego: int) -> int:
     """The index of ``f1``, the nearest vehicle ahead of the ego in its lane (the first
     of equals), or −1 if there is none.
 
-    :param in_ego_lane: per vehicle, whether it is in the ego's lane
-    :param offset: per vehicle, lane position minus the ego's [m] (> 0 ahead)
+    :param in_ego_lane: per vehicle, whether (non-zero) it is in the ego's lane
+    :param lane_pos: per vehicle, its position along its lane [m]
+    :param ego: the ego's index
     """
     best, nearest = np.inf, -1
-    for i in range(len(offset)):
-        if in_ego_lane[i] and 0.0 < offset[i] < best:
-            best, nearest = offset[i], i
+    here = lane_pos[ego]
+    for i in range(len(lane_pos)):
+        offset = lane_pos[i] - here
+        if in_ego_lane[i] != 0 and 0.0 < offset < best:
+            best, nearest = offset, i
     return nearest
 
 

@@ -14,6 +14,9 @@ import math
 import numba
 import numpy as np
 
+from sumo_scenario.kernel import ANGLE, LANE_POS, ON_LANE, X, Y
+from sumo_scenario.perturbation import hide
+
 #: Grey values in tie-breaking order (a tie in a supersampled cell goes to the earlier).
 PRIORITY = np.array([42, 170, 90, 118, 0], dtype=np.uint8)  # vehicle, line, road, walk, none
 VEHICLE = 42
@@ -87,15 +90,65 @@ def rasterise(points: np.ndarray, static: np.ndarray, centres: np.ndarray,
 
 
 @numba.njit(cache=True, nogil=True)
-def draw_vehicles(points: np.ndarray, static: np.ndarray, position: np.ndarray,
-                  angle: np.ndarray, length: np.ndarray, width: np.ndarray,
-                  keep: np.ndarray, samples_per_cell: int, out: np.ndarray) -> None:
-    """:func:`rasterise` straight from SUMO's vehicle states (those in ``keep``), with
-    the rectangles of :func:`vehicle_rectangles`."""
+def sample_frame(centre: complex, heading: complex, offsets: np.ndarray, grid: np.ndarray,
+                 columns: int, origin_x: float, origin_y: float, resolution: float,
+                 points: np.ndarray, static: np.ndarray) -> None:
+    """The mask's sample points around an ego pose and the static classes there.
+
+    The centre is snapped to the static raster's ``resolution`` [m], so that the samples
+    of nearby poses fall on the same raster cells; samples beyond the raster take its
+    nearest edge cell (the raster's margin keeps a vehicle's samples inside it).
+
+    :param centre: the ego's centre [m]; ``heading`` its unit heading
+    :param offsets: (S,) complex sample offsets in the ego's frame, forward − i·right [m]
+    :param grid: the static raster, flattened row by row (``columns`` per row), whose
+        lower-left corner is at ``origin_x``, ``origin_y`` [m]
+    :param points: (S,) complex, overwritten with the world points [m]
+    :param static: (S,) uint8, overwritten with their static classes
+    """
+    inverse = 1.0 / resolution
+    snapped = complex(math.floor(centre.real * inverse + 0.5) * resolution,
+                      math.floor(centre.imag * inverse + 0.5) * resolution)
+    last = len(grid) - 1
+    for s in range(len(offsets)):
+        point = snapped + heading * offsets[s]
+        points[s] = point
+        flat = (int((point.imag - origin_y) * inverse) * columns
+                + int((point.real - origin_x) * inverse))
+        static[s] = grid[min(max(flat, 0), last)]
+
+
+@numba.njit(cache=True, nogil=True)
+def draw_perceived(case: int, table: np.ndarray, length: np.ndarray, width: np.ndarray,
+                   ego: int, offsets: np.ndarray, grid: np.ndarray, columns: int,
+                   origin_x: float, origin_y: float, resolution: float,
+                   samples_per_cell: int, hidden: np.ndarray, out: np.ndarray) -> int:
+    """The mask the agent sees around vehicle ``ego``: the vehicles that the case of index
+    ``case`` hides (:func:`perturbation.hide`) left out, the others drawn, straight from
+    :class:`kernel.VehicleStates`' table, with the frame of :func:`sample_frame` and the
+    rectangles of :func:`vehicle_rectangles`. Returns f1's index (−1: none).
+
+    :param hidden: (V,) bool, overwritten with the vehicles left out
+    :param out: (cells,) uint8, overwritten with the mask
+    """
+    f1 = hide(case, table[:, ON_LANE], table[:, LANE_POS], ego, hidden)
+    centre, heading = vehicle_pose(complex(table[ego, X], table[ego, Y]), table[ego, ANGLE],
+                                   length[ego])
+    points = np.empty(len(offsets), np.complex128)
+    static = np.empty(len(offsets), np.uint8)
+    sample_frame(centre, heading, offsets, grid, columns, origin_x, origin_y, resolution,
+                 points, static)
+    n = len(hidden)
+    position = np.empty(n, np.complex128)
+    keep = np.empty(n, np.bool_)
+    for i in range(n):
+        position[i] = complex(table[i, X], table[i, Y])
+        keep[i] = not hidden[i]
     centres, headings, half_lengths, half_widths = vehicle_rectangles(
-        position, angle, length, width, keep)
+        position, table[:, ANGLE], length, width, keep)
     rasterise(points, static, centres, headings, half_lengths, half_widths,
               samples_per_cell, out)
+    return f1
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
