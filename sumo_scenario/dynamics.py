@@ -27,10 +27,12 @@ def signed_action(action: np.ndarray, mode: str) -> float:
     ``signed``: the single value, clipped. ``pedals``: throttle and brake, each mapped
     from [−1, 1] to [0, 1]; the larger is applied (a tie applies the throttle).
     """
-    values = np.asarray(action, dtype=float).reshape(-1)
+    values = action if type(action) is np.ndarray and action.ndim == 1 else (
+        np.asarray(action, dtype=float).reshape(-1))
     if mode == "signed":
         return min(max(float(values[0]), -1.0), 1.0)
-    throttle, brake = (min(max((float(v) + 1.0) / 2.0, 0.0), 1.0) for v in values[:2])
+    throttle = min(max((float(values[0]) + 1.0) / 2.0, 0.0), 1.0)
+    brake = min(max((float(values[1]) + 1.0) / 2.0, 0.0), 1.0)
     return throttle if throttle >= brake else -brake
 
 

@@ -31,7 +31,7 @@ from sumo_scenario.dynamics import (
 from sumo_scenario.errors import UserError
 from sumo_scenario.estimator import UncertaintyEstimator
 from sumo_scenario.failures import PerceptionFailures
-from sumo_scenario.kernel import LANE_POS, SPEED, SumoKernel, VehicleStates, X, Y
+from sumo_scenario.kernel import SumoKernel, VehicleStates
 from sumo_scenario.perturbation import CASE_INDEX, MpcSchedule
 from sumo_scenario.raster import vehicle_pose, vehicle_rectangles
 from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
@@ -68,6 +68,8 @@ class EpisodeState:
     states: VehicleStates | None = None
     # per step, recomputed from lane positions
     front: int = -1  # f1's index in ``states`` (−1: nobody ahead in the ego lane)
+    gap: float = float("nan")  # [m] bumper to bumper to f1
+    centre_distance: float = float("nan")  # [m] centre to centre to f1
     hidden: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     perceived: np.ndarray | None = None  # the mask the agent saw at step t
     reported: str = "e"  # the case the uncertainty component reported at step t
@@ -356,12 +358,12 @@ class UncertainPerceptionEnv(gym.Env):
         """Update the ego's location, speed and odometer; returns v_mom [m/step]."""
         ep = self._require_episode()
         ego = ep.ego
-        table = states.table
-        now = complex(table[ego, X], table[ego, Y])
+        x, y, _, speed, _, _ = states.table[ego].tolist()
+        now = complex(x, y)
         v_mom = abs(ep.target - ep.location) - abs(ep.target - now)
         ep.travelled += abs(now - ep.location)
         ep.location = now
-        ep.speed = float(table[ego, SPEED])
+        ep.speed = speed
         return v_mom
 
     def _sumo_driver_action(self, states: VehicleStates) -> float:
@@ -379,13 +381,13 @@ class UncertainPerceptionEnv(gym.Env):
         ep.case = case = ep.schedule.case_at(ep.t)
         ep.states = states
         ep.hidden = np.empty(len(states.ids), dtype=bool)
-        ep.perceived, ep.front = self.bev.render_perceived(
+        ep.perceived, ep.front, ep.gap, ep.centre_distance = self.bev.render_perceived(
             CASE_INDEX.get(case, 0), states.table, states.length, states.width, ep.ego,
-            ep.hidden)
+            ep.hidden, self._obs)
+        obs, cells = self._obs, self._cells
         if case in EXTRA_CASES:
             ep.perceived = self._failed_mask(states, case)
-        obs, cells = self._obs, self._cells
-        obs[:cells] = ep.perceived.reshape(-1)
+            obs[:cells] = ep.perceived.reshape(-1)
         throttle, brake = split_action(ep.applied)
         kmh = ep.speed * 3.6
         obs[cells] = throttle
@@ -426,7 +428,7 @@ class UncertainPerceptionEnv(gym.Env):
     def _info(self, states: VehicleStates, result: str | None,
               terms: dict[str, float]) -> dict[str, Any]:
         ep = self._require_episode()
-        gap, centre = self._front_distances(states)
+        gap = ep.gap
         throttle, brake = split_action(ep.applied)
         ego_half = states.length[ep.ego] / 2
         return {
@@ -440,20 +442,9 @@ class UncertainPerceptionEnv(gym.Env):
             "brake": brake,
             "travelled": ep.travelled,
             "gap": gap,
-            "centre_distance": centre,
+            "centre_distance": ep.centre_distance,
             # the true front vehicle's rear lies within the mask's reach ahead
             "front_in_reach": bool(gap + ego_half < self.config.bev.ahead),
             "speed": ep.speed,
             "episode_seed": ep.seed,
         }
-
-    def _front_distances(self, states: VehicleStates) -> tuple[float, float]:
-        """Bumper gap and centre distance [m] to the true nearest vehicle ahead (NaN if none)."""
-        ep = self._require_episode()
-        f = ep.front
-        if f < 0:
-            return float("nan"), float("nan")
-        lane_pos, length = states.table[:, LANE_POS], states.length
-        gap = (lane_pos[f] - lane_pos[ep.ego]) - length[f]
-        centre = gap + (length[f] + length[ep.ego]) / 2
-        return float(gap), float(centre)

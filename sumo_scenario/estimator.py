@@ -26,6 +26,7 @@ class UncertaintyEstimator:
         self._history: deque[str] = deque(maxlen=config.delay + 1)
         self._rng = np.random.default_rng(0)
         self._perturbed = [c for c in self.informed if c != "e"]
+        self._vectors: dict[str, np.ndarray] = {}
 
     def reset(self, rng: np.random.Generator) -> None:
         self._rng = rng
@@ -45,7 +46,15 @@ class UncertaintyEstimator:
         return "e"
 
     def vector(self, reported: str) -> np.ndarray:
-        """The uncertainty component for a reported case (float32, one entry per case)."""
+        """The uncertainty component for a reported case (float32, one entry per case;
+        read-only, the same array every time)."""
+        vec = self._vectors.get(reported)
+        if vec is None:
+            vec = self._vectors[reported] = self._vector(reported)
+            vec.flags.writeable = False
+        return vec
+
+    def _vector(self, reported: str) -> np.ndarray:
         c = self.config.confidence
         out = np.zeros(len(self.informed), dtype=np.float32)
         if c == "calibrated":

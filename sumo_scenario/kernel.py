@@ -32,7 +32,7 @@ LANE_CHANGE_MODE_NONE = 0
 X, Y, ANGLE, SPEED, LANE_POS, ON_LANE = range(6)
 
 
-@dataclass
+@dataclass(slots=True)
 class VehicleStates:
     """All vehicles in the simulation after a step (SUMO's coordinates).
 

@@ -100,6 +100,20 @@ def nearest_ahead(in_ego_lane: np.ndarray, lane_pos: np.ndarray, ego: int) -> in
     return nearest
 
 
+@numba.njit(cache=True, nogil=True)
+def front_distances(lane_pos: np.ndarray, length: np.ndarray, ego: int,
+                    f1: int) -> tuple[float, float]:
+    """The bumper gap and the centre distance [m] from the ego to ``f1`` (NaN if −1).
+
+    :param lane_pos: per vehicle, its front bumper's position along its lane [m]
+    :param length: per vehicle [m]
+    """
+    if f1 < 0:
+        return np.nan, np.nan
+    gap = (lane_pos[f1] - lane_pos[ego]) - length[f1]
+    return gap, gap + (length[f1] + length[ego]) / 2
+
+
 @dataclass(frozen=True)
 class Interval:
     """One stretch of an MPC schedule: ``case`` from step ``start`` for ``length`` steps."""

@@ -15,7 +15,7 @@ import numba
 import numpy as np
 
 from sumo_scenario.kernel import ANGLE, LANE_POS, ON_LANE, X, Y
-from sumo_scenario.perturbation import hide
+from sumo_scenario.perturbation import front_distances, hide
 
 #: Grey values in tie-breaking order (a tie in a supersampled cell goes to the earlier).
 PRIORITY = np.array([42, 170, 90, 118, 0], dtype=np.uint8)  # vehicle, line, road, walk, none
@@ -122,14 +122,17 @@ def sample_frame(centre: complex, heading: complex, offsets: np.ndarray, grid: n
 def draw_perceived(case: int, table: np.ndarray, length: np.ndarray, width: np.ndarray,
                    ego: int, offsets: np.ndarray, grid: np.ndarray, columns: int,
                    origin_x: float, origin_y: float, resolution: float,
-                   samples_per_cell: int, hidden: np.ndarray, out: np.ndarray) -> int:
+                   samples_per_cell: int, hidden: np.ndarray, out: np.ndarray,
+                   observation: np.ndarray) -> tuple[int, float, float]:
     """The mask the agent sees around vehicle ``ego``: the vehicles that the case of index
     ``case`` hides (:func:`perturbation.hide`) left out, the others drawn, straight from
     :class:`kernel.VehicleStates`' table, with the frame of :func:`sample_frame` and the
-    rectangles of :func:`vehicle_rectangles`. Returns f1's index (−1: none).
+    rectangles of :func:`vehicle_rectangles`. Returns f1's index (−1: none) and its
+    distances (:func:`perturbation.front_distances`).
 
     :param hidden: (V,) bool, overwritten with the vehicles left out
     :param out: (cells,) uint8, overwritten with the mask
+    :param observation: float32, its first cells overwritten with the mask's values
     """
     f1 = hide(case, table[:, ON_LANE], table[:, LANE_POS], ego, hidden)
     centre, heading = vehicle_pose(complex(table[ego, X], table[ego, Y]), table[ego, ANGLE],
@@ -148,7 +151,10 @@ def draw_perceived(case: int, table: np.ndarray, length: np.ndarray, width: np.n
         position, table[:, ANGLE], length, width, keep)
     rasterise(points, static, centres, headings, half_lengths, half_widths,
               samples_per_cell, out)
-    return f1
+    for c in range(len(out)):
+        observation[c] = out[c]
+    gap, centre = front_distances(table[:, LANE_POS], length, ego, f1)
+    return f1, gap, centre
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
