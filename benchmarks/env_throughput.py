@@ -5,8 +5,8 @@ Prints, in one run (medians of repeated timings):
 - a bare libsumo loop over the same scene that only sets the ego's speed, steps, and
   reads every vehicle's position;
 - their ratio;
-- the time of the libsumo calls one env step makes (speed commands, step, subscription,
-  collisions, time) without the env's own work: what any env reading this much pays;
+- the time of the libsumo calls one env step makes (speed commands, step, collisions,
+  subscription) without the env's own work: what any env reading this much pays;
 - the time of SUMO's reload of the scene (what a reset cannot avoid) and the env's
   episodes per step under random actions, and from the two and the calls above the
   ceiling of any env on libsumo that reads what this one reads, on these episodes;
@@ -83,9 +83,9 @@ def reload_time(config: dict, reloads: int) -> float:
 
 def sumo_calls_step_time(config: dict, steps: int) -> float:
     """Median time [µs] of the libsumo calls one env step makes, without the env's own
-    work: the ego's and the leaders' speed commands, SUMO's step, the ego's context
-    subscription, the collisions and the time. What any env on libsumo that reads what
-    this one reads pays per step."""
+    work: the ego's and the leaders' speed commands, SUMO's step, the collisions and the
+    ego's context subscription. What any env on libsumo that reads what this one reads
+    pays per step."""
     import libsumo
 
     env = UncertainPerceptionEnv(config)
@@ -99,9 +99,8 @@ def sumo_calls_step_time(config: dict, steps: int) -> float:
         for vid in leaders:
             vehicle.setSpeed(vid, 2.0)
         libsumo.simulationStep()
-        vehicle.getContextSubscriptionResults(ego)
         simulation.getCollisions()
-        simulation.getTime()
+        vehicle.getContextSubscriptionResults(ego)
         times.append(time.perf_counter() - t0)
         if i % EPISODE_STEPS == EPISODE_STEPS - 1:
             env.reset(seed=0)

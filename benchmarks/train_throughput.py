@@ -6,7 +6,9 @@ env returns zeros and ends an episode every 800 steps. The ratio says how much o
 time the simulation costs. Also: the null env whose every step also runs the bare libsumo
 loop of ``benchmarks.bare_sumo`` (SUMO's own work and nothing of the env around it): its
 ratio to the null env is the ceiling that any env stepping SUMO in the trainer's process
-can reach on this machine; the real env in a worker process even when it is the
+can reach on this machine; the same with its episodes as long as the real env's were in
+the same repeat (each reset reloads SUMO, so that ceiling holds for these episodes);
+the real env in a worker process even when it is the
 only one (the price of a process boundary per step, against sharing the trainer's
 caches), and the actor's forward pass at batch 1 (what every rollout step runs) in torch
 and, for scale, the same arithmetic in numpy: torch's fixed cost per call at this size.
@@ -23,6 +25,7 @@ import time
 
 import gymnasium as gym
 import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from agent.config import load_experiment
@@ -31,13 +34,18 @@ from agent.policy import configure_torch, make_model
 from benchmarks.bare_sumo import BareSumoLoop
 from benchmarks.machine import describe, print_header, print_table, write_json
 
+#: Steps of the null env's episodes.
+NULL_EPISODE_STEPS = 800
+
 
 class NullEnv(gym.Env):
-    """The real env's spaces, no simulation."""
+    """The real env's spaces, no simulation; an episode ends every ``episode_steps``."""
 
-    def __init__(self, observation_space: gym.spaces.Box, action_space: gym.spaces.Box):
+    def __init__(self, observation_space: gym.spaces.Box, action_space: gym.spaces.Box,
+                 episode_steps: int = NULL_EPISODE_STEPS):
         self.observation_space = observation_space
         self.action_space = action_space
+        self.episode_steps = episode_steps
         self._zeros = np.zeros(observation_space.shape, dtype=np.float32)
         self._t = 0
 
@@ -48,7 +56,7 @@ class NullEnv(gym.Env):
 
     def step(self, action):
         self._t += 1
-        return self._zeros.copy(), 0.0, self._t >= 800, False, {}
+        return self._zeros.copy(), 0.0, self._t >= self.episode_steps, False, {}
 
 
 class BareSumoEnv(NullEnv):
@@ -56,8 +64,8 @@ class BareSumoEnv(NullEnv):
     ego's speed), each reset reloading its scene."""
 
     def __init__(self, observation_space: gym.spaces.Box, action_space: gym.spaces.Box,
-                 env_config: dict):
-        super().__init__(observation_space, action_space)
+                 env_config: dict, episode_steps: int = NULL_EPISODE_STEPS):
+        super().__init__(observation_space, action_space, episode_steps)
         self._loop = BareSumoLoop(env_config)
 
     def reset(self, *, seed=None, options=None):
@@ -82,6 +90,32 @@ class SpacesFactory:
         return self.env_class(*self.args)
 
 
+class EpisodeCounter(BaseCallback):
+    """The lengths [steps] of the episodes that start and end within training."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.lengths: list[int] = []
+        self._since: list[int | None] = []  # per env: steps since its last end (None: none)
+
+    def _on_step(self) -> bool:
+        dones = self.locals["dones"]
+        if not self._since:
+            self._since = [None] * len(dones)
+        for i, done in enumerate(dones):
+            if self._since[i] is not None:
+                self._since[i] += 1
+            if done:
+                if self._since[i] is not None:
+                    self.lengths.append(self._since[i])
+                self._since[i] = 0
+        return True
+
+    def mean_length(self, fallback: int) -> float:
+        """The mean episode length, or ``fallback`` if no episode was whole."""
+        return statistics.mean(self.lengths) if self.lengths else float(fallback)
+
+
 class PhaseTimer:
     """Wall time [s] spent in a model's rollout collection and in its updates."""
 
@@ -102,9 +136,9 @@ class PhaseTimer:
 
 
 def measure(config, factory, steps: int, worker: bool = False) -> dict[str, float]:
-    """Steps/s of ``steps`` training steps after one warm-up rollout and update, and the
-    time per step [µs] in rollouts and in updates (``worker``: every env in a worker
-    process, even a single one)."""
+    """Steps/s of ``steps`` training steps after one warm-up rollout and update, the
+    time per step [µs] in rollouts and in updates, and the mean steps per episode that
+    ended (``worker``: every env in a worker process, even a single one)."""
     factories = [factory for _ in range(config.n_envs)]
     if worker:
         venv = SubprocVecEnv(factories, start_method=START_METHOD)
@@ -113,13 +147,14 @@ def measure(config, factory, steps: int, worker: bool = False) -> dict[str, floa
         venv = vectorize(factories, config.seed)
     model = make_model(config, venv, None)
     model.learn(config.ppo.n_steps * config.n_envs)  # warm-up: one rollout and update
-    timer = PhaseTimer(model)
+    timer, counter = PhaseTimer(model), EpisodeCounter()
     start = time.perf_counter()
-    model.learn(steps, reset_num_timesteps=False)
+    model.learn(steps, reset_num_timesteps=False, callback=counter)
     elapsed = time.perf_counter() - start
     venv.close()
     return {"steps_per_s": steps / elapsed, "rollout_us": timer.rollout / steps * 1e6,
-            "update_us": timer.update / steps * 1e6}
+            "update_us": timer.update / steps * 1e6,
+            "steps_per_episode": counter.mean_length(steps)}
 
 
 def actor_forward_us(model, repeats: int = 2000) -> dict[str, float]:
@@ -172,16 +207,21 @@ def main() -> None:
     null = SpacesFactory(NullEnv, *spaces)
     bare = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict())
     runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "bare": [],
-                                               "worker": []}
+                                               "bare_episodes": [], "worker": []}
     for _ in range(args.repeats):  # in turn, so that drift affects all alike
         runs["real"].append(measure(config, real, args.steps))
         runs["null"].append(measure(config, null, args.steps))
         runs["bare"].append(measure(config, bare, args.steps))
+        episode = round(runs["real"][-1]["steps_per_episode"])
+        bare_episodes = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict(), episode)
+        runs["bare_episodes"].append(measure(config, bare_episodes, args.steps))
         runs["worker"].append(measure(config, real, args.steps, worker=True))
     figures = {env: {key: statistics.median(r[key] for r in rs) for key in rs[0]}
                for env, rs in runs.items()}
     figures["real_over_null"] = figures["real"]["steps_per_s"] / figures["null"]["steps_per_s"]
     figures["bare_over_null"] = figures["bare"]["steps_per_s"] / figures["null"]["steps_per_s"]
+    figures["bare_episodes_over_null"] = (figures["bare_episodes"]["steps_per_s"]
+                                          / figures["null"]["steps_per_s"])
     figures["worker_over_real"] = (figures["worker"]["steps_per_s"]
                                    / figures["real"]["steps_per_s"])
     venv = vectorize([null], config.seed)
@@ -190,14 +230,19 @@ def main() -> None:
     print(f"config {args.config}: {config.n_envs} envs, rollout {config.ppo.n_steps}, "
           f"batch {config.ppo.batch_size}, {config.ppo.n_epochs} epochs; "
           f"medians of {args.repeats} x {args.steps} steps")
+    episode = figures["real"]["steps_per_episode"]
     names = {"real": "PPO on the real env", "null": "PPO on the null env",
-             "bare": "PPO on the bare libsumo loop", "worker": "real env in a worker process"}
+             "bare": "PPO on the bare libsumo loop",
+             "bare_episodes": f"the bare loop, episodes as the real env's ({episode:.0f} steps)",
+             "worker": "real env in a worker process"}
     rows = [(name, f"{figures[env]['steps_per_s']:,.0f} steps/s (rollout "
              f"{figures[env]['rollout_us']:.0f} us + update "
              f"{figures[env]['update_us']:.0f} us per step)") for env, name in names.items()]
     rows.append(("ratio real / null", f"{figures['real_over_null']:.2f}"))
     rows.append(("ratio bare libsumo loop / null (the ceiling of any env on SUMO)",
                  f"{figures['bare_over_null']:.2f}"))
+    rows.append(("ratio bare loop with the real env's episodes / null (the same, these "
+                 "episodes)", f"{figures['bare_episodes_over_null']:.2f}"))
     rows.append(("ratio worker / real", f"{figures['worker_over_real']:.2f}"))
     forward = figures["actor_forward_us"]
     rows.append(("actor forward at batch 1", f"torch {forward['torch']:.1f} us, same layers "

@@ -44,8 +44,13 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
                         tmp_path=tmp_path)
     assert "ratio real / null" in stdout and "ratio worker / real" in stdout
     assert "ratio bare libsumo loop / null" in stdout
-    for env in ("real", "null", "bare", "worker"):
-        assert data["figures"][env]["steps_per_s"] > 0
-        assert data["figures"][env]["rollout_us"] > 0 and data["figures"][env]["update_us"] > 0
+    assert "ratio bare loop with the real env's episodes / null" in stdout
+    figures = data["figures"]
+    for env in ("real", "null", "bare", "bare_episodes", "worker"):
+        assert figures[env]["steps_per_s"] > 0
+        assert figures[env]["rollout_us"] > 0 and figures[env]["update_us"] > 0
+    assert figures["null"]["steps_per_episode"] == 800  # the null env's episodes
+    assert figures["bare_episodes_over_null"] == (figures["bare_episodes"]["steps_per_s"]
+                                                  / figures["null"]["steps_per_s"])
     assert min(data["figures"]["actor_forward_us"].values()) > 0
     assert "actor forward at batch 1" in stdout
