@@ -168,8 +168,8 @@ class UncertainPerceptionEnv(gym.Env):
             ego=ego,
         )
         self.controller.reset(leader_rng, dict(zip(states.ids, states.speed, strict=True)))
-        obs = self._observe(states)
-        info = self._info(states, None, {})
+        obs = self._observe(self._episode, states)
+        info = self._info(self._episode, states, None, {})
         info["mpc_schedule"] = self._episode.schedule.records()
         self._history = []
         self._remember(info)
@@ -200,13 +200,13 @@ class UncertainPerceptionEnv(gym.Env):
         partners = [b if a == self.ego_id else a for a, b in collisions
                     if self.ego_id in (a, b)]
         collided = bool(partners)
-        v_mom = self._move_ego(states)
+        v_mom = self._move_ego(ep, states)
         if cfg.ego_driver == "sumo":
-            ep.applied = self._sumo_driver_action(states)
+            ep.applied = self._sumo_driver_action(ep)
         result = outcome(ep.t, ep.travelled, collided, cfg.limits)
         terms = reward_terms(ep.t, v_mom, result, cfg.reward, cfg.limits)
-        obs = self._observe(states)
-        info = self._info(states, result, terms)
+        obs = self._observe(ep, states)
+        info = self._info(ep, states, result, terms)
         if result is not None:
             info["mpc_schedule"] = ep.schedule.records()
             info["collision_with"] = partners[0] if partners else None
@@ -354,9 +354,8 @@ class UncertainPerceptionEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         return self._episode
 
-    def _move_ego(self, states: VehicleStates) -> float:
+    def _move_ego(self, ep: EpisodeState, states: VehicleStates) -> float:
         """Update the ego's location, speed and odometer; returns v_mom [m/step]."""
-        ep = self._require_episode()
         ego = ep.ego
         x, y, _, speed, _, _ = states.table[ego].tolist()
         now = complex(x, y)
@@ -366,17 +365,15 @@ class UncertainPerceptionEnv(gym.Env):
         ep.speed = speed
         return v_mom
 
-    def _sumo_driver_action(self, states: VehicleStates) -> float:
+    def _sumo_driver_action(self, ep: EpisodeState) -> float:
         """The applied action equivalent to what SUMO's driver did in the last step."""
-        ep = self._require_episode()
         previous = ep.states.speed[ep.states.index(self.ego_id)] if ep.states else 0.0
         acc = (ep.speed - previous) / self.config.sumo.step_length
         throttle, brake = pedals_for_acceleration(acc, ep.speed, self.config.dynamics)
         return throttle - brake
 
-    def _observe(self, states: VehicleStates) -> np.ndarray:
+    def _observe(self, ep: EpisodeState, states: VehicleStates) -> np.ndarray:
         """Hide what the current case removes, rasterise, and assemble ``o_t``."""
-        ep = self._require_episode()
         cfg = self.config
         ep.case = case = ep.schedule.case_at(ep.t)
         ep.states = states
@@ -425,9 +422,8 @@ class UncertainPerceptionEnv(gym.Env):
         mask = self.bev.render(ego_centre, ego_heading, centres, headings, half_l, half_w)
         return self.failures.dropout(mask) if case == "x" else mask
 
-    def _info(self, states: VehicleStates, result: str | None,
+    def _info(self, ep: EpisodeState, states: VehicleStates, result: str | None,
               terms: dict[str, float]) -> dict[str, Any]:
-        ep = self._require_episode()
         gap = ep.gap
         throttle, brake = split_action(ep.applied)
         ego_half = states.length[ep.ego] / 2

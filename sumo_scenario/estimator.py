@@ -8,6 +8,9 @@ import numpy as np
 
 from sumo_scenario.config import EstimatorConfig
 
+#: Uniform draws taken from the generator at a time (the same stream as one per call).
+DRAW_BLOCK = 1024
+
 
 class UncertaintyEstimator:
     """Turns the true case of each step into the agent's uncertainty vector.
@@ -27,16 +30,22 @@ class UncertaintyEstimator:
         self._rng = np.random.default_rng(0)
         self._perturbed = [c for c in self.informed if c != "e"]
         self._vectors: dict[str, np.ndarray] = {}
+        self._draws: list[float] = []
+        self._next = 0
 
     def reset(self, rng: np.random.Generator) -> None:
         self._rng = rng
         self._history.clear()
+        self._draws, self._next = [], 0
 
     def report(self, case: str) -> str:
         """The case the estimator reports at this step, given the true ``case``."""
         self._history.append(case)
         seen = self._history[0]  # the true case ``delay`` steps ago (or the first)
-        draw = self._rng.random()  # one draw per step keeps the stream aligned
+        if self._next == len(self._draws):
+            self._draws, self._next = self._rng.random(DRAW_BLOCK).tolist(), 0
+        draw = self._draws[self._next]  # one draw per step keeps the stream aligned
+        self._next += 1
         perturbed = self._perturbed
         if seen != "e":
             return "e" if draw < self.config.miss_rate else seen
