@@ -91,7 +91,7 @@ class SumoKernel:
         self._sumo: Any = None
         self._errors: tuple[type[BaseException], ...] = ()
         self._sizes: dict[str, tuple[float, float]] = {}
-        self._sized_ids: tuple[str, ...] = ()
+        self._sized_ids: list[str] = []
         self._sized: tuple[np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0))
         self._watched: str | None = None
         self._now = self._delta = 0  # [ms] simulation time and step length
@@ -140,7 +140,7 @@ class SumoKernel:
             raise UserError(f"SUMO could not start: {_sumo_message(exc)}",
                             self.scenario.route_files[0]) from None
         self._sizes.clear()
-        self._sized_ids = ()
+        self._sized_ids = []
         self._watched = None
         simulation = self._sumo.simulation
         self._now = round(simulation.getTime() * 1000)  # [ms]
@@ -253,13 +253,12 @@ class SumoKernel:
 
     def _size_arrays(self, ids: list[str]) -> tuple[np.ndarray, np.ndarray]:
         """Lengths and widths [m] of ``ids``, kept while the same vehicles are watched."""
-        key = tuple(ids)
-        if key != self._sized_ids:
+        if ids != self._sized_ids:
             sizes = np.array([self._sizes.get(vid) or self._size(vid) for vid in ids],
                              dtype=float).reshape(-1, 2)
             length, width = sizes[:, 0].copy(), sizes[:, 1].copy()
             length.flags.writeable = width.flags.writeable = False  # shared by steps
-            self._sized_ids, self._sized = key, (length, width)
+            self._sized_ids, self._sized = list(ids), (length, width)
         return self._sized
 
     def _size(self, vid: str) -> tuple[float, float]:
