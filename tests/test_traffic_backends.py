@@ -82,3 +82,17 @@ def test_libsumo_and_traci_give_identical_trajectories(make_env):
     for a, b in zip(lib, tra, strict=True):
         np.testing.assert_array_equal(a[0], b[0])
         assert a[1:] == pytest.approx(b[1:], rel=1e-9, nan_ok=True)
+
+
+@pytest.mark.parametrize(("backend", "step_length"), [("libsumo", 0.05), ("traci", 0.1)])
+def test_the_kernels_counted_time_is_sumos_step_for_step(make_env, backend, step_length):
+    env = make_env({"scenario": 3, "sumo": {"backend": backend, "step_length": step_length}})
+    for seed in (0, 1):
+        env.reset(seed=seed)  # the second reloads the running SUMO
+        sumo_time = env.kernel._sumo.simulation.getTime
+        assert env.kernel.time() == sumo_time()
+        for _ in range(300):
+            *_, terminated, truncated, _ = env.step(np.array([0.3], dtype=np.float32))
+            assert env.kernel.time() == sumo_time()
+            if terminated or truncated:
+                break
