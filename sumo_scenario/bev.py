@@ -159,10 +159,10 @@ class BevRasterizer:
             mask's, row by row
         """
         out = np.empty(self.config.rows * self.config.cols, dtype=np.uint8)
-        f1, gap, centre = draw_perceived(case, table, length, width, ego, self.offsets,
-                                         *self._raster, self._samples_per_cell, hidden, out,
-                                         observation)
-        return out.reshape(self.config.rows, self.config.cols), f1, gap, centre
+        f1, gap, centre_distance = draw_perceived(
+            case, table, length, width, ego, self.offsets, *self._raster,
+            self._samples_per_cell, hidden, out, observation)
+        return out.reshape(self.config.rows, self.config.cols), f1, gap, centre_distance
 
     def _frame(self, centre: complex, heading: complex) -> tuple[np.ndarray, np.ndarray]:
         """Sample points [m] and their static classes for an ego pose
