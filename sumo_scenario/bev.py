@@ -148,21 +148,21 @@ class BevRasterizer:
 
     def render_perceived(self, case: int, table: np.ndarray, length: np.ndarray,
                          width: np.ndarray, ego: int, hidden: np.ndarray,
-                         observation: np.ndarray) -> tuple[np.ndarray, int, float, float]:
+                         observation: np.ndarray) -> tuple[np.ndarray, float, float]:
         """The mask around the vehicle at index ``ego`` without those that the case of
         index ``case`` hides, from SUMO's vehicle states (``table``, ``length`` and
-        ``width`` [m] as :class:`kernel.VehicleStates` holds them); f1's index, its
-        bumper gap and its centre distance [m] (:func:`raster.draw_perceived`).
+        ``width`` [m] as :class:`kernel.VehicleStates` holds them); and the bumper gap
+        and centre distance [m] to f1 (:func:`raster.draw_perceived`).
 
         :param hidden: (V,) bool, overwritten with the vehicles left out
         :param observation: float32, its first rows × cols values overwritten with the
             mask's, row by row
         """
         out = np.empty(self.config.rows * self.config.cols, dtype=np.uint8)
-        f1, gap, centre_distance = draw_perceived(
+        gap, centre_distance = draw_perceived(
             case, table, length, width, ego, self.offsets, *self._raster,
             self._samples_per_cell, hidden, out, observation)
-        return out.reshape(self.config.rows, self.config.cols), f1, gap, centre_distance
+        return out.reshape(self.config.rows, self.config.cols), gap, centre_distance
 
     def _frame(self, centre: complex, heading: complex) -> tuple[np.ndarray, np.ndarray]:
         """Sample points [m] and their static classes for an ego pose

@@ -67,7 +67,6 @@ class EpisodeState:
     travelled: float = 0.0  # [m]
     states: VehicleStates | None = None
     # per step, recomputed from lane positions
-    front: int = -1  # f1's index in ``states`` (−1: nobody ahead in the ego lane)
     gap: float = float("nan")  # [m] bumper to bumper to f1
     centre_distance: float = float("nan")  # [m] centre to centre to f1
     hidden: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
@@ -152,10 +151,9 @@ class UncertainPerceptionEnv(gym.Env):
         self.estimator.reset(estimator_rng)
         self.failures.reset(failure_rng)
         self.kernel.start(episode_seed % 2**31)
-        placed = self._place_vehicles(place_rng)
-        lane = placed.lane[placed.index(self.ego_id)]
-        states = self.kernel.states(lane)
+        states = self._place_vehicles(place_rng)
         ego = states.index(self.ego_id)
+        lane = states.lane[ego]
         location = complex(states.position[ego])
         self._episode = EpisodeState(
             seed=episode_seed,
@@ -303,7 +301,7 @@ class UncertainPerceptionEnv(gym.Env):
             k.release(self.ego_id)
         k.watch(self.ego_id, self.config.sumo.observe_range)
         k.step()  # the first step the context subscription reports
-        return k.states()
+        return k.states(states.lane[ego])  # the ego keeps its lane: only others move
 
     def _gap_shifts(self, states: VehicleStates, ego: int,
                     rng: np.random.Generator) -> dict[str, float]:
@@ -378,7 +376,7 @@ class UncertainPerceptionEnv(gym.Env):
         ep.case = case = ep.schedule.case_at(ep.t)
         ep.states = states
         ep.hidden = np.empty(len(states.ids), dtype=bool)
-        ep.perceived, ep.front, ep.gap, ep.centre_distance = self.bev.render_perceived(
+        ep.perceived, ep.gap, ep.centre_distance = self.bev.render_perceived(
             CASE_INDEX.get(case, 0), states.table, states.length, states.width, ep.ego,
             ep.hidden, self._obs)
         obs, cells = self._obs, self._cells

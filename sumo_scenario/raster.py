@@ -123,12 +123,12 @@ def draw_perceived(case: int, table: np.ndarray, length: np.ndarray, width: np.n
                    ego: int, offsets: np.ndarray, grid: np.ndarray, columns: int,
                    origin_x: float, origin_y: float, resolution: float,
                    samples_per_cell: int, hidden: np.ndarray, out: np.ndarray,
-                   observation: np.ndarray) -> tuple[int, float, float]:
+                   observation: np.ndarray) -> tuple[float, float]:
     """The mask the agent sees around vehicle ``ego``: the vehicles that the case of index
     ``case`` hides (:func:`perturbation.hide`) left out, the others drawn, straight from
     :class:`kernel.VehicleStates`' table, with the frame of :func:`sample_frame` and the
-    rectangles of :func:`vehicle_rectangles`. Returns f1's index (−1: none) and its
-    distances (:func:`perturbation.front_distances`).
+    rectangles of :func:`vehicle_rectangles`. Returns the bumper gap and the centre
+    distance [m] to f1 (:func:`perturbation.front_distances`; NaN if there is none).
 
     :param hidden: (V,) bool, overwritten with the vehicles left out
     :param out: (cells,) uint8, overwritten with the mask
@@ -153,8 +153,7 @@ def draw_perceived(case: int, table: np.ndarray, length: np.ndarray, width: np.n
               samples_per_cell, out)
     for c in range(len(out)):
         observation[c] = out[c]
-    gap, centre = front_distances(table[:, LANE_POS], length, ego, f1)
-    return f1, gap, centre
+    return front_distances(table[:, LANE_POS], length, ego, f1)
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
