@@ -63,6 +63,7 @@ class EpisodeState:
     ego: int = 0  # the ego's index in ``states``
     case: str = "e"  # in force at step t
     applied: float = 0.0  # a_{t−1}
+    pedals: tuple[float, float] = (0.0, 0.0)  # (throttle, brake) of ``applied``
     speed: float = 0.0  # [m/s]
     travelled: float = 0.0  # [m]
     states: VehicleStates | None = None
@@ -181,8 +182,8 @@ class UncertainPerceptionEnv(gym.Env):
         if cfg.ego_driver == "agent":
             ep.applied = apply_inertia(signed_action(action, cfg.action), ep.applied,
                                        cfg.dynamics.inertia)
-            throttle, brake = split_action(ep.applied)
-            speeds.append((self.ego_id, next_speed(ep.speed, throttle, brake, dt, cfg.dynamics)))
+            ep.pedals = split_action(ep.applied)
+            speeds.append((self.ego_id, next_speed(ep.speed, *ep.pedals, dt, cfg.dynamics)))
         present = ep.states.ids
         for vid, speed in self.controller.commands(self.kernel.time() - ep.start_time,
                                                    dt, ep.rng).items():
@@ -201,6 +202,7 @@ class UncertainPerceptionEnv(gym.Env):
         v_mom = self._move_ego(ep, states)
         if cfg.ego_driver == "sumo":
             ep.applied = self._sumo_driver_action(ep)
+            ep.pedals = split_action(ep.applied)
         result = outcome(ep.t, ep.travelled, collided, cfg.limits)
         terms = reward_terms(ep.t, v_mom, result, cfg.reward, cfg.limits)
         obs = self._observe(ep, states)
@@ -383,7 +385,7 @@ class UncertainPerceptionEnv(gym.Env):
         if case in EXTRA_CASES:
             ep.perceived = self._failed_mask(states, case)
             obs[:cells] = ep.perceived.reshape(-1)
-        throttle, brake = split_action(ep.applied)
+        throttle, brake = ep.pedals
         kmh = ep.speed * 3.6
         obs[cells] = throttle
         obs[cells + 1] = brake
@@ -423,7 +425,7 @@ class UncertainPerceptionEnv(gym.Env):
     def _info(self, ep: EpisodeState, states: VehicleStates, result: str | None,
               terms: dict[str, float]) -> dict[str, Any]:
         gap = ep.gap
-        throttle, brake = split_action(ep.applied)
+        throttle, brake = ep.pedals
         ego_half = states.length[ep.ego] / 2
         return {
             "outcome": result,

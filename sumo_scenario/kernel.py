@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import itertools
+import operator
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -23,6 +24,9 @@ from sumo_scenario.scenario_files import Scenario
 #: libsumo/TraCI variable ids (``libsumo.constants``), fixed by the TraCI protocol.
 VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LANE_ID, VAR_LANEPOSITION = 0x42, 0x43, 0x40, 0x51, 0x56
 SUBSCRIBED = (VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LANE_ID, VAR_LANEPOSITION)
+#: One vehicle's subscribed values, in the order a table row takes them.
+_ROW_VALUES = operator.itemgetter(VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LANEPOSITION,
+                                  VAR_LANE_ID)
 CMD_GET_VEHICLE_VARIABLE = 0xA4
 SPEED_MODE_NO_CHECKS = 32
 LANE_CHANGE_MODE_NONE = 0
@@ -246,8 +250,10 @@ class SumoKernel:
             results = self._sumo.vehicle.getContextSubscriptionResults(self._watched)
         ids = list(results)
         rows = results.values()
-        table = np.array([(*r[VAR_POSITION], r[VAR_ANGLE], r[VAR_SPEED], r[VAR_LANEPOSITION],
-                           r[VAR_LANE_ID] == lane) for r in rows], dtype=float).reshape(-1, 6)
+        flat: list[float] = []
+        for (x, y), angle, speed, lane_pos, lane_id in map(_ROW_VALUES, rows):
+            flat += (x, y, angle, speed, lane_pos, lane_id == lane)
+        table = np.array(flat, dtype=float).reshape(-1, 6)
         length, width = self._size_arrays(ids)
         return VehicleStates(ids, table, rows, length, width)
 
