@@ -7,14 +7,16 @@ time the simulation costs. Also: the null env whose every step also runs the bar
 loop of ``benchmarks.bare_sumo`` (SUMO's own work and nothing of the env around it): its
 ratio to the null env is the ceiling that any env stepping SUMO in the trainer's process
 can reach on this machine; the same with its episodes as long as the real env's were in
-the same repeat (each reset reloads SUMO, so that ceiling holds for these episodes);
-the real env in a worker process even when it is the
+the same repeat (each reset reloads SUMO, so that ceiling holds for these episodes),
+and as long as a whole training's were on average (the trainings of a finished study,
+``--study``, by default the committed ``results/study``: early in a training episodes
+are shorter than later); the real env in a worker process even when it is the
 only one (the price of a process boundary per step, against sharing the trainer's
 caches), and the actor's forward pass at batch 1 (what every rollout step runs) in torch
 and, for scale, the same arithmetic in numpy: torch's fixed cost per call at this size.
 
 Usage: python -m benchmarks.train_throughput [--config configs/exp3.yaml] [--steps N]
-       [--repeats R] [--json PATH]
+       [--repeats R] [--study FOLDER] [--json PATH]
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -31,6 +34,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 from agent.config import load_experiment
 from agent.envs import START_METHOD, EnvFactory, vectorize
 from agent.policy import configure_torch, make_model
+from agent.tables import read_table
 from benchmarks.bare_sumo import BareSumoLoop
 from benchmarks.machine import describe, print_header, print_table, write_json
 
@@ -157,6 +161,16 @@ def measure(config, factory, steps: int, worker: bool = False) -> dict[str, floa
             "steps_per_episode": counter.mean_length(steps)}
 
 
+def study_episode_steps(study: Path) -> float | None:
+    """The mean length [steps] of the training episodes of every experiment in the study
+    folder ``study`` (all its trainings' steps over all their episodes), or None if it
+    holds no training episodes."""
+    files = sorted(study.glob("*/train_episodes.parquet"))
+    lengths = [read_table(path.with_suffix(""))["length"] for path in files]
+    episodes = sum(len(length) for length in lengths)
+    return sum(float(length.sum()) for length in lengths) / episodes if episodes else None
+
+
 def actor_forward_us(model, repeats: int = 2000) -> dict[str, float]:
     """Median time [µs] of the policy's actor mean at batch 1 in torch (as in the
     rollout) and of the same layers as numpy float32 matrix-vector products."""
@@ -194,8 +208,12 @@ def main() -> None:
     parser.add_argument("--config", default="configs/exp3.yaml")
     parser.add_argument("--steps", type=int, default=16384)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--study", type=Path, default=Path("results/study"),
+                        help="a finished study whose trainings' mean episode length sets "
+                             "the whole-training ceiling row (skipped if it has none)")
     parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args()
+    whole = study_episode_steps(args.study)
     info = describe()
     print_header(info)
     configure_torch()
@@ -208,6 +226,10 @@ def main() -> None:
     bare = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict())
     runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "bare": [],
                                                "bare_episodes": [], "worker": []}
+    if whole is not None:
+        runs["bare_training"] = []
+        bare_training = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict(),
+                                      round(whole))
     for _ in range(args.repeats):  # in turn, so that drift affects all alike
         runs["real"].append(measure(config, real, args.steps))
         runs["null"].append(measure(config, null, args.steps))
@@ -216,6 +238,8 @@ def main() -> None:
         bare_episodes = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict(), episode)
         runs["bare_episodes"].append(measure(config, bare_episodes, args.steps))
         runs["worker"].append(measure(config, real, args.steps, worker=True))
+        if whole is not None:
+            runs["bare_training"].append(measure(config, bare_training, args.steps))
     figures = {env: {key: statistics.median(r[key] for r in rs) for key in rs[0]}
                for env, rs in runs.items()}
     figures["real_over_null"] = figures["real"]["steps_per_s"] / figures["null"]["steps_per_s"]
@@ -224,6 +248,10 @@ def main() -> None:
                                           / figures["null"]["steps_per_s"])
     figures["worker_over_real"] = (figures["worker"]["steps_per_s"]
                                    / figures["real"]["steps_per_s"])
+    if whole is not None:
+        figures["study_steps_per_episode"] = whole
+        figures["bare_training_over_null"] = (figures["bare_training"]["steps_per_s"]
+                                              / figures["null"]["steps_per_s"])
     venv = vectorize([null], config.seed)
     figures["actor_forward_us"] = actor_forward_us(make_model(config, venv, None))
     venv.close()
@@ -235,6 +263,9 @@ def main() -> None:
              "bare": "PPO on the bare libsumo loop",
              "bare_episodes": f"the bare loop, episodes as the real env's ({episode:.0f} steps)",
              "worker": "real env in a worker process"}
+    if whole is not None:
+        names["bare_training"] = (f"the bare loop, episodes as a whole training's "
+                                  f"({whole:.0f} steps, {args.study})")
     rows = [(name, f"{figures[env]['steps_per_s']:,.0f} steps/s (rollout "
              f"{figures[env]['rollout_us']:.0f} us + update "
              f"{figures[env]['update_us']:.0f} us per step)") for env, name in names.items()]
@@ -243,6 +274,9 @@ def main() -> None:
                  f"{figures['bare_over_null']:.2f}"))
     rows.append(("ratio bare loop with the real env's episodes / null (the same, these "
                  "episodes)", f"{figures['bare_episodes_over_null']:.2f}"))
+    if whole is not None:
+        rows.append(("ratio bare loop with a whole training's episodes / null (the same, "
+                     "over a training)", f"{figures['bare_training_over_null']:.2f}"))
     rows.append(("ratio worker / real", f"{figures['worker_over_real']:.2f}"))
     forward = figures["actor_forward_us"]
     rows.append(("actor forward at batch 1", f"torch {forward['torch']:.1f} us, same layers "

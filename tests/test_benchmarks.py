@@ -8,6 +8,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -54,3 +57,24 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
                                                   / figures["null"]["steps_per_s"])
     assert min(data["figures"]["actor_forward_us"].values()) > 0
     assert "actor forward at batch 1" in stdout
+    # the whole-training row: the committed study's trainings, 2e6 steps each
+    assert "ratio bare loop with a whole training's episodes / null" in stdout
+    assert figures["bare_training"]["steps_per_s"] > 0
+    assert figures["bare_training_over_null"] == (figures["bare_training"]["steps_per_s"]
+                                                  / figures["null"]["steps_per_s"])
+    episodes = [pd.read_csv(ROOT / "results/study" / exp / "train_episodes.csv")
+                for exp in ("exp1", "exp2", "exp3")]
+    assert figures["study_steps_per_episode"] == pytest.approx(
+        sum(e["length"].sum() for e in episodes) / sum(len(e) for e in episodes), rel=1e-12)
+
+
+def test_whole_training_episodes_are_every_experiments_steps_over_its_episodes(tmp_path):
+    from agent.tables import write_table
+    from benchmarks.train_throughput import study_episode_steps
+
+    assert study_episode_steps(tmp_path) is None  # no trainings: the row is skipped
+    write_table([{"length": 100}, {"length": 300}], tmp_path / "exp1" / "train_episodes")
+    write_table([{"length": 800}], tmp_path / "exp2" / "train_episodes")
+    (tmp_path / "test").mkdir()
+    assert study_episode_steps(tmp_path) == 400.0
+    assert study_episode_steps(tmp_path / "missing") is None
