@@ -161,6 +161,18 @@ def measure(config, factory, steps: int, worker: bool = False) -> dict[str, floa
             "steps_per_episode": counter.mean_length(steps)}
 
 
+def over_null_with_one_update(figures: dict[str, dict[str, float]]
+                               ) -> tuple[float, dict[str, float]]:
+    """Each env's ratio to the null env with the same update time [µs per step] for all:
+    the median of every env's. The update is the same computation beside every env (the
+    same network, batch and epochs), so its spread between them is the machine's noise;
+    what is left to differ is the rollout."""
+    update = statistics.median(f["update_us"] for f in figures.values())
+    null = figures["null"]["rollout_us"] + update
+    return update, {env: null / (f["rollout_us"] + update)
+                    for env, f in figures.items() if env != "null"}
+
+
 def study_episode_steps(study: Path) -> float | None:
     """The mean length [steps] of the training episodes of every experiment in the study
     folder ``study`` (all its trainings' steps over all their episodes), or None if it
@@ -252,6 +264,8 @@ def main() -> None:
         figures["study_steps_per_episode"] = whole
         figures["bare_training_over_null"] = (figures["bare_training"]["steps_per_s"]
                                               / figures["null"]["steps_per_s"])
+    figures["one_update_us"], figures["over_null_one_update"] = over_null_with_one_update(
+        {env: figures[env] for env in runs})
     venv = vectorize([null], config.seed)
     figures["actor_forward_us"] = actor_forward_us(make_model(config, venv, None))
     venv.close()
@@ -278,6 +292,9 @@ def main() -> None:
         rows.append(("ratio bare loop with a whole training's episodes / null (the same, "
                      "over a training)", f"{figures['bare_training_over_null']:.2f}"))
     rows.append(("ratio worker / real", f"{figures['worker_over_real']:.2f}"))
+    one = figures["over_null_one_update"]
+    rows.append((f"ratios / null, one update time for all ({figures['one_update_us']:.0f} us, "
+                 "the median)", ", ".join(f"{env} {ratio:.2f}" for env, ratio in one.items())))
     forward = figures["actor_forward_us"]
     rows.append(("actor forward at batch 1", f"torch {forward['torch']:.1f} us, same layers "
                  f"in numpy {forward['numpy']:.1f} us"))

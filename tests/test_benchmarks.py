@@ -62,6 +62,16 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
     assert figures["bare_training"]["steps_per_s"] > 0
     assert figures["bare_training_over_null"] == (figures["bare_training"]["steps_per_s"]
                                                   / figures["null"]["steps_per_s"])
+    one = figures["one_update_us"]
+    updates = sorted(figures[env]["update_us"] for env in ("real", "null", "bare",
+                                                           "bare_episodes", "worker",
+                                                           "bare_training"))
+    assert one == (updates[2] + updates[3]) / 2  # the median of the six rows' updates
+    assert set(figures["over_null_one_update"]) == {"real", "bare", "bare_episodes", "worker",
+                                                    "bare_training"}
+    assert figures["over_null_one_update"]["real"] == (
+        (figures["null"]["rollout_us"] + one) / (figures["real"]["rollout_us"] + one))
+    assert "one update time for all" in stdout
     episodes = [pd.read_csv(ROOT / "results/study" / exp / "train_episodes.csv")
                 for exp in ("exp1", "exp2", "exp3")]
     assert figures["study_steps_per_episode"] == pytest.approx(
