@@ -13,7 +13,10 @@ Prints, in one run (medians of repeated timings):
 - the env's step time with 0, 10, 50 and 200 background vehicles;
 - the env's step time when each step follows one forward pass of the experiments' actor
   (batch 1, as in a training rollout), and when it follows a read of as many bytes as the
-  actor's weights: what the env costs inside training, and whether the cache explains it.
+  actor's weights: what the env costs inside training, and whether the cache explains it;
+- a step through a pipe to the env in a worker process (as ``SubprocVecEnv`` runs it),
+  the round trip and the worker's own step time, with both sides blocking on the pipe
+  as SB3 does, and with both polling it (neither core idles between steps).
 
 Usage: python -m benchmarks.env_throughput [--steps N] [--repeats R] [--json PATH]
 """
@@ -21,6 +24,7 @@ Usage: python -m benchmarks.env_throughput [--steps N] [--repeats R] [--json PAT
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import statistics
 import tempfile
 import time
@@ -193,6 +197,55 @@ def interleaved_step_times(config: dict, steps: int) -> dict[str, float]:
         "actor_weights_MB": weights * 4 / 1e6}
 
 
+def _pipe_worker(connection, config: dict, poll: bool) -> None:
+    """Steps the env for each action received and sends back what the env returned;
+    on ``None``, sends the median of its own step times [s] and stops."""
+    env = UncertainPerceptionEnv(config)
+    env.reset(seed=0)
+    connection.send("ready")
+    times = []
+    while True:
+        while poll and not connection.poll(0):
+            pass
+        action = connection.recv()
+        if action is None:
+            break
+        t0 = time.perf_counter()
+        result = env.step(action)
+        if result[2] or result[3]:
+            env.reset()
+        times.append(time.perf_counter() - t0)
+        connection.send(result)
+    env.close()
+    connection.send(statistics.median(times))
+
+
+def worker_step_times(config: dict, steps: int, poll: bool) -> dict[str, float]:
+    """Median round trip [µs] of a step sent to the env in a worker process
+    (forkserver, as in training) and the worker's median own step time [µs];
+    ``poll``: both sides poll the pipe instead of blocking on it."""
+    from agent.envs import START_METHOD
+
+    context = multiprocessing.get_context(START_METHOD)
+    here, there = context.Pipe()
+    worker = context.Process(target=_pipe_worker, args=(there, config, poll))
+    worker.start()
+    here.recv()
+    actions = np.random.default_rng(0).uniform(-1, 1, (steps, 1)).astype(np.float32)
+    trips = []
+    for action in actions:
+        t0 = time.perf_counter()
+        here.send(action)
+        while poll and not here.poll(0):
+            pass
+        here.recv()
+        trips.append(time.perf_counter() - t0)
+    here.send(None)
+    own = here.recv()
+    worker.join()
+    return {"round_trip": statistics.median(trips) * 1e6, "worker_step": own * 1e6}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20000)
@@ -244,6 +297,11 @@ def main() -> None:
              ("step time after one actor forward", f"{mixed['after_actor']:.1f} us"),
              (f"step time after reading {mixed['actor_weights_MB']:.2f} MB",
               f"{mixed['after_read']:.1f} us")]
+    figures["worker_us"] = {mode: worker_step_times(config, args.steps, mode == "polling")
+                            for mode in ("blocking", "polling")}
+    rows += [(f"step through a pipe to a worker process, {mode}",
+              f"{w['round_trip']:.1f} us round trip (the worker's own step "
+              f"{w['worker_step']:.1f} us)") for mode, w in figures["worker_us"].items()]
     print(f"medians of {args.repeats} repeats of {args.steps} steps")
     print_table(rows)
     write_json(args.json, info, figures)

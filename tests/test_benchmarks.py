@@ -40,6 +40,10 @@ def test_env_benchmark_reports_every_figure(tmp_path):
     assert min(mixed["alone"], mixed["after_actor"], mixed["after_read"]) > 0
     assert 0.5 < mixed["actor_weights_MB"] < 2  # the 500-300-100 actor: 0.94 MB
     assert "step time after one actor forward" in stdout
+    for mode in ("blocking", "polling"):
+        worker = figures["worker_us"][mode]
+        assert worker["round_trip"] > worker["worker_step"] > 0  # the trip holds the step
+        assert f"step through a pipe to a worker process, {mode}" in stdout
 
 
 def test_training_benchmark_reports_every_env_and_phase(tmp_path):
