@@ -144,7 +144,9 @@ class ExperimentConfig(StrictModel):
     seed: int = Field(1, ge=0)
     #: Training budget [env steps].
     total_steps: int = Field(2_000_000, ge=1)
-    #: Parallel training envs (each in its own process).
+    #: Training envs: one runs in the trainer's process, more run each in a worker process
+    #: and pay a pipe round trip per step (one env in a worker trains at 0.37 of its
+    #: in-process speed on the 2-core VM of README's Performance).
     n_envs: int = Field(1, ge=1, le=64)
     #: Scale the mask by 1/255 (and the speeds to about [0, 1]) inside the policy.
     observation_scale: bool = False
