@@ -127,3 +127,89 @@ def summary_lines(result: pd.DataFrame, c: CriterionConfig, keys: list[str]) -> 
         lines += ["", f"No setting passes. The closest: {label(closest, keys)} (largest "
                   f"relative shortfall {closest['shortfall']:.0%})."]
     return lines
+
+
+#: Criterion 2's conditions, in the order the report shows them: (a) the criterion
+#: experiment on its case, per seed; (b) every experiment tested as trained, per seed.
+CONDITIONS2 = ("success_ok", "reach_ok", "speed_ratio_ok", "as_trained_ok")
+
+
+def criterion2(seeds: pd.DataFrame, trained: pd.DataFrame, c: CriterionConfig
+               ) -> pd.DataFrame:
+    """Criterion 2 per sweep point (one training seed of one setting).
+
+    :param seeds: :func:`per_seed`'s rows (success, reach, speed_ratio per point)
+    :param trained: ``agent.as_trained.as_trained_rows`` per point and experiment, with a
+        ``point`` column and ``passes`` (within ``MAX_GAP`` of training)
+    :return: per point, each condition's flag, the experiments that failed (b), and
+        ``passes`` (all four)
+    """
+    out = seeds.copy()
+    limits = {"success": c.min_success, "reach": c.min_reach, "speed_ratio": c.min_speed_ratio}
+    for name, limit in limits.items():
+        out[f"{name}_ok"] = out[name].fillna(-1.0) >= limit
+    failing = {p: sorted(rows.loc[~rows["passes"], "experiment"])
+               for p, rows in trained.groupby("point")} if not trained.empty else {}
+    tested = set(trained["point"]) if not trained.empty else set()
+    out["as_trained_ok"] = [p in tested and not failing.get(p) for p in out["point"]]
+    out["as_trained_failing"] = [", ".join(failing.get(p, [])) if p in tested
+                                 else "(no table)" for p in out["point"]]
+    out["passes"] = out[list(CONDITIONS2)].all(axis=1)
+    return out
+
+
+def criterion2_settings(points: pd.DataFrame) -> pd.DataFrame:
+    """Per setting: how many seeds, how many pass criterion 2, and whether all do."""
+    keys = setting_columns(points)
+    grouped = points.groupby(keys, sort=False) if keys else [((), points)]
+    rows = []
+    for values, group in grouped:
+        values = values if isinstance(values, tuple) else (values,)
+        rows.append({**dict(zip(keys, values, strict=True)), "seeds": len(group),
+                     "passing_seeds": int(group["passes"].sum()),
+                     "passes_all_seeds": bool(group["passes"].all())})
+    return pd.DataFrame(rows)
+
+
+def criterion2_lines(points: pd.DataFrame, trained: pd.DataFrame, c: CriterionConfig
+                     ) -> list[str]:
+    """Markdown: criterion 2 per point (each condition per seed) and per setting."""
+    from agent.as_trained import MAX_GAP, WINDOW
+
+    keys = setting_columns(points)
+    shown = varying(points, keys) or keys
+    lines = [f"Criterion 2 (never H2–H6), on **every** seed: (a) {c.experiment} on case "
+             f"{c.case}: success ≥ {c.min_success:.0%}, front vehicle in reach ≥ "
+             f"{c.min_reach:.0%} of the steps after 20 s, speed ≥ {c.min_speed_ratio:.2f} "
+             f"of {c.reference}'s; (b) tested as trained: every experiment's chosen model, "
+             f"tested on its own training scenario, within {MAX_GAP:.0%} of the success of "
+             f"the {WINDOW} training episodes before its checkpoint.", "",
+             "| setting | seed | success | in reach | speed ratio | tested as trained | "
+             "passes |", "|---|---|---|---|---|---|---|"]
+    mark = {True: "✓", False: "✗"}
+    for _, r in points.iterrows():
+        seed = r.get(SEED, "–")
+        lines.append(f"| {label(r, shown)} | {seed} | {r['success']:.0%} "
+                     f"{mark[r['success_ok']]} | {r['reach']:.0%} {mark[r['reach_ok']]} | "
+                     f"{r['speed_ratio']:.2f} {mark[r['speed_ratio_ok']]} | "
+                     + ("✓" if r["as_trained_ok"] else f"✗ {r['as_trained_failing']}")
+                     + f" | {'**yes**' if r['passes'] else 'no'} |")
+    settings = criterion2_settings(points)
+    passing = settings[settings["passes_all_seeds"]]
+    lines.append("")
+    if passing.empty:
+        best = settings.loc[settings["passing_seeds"].idxmax()]
+        lines.append(f"No setting passes on all its seeds. The closest: {label(best, shown)} "
+                     f"({int(best['passing_seeds'])} of {int(best['seeds'])} seeds).")
+    else:
+        names = "; ".join(label(r, shown) for _, r in passing.iterrows())
+        lines.append(f"Passing on all their seeds: {names}.")
+    if not trained.empty:
+        lines += ["", "Tested as trained, per point and experiment:", "",
+                  "| point | experiment | case | acting | test success | training success "
+                  "before the checkpoint | gap |", "|---|---|---|---|---|---|---|"]
+        for _, r in trained.iterrows():
+            lines.append(f"| {r['point']} | {r['experiment']} | {r['case']} | "
+                         f"{r['evaluation']} | {r['test_success']:.0%} | "
+                         f"{r['train_success']:.0%} | {r['gap']:+.0%} |")
+    return lines

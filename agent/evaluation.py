@@ -13,6 +13,7 @@ import numpy as np
 import torch
 
 from agent.config import Evaluation
+from agent.lifetime import WorkerInit
 from agent.metrics import Trace, episode_metrics
 
 #: ``policy(obs, info) -> action``; learned policies use only ``obs``, the true-state
@@ -84,26 +85,40 @@ def deterministic_policy(policy) -> Policy:
 
 
 class SampledPolicy:
-    """The mean action plus Gaussian noise at the policy's own std (``exp(log_std)``, the
-    exploration std its checkpoint trained with), clipped to the action space. An
-    episode's noise comes from a generator seeded by its seed (:meth:`reset`), so it is
-    the same whichever process runs it, and paired episodes share their noise."""
+    """Actions drawn from the policy's own distribution as it trained, clipped to the
+    action space: the mean plus Gaussian noise at the fixed std (``exp(log_std)``, the
+    exploration std its checkpoint trained with), or for a Beta policy
+    (:class:`agent.beta.BetaPolicy`) ``2x − 1`` with ``x ~ Beta(α, β)``. An episode's
+    draws come from a generator seeded by its seed (:meth:`reset`), so they are the same
+    whichever process runs it, and paired episodes share them."""
 
     def __init__(self, policy) -> None:
-        self._mean = _mean_action(policy)
-        self._std = policy.log_std.detach().exp().numpy().astype(float)
+        self._policy = policy
+        self._beta = hasattr(policy, "observation_parameters")
+        if not self._beta:
+            self._mean = _mean_action(policy)
+            self._std = policy.log_std.detach().exp().numpy().astype(float)
         self._low, self._high = policy.action_space.low, policy.action_space.high
         self._rng: np.random.Generator | None = None
 
     def reset(self, seed: int) -> None:
-        """Start the noise of the episode with ``seed``."""
+        """Start the draws of the episode with ``seed``."""
         self._rng = np.random.default_rng([NOISE_STREAM, seed])
 
     def __call__(self, obs: np.ndarray, info: dict) -> np.ndarray:
         if self._rng is None:
             raise RuntimeError("reset(seed) before the first action")
+        if self._beta:
+            return np.clip(2.0 * self._rng.beta(*self._parameters(obs)) - 1.0,
+                           self._low, self._high)
         noise = self._std * self._rng.standard_normal(self._std.shape)
         return np.clip(self._mean(obs) + noise, self._low, self._high)
+
+    def _parameters(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        with torch.no_grad():
+            alpha, beta = self._policy.observation_parameters(
+                torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0))
+        return alpha.numpy()[0].astype(float), beta.numpy()[0].astype(float)
 
 
 def run_episode(env: EpisodeEnv, policy: Policy, seed: int,
@@ -144,8 +159,8 @@ class Validator:
     def __init__(self, env_config: dict[str, Any], start_method: str):
         self._pool = cf.ProcessPoolExecutor(max_workers=1,
                                             mp_context=mp.get_context(start_method),
-                                            initializer=_open_worker_env,
-                                            initargs=(env_config,))
+                                            initializer=WorkerInit(_open_worker_env,
+                                                                   env_config))
 
     def validate(self, policy, seeds: list[int], evaluation: str = "deterministic",
                  ) -> dict[str, float]:

@@ -13,12 +13,16 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import VecEnv
 
+from agent.beta import BetaPolicy
 from agent.config import ExperimentConfig, ExplorationConfig
 from agent.ppo import DeferredValuePPO, FixedStdPolicy
 
-#: Mask cells, then throttle, brake, speed [km/h], speed/22, heading, lateral, information.
-VISION = 100
+#: The bound of a mask cell in the observation space (a class value in 0–255).
+MASK_HIGH = 255.0
 SPEED_SCALE = 50.0  # [km/h], about the ego's top speed
+#: The observation: the mask's cells, then throttle, brake, speed [km/h], speed/22,
+#: heading, lateral, the uncertainty information, then any past masks (env ``history``).
+SPEED_OFFSET = 2  # the speed in km/h, after the current mask's cells
 
 
 def configure_torch() -> None:
@@ -29,16 +33,19 @@ def configure_torch() -> None:
 
 
 class ScaledObservation(BaseFeaturesExtractor):
-    """Scales the raw observation inside the policy: the mask by 1/255 and the speed in
-    km/h by 1/50; everything else is already about [0, 1]. The env's space stays raw."""
+    """Scales the raw observation inside the policy: every mask cell (the current mask's
+    and the past ones', the entries bounded by 255) by 1/255 and the speed in km/h by
+    1/50; everything else is already about [0, 1]. The env's space stays raw."""
 
     def __init__(self, observation_space: gym.spaces.Box, enabled: bool = True):
         size = int(np.prod(observation_space.shape))
         super().__init__(observation_space, size)
         scale = np.ones(size, dtype=np.float32)
         if enabled:
-            scale[:VISION] = 1.0 / 255.0
-            scale[VISION + 2] = 1.0 / SPEED_SCALE
+            is_mask = np.asarray(observation_space.high).reshape(-1) == MASK_HIGH
+            cells = int(np.argmin(is_mask))  # the current mask: the leading cells
+            scale[is_mask] = 1.0 / 255.0
+            scale[cells + SPEED_OFFSET] = 1.0 / SPEED_SCALE
         self.register_buffer("scale", torch.as_tensor(scale))
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
@@ -53,9 +60,9 @@ def exploration_std(config: ExplorationConfig, steps: int) -> float:
 
 
 def set_std(model: PPO, std: float) -> None:
-    """Set the std the policy samples with (its ``log_std``, which is not trained)."""
-    with torch.no_grad():
-        model.policy.log_std.fill_(math.log(std))
+    """Set the std the policy samples with: the Gaussian's ``log_std`` (not trained), or
+    the Beta's concentration whose std at the axis' centre is ``std``."""
+    model.policy.set_exploration_std(std)
 
 
 class ExplorationSchedule(BaseCallback):
@@ -92,14 +99,33 @@ class ExplorationSchedule(BaseCallback):
             self.logger.record("train/exploration_std", std)
 
 
+def model_class(config: ExperimentConfig) -> type[PPO]:
+    """The PPO class that trains and loads this experiment's policy."""
+    return DeferredValuePPO if config.policy == "gaussian" else PPO
+
+
+def uses_schedule(config: ExperimentConfig) -> bool:
+    """Whether the exploration schedule sets the policy's spread (not a learned one)."""
+    return config.policy != "beta_learned"
+
+
 def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -> PPO:
-    """A fresh PPO with the config's hyperparameters and a fixed, untrained std."""
+    """A fresh PPO with the config's hyperparameters and policy: the paper's Gaussian
+    with a fixed, untrained std, or a Beta on the signed axis (:mod:`agent.beta`)."""
     p = config.ppo
     activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[p.activation]
+    initial_std = exploration_std(config.exploration, 0)
+    if config.policy == "gaussian":
+        policy_class: type = FixedStdPolicy
+        head: dict[str, Any] = {"log_std_init": math.log(initial_std)}
+    else:
+        policy_class = BetaPolicy
+        head = {"learned_concentration": config.policy == "beta_learned",
+                "initial_std": initial_std}
     policy_kwargs: dict[str, Any] = {
         "net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)},
         "activation_fn": activation,
-        "log_std_init": math.log(exploration_std(config.exploration, 0)),
+        **head,
         "features_extractor_class": ScaledObservation,
         "features_extractor_kwargs": {"enabled": config.observation_scale},
         "share_features_extractor": True,
@@ -107,8 +133,8 @@ def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -
     }
     rate = p.learning_rate
     learning_rate = (lambda remaining: rate * remaining) if p.lr_schedule == "linear" else rate
-    model = DeferredValuePPO(
-        FixedStdPolicy, env, learning_rate=learning_rate, n_steps=p.n_steps, target_kl=p.target_kl,
+    model = model_class(config)(
+        policy_class, env, learning_rate=learning_rate, n_steps=p.n_steps, target_kl=p.target_kl,
         batch_size=p.batch_size, n_epochs=p.n_epochs, gamma=p.gamma, gae_lambda=p.gae_lambda,
         clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
         max_grad_norm=p.max_grad_norm, policy_kwargs=policy_kwargs, seed=config.seed,
@@ -119,6 +145,9 @@ def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -
 
 
 def freeze_std(model: PPO) -> None:
-    """Keep ``log_std`` out of training: with no gradient, the optimizer never moves it.
-    (Not saved with a model: call again after ``PPO.load``.)"""
-    model.policy.log_std.requires_grad_(False)
+    """Keep the Gaussian's ``log_std`` out of training: with no gradient, the optimizer
+    never moves it. (Not saved with a model: call again after ``PPO.load``.) A Beta
+    policy's fixed concentration is a buffer, which no optimizer moves."""
+    log_std = getattr(model.policy, "log_std", None)
+    if log_std is not None:
+        log_std.requires_grad_(False)

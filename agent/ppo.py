@@ -67,6 +67,11 @@ class FixedStdPolicy(ActorCriticPolicy):
             x = layer.forward(x)
         return self.action_net.forward(x)
 
+    def set_exploration_std(self, std: float) -> None:
+        """Set the fixed std the policy samples with (``log_std``, not trained)."""
+        with torch.no_grad():
+            self.log_std.fill_(math.log(std))
+
     def std_and_inverse(self) -> tuple[torch.Tensor, torch.Tensor]:
         """``exp(log_std)`` and ``exp(−log_std)``, recomputed when ``log_std`` changes."""
         version = self.log_std._version

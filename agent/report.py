@@ -6,11 +6,12 @@ host names), so the same seed and config give the same report.
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import pandas as pd
 
-from agent import claims, figures, hypotheses
+from agent import as_trained, claims, figures, hypotheses
 from agent.config import deviations
 from agent.figures import CASE_LABELS, CASE_ORDER
 from agent.gallery import gallery_section
@@ -18,6 +19,7 @@ from agent.run_folder import load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
 from agent.training import FINAL, Paths
 
+log = logging.getLogger("pudrive")
 OUTCOMES = ("success", "collision", "timeout", "stuck")
 DRIVER_TEXT = {"idm_true": "`idm_true` (IDM on the true gap)",
                "idm_mask": "`idm_mask` (IDM on the gap it sees in the perceived mask)"}
@@ -188,6 +190,7 @@ def write_report(root: Path) -> Path:
         "## The value of perception: the blind control",
         "",
         *perception_section(episodes, names),
+        *as_trained.report_section(root, experiments, episodes),
         "## What was run",
         "",
         _run_table(root, experiments),
@@ -255,6 +258,10 @@ def _run_table(root: Path, experiments) -> str:
             chosen = "final policy" if episode == FINAL else f"episode {episode}"
         if with_suffix(paths.train_episodes, ".parquet").is_file():
             count = str(len(read_table(paths.train_episodes)))
+        elif paths.selection.is_file():
+            count = "**missing** (train_episodes.parquet)"
+            log.warning("%s: the training-episode table is missing; the report shows it "
+                        "as missing", paths.root)
         lines.append(f"| {e.name} | {e.scenario} | {e.seed} | {e.total_steps:,} | {e.n_envs} "
                      f"| {chosen} | {count} |")
     return "\n".join(lines)

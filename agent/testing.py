@@ -22,6 +22,8 @@ from tqdm import tqdm
 
 from agent.config import ExperimentConfig, TestConfig
 from agent.envs import START_METHOD
+from agent.evaluation import EVALUATIONS
+from agent.lifetime import WorkerInit
 from agent.tables import read_table, write_table, write_text
 from sumo_scenario.config import SCENARIOS
 from sumo_scenario.errors import UserError
@@ -42,10 +44,13 @@ class TestJob:
     first_episode: int
     traces: int  # keep traces for episodes numbered below this
     evaluation: str = "deterministic"  # how a model acts (ExperimentConfig.evaluation)
+    #: False: the model acting the other way than its protocol's (the both-ways table)
+    protocol: bool = True
 
     @property
     def stem(self) -> str:
-        return f"{self.experiment}__{self.case}__{self.first_episode:04d}"
+        name = f"{self.experiment}__{self.case}__{self.first_episode:04d}"
+        return name if self.protocol else f"{name}__{self.evaluation}"
 
 
 def test_env_config(experiment: ExperimentConfig, case: str) -> dict[str, Any]:
@@ -78,13 +83,19 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
         for case in cases:
             jobs += _chunks(exp.name, str(models[exp.name]), case, test_env_config(exp, case),
                             seeds, test.traces, exp.evaluation)
+    for exp in experiments:
+        other = next(e for e in EVALUATIONS if e != exp.evaluation)
+        for case in (c for c in test.cases if c in test.both_ways):
+            jobs += _chunks(exp.name, str(models[exp.name]), case, test_env_config(exp, case),
+                            seeds, 0, other, protocol=False)
     return jobs
 
 
 def _chunks(name: str, model: str, case: str, config: dict[str, Any], seeds: list[int],
-            traces: int, evaluation: str = "deterministic") -> list[TestJob]:
+            traces: int, evaluation: str = "deterministic", protocol: bool = True,
+            ) -> list[TestJob]:
     return [TestJob(name, model, case, config, tuple(seeds[start:start + CHUNK]), start,
-                    traces, evaluation) for start in range(0, len(seeds), CHUNK)]
+                    traces, evaluation, protocol) for start in range(0, len(seeds), CHUNK)]
 
 
 def load_policy(model: str, action: str = "signed", evaluation: str = "deterministic"):
@@ -190,7 +201,8 @@ def _run_jobs(todo: list[TestJob], parts: Path, keys: dict[str, str], workers: i
               bar: tqdm) -> None:
     """Run chunks in worker processes, saving each with its key as it finishes."""
     context = mp.get_context(START_METHOD)
-    with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context) as pool:
+    with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context,
+                                initializer=WorkerInit()) as pool:
         futures = {pool.submit(run_job, job): job for job in todo}
         for future in cf.as_completed(futures):
             job = futures[future]
@@ -203,12 +215,25 @@ def _run_jobs(todo: list[TestJob], parts: Path, keys: dict[str, str], workers: i
 
 
 def gather(jobs: list[TestJob], folder: Path) -> pd.DataFrame:
-    """Concatenate the saved parts, in protocol order, into the test tables."""
+    """Concatenate the saved parts, in protocol order, into the test tables: the
+    protocol's episodes (``episodes``), their kept traces, and the agents' episodes on
+    the ``both_ways`` cases acting deterministically and sampled (``both_ways``, with
+    an ``evaluation`` column); returns the protocol's episodes."""
     parts = folder / "parts"
-    episodes = pd.concat([read_table(parts / j.stem) for j in jobs], ignore_index=True)
-    trace_parts = [read_table(parts / f"{j.stem}.traces") for j in jobs
+    protocol = [j for j in jobs if j.protocol]
+    episodes = pd.concat([read_table(parts / j.stem) for j in protocol], ignore_index=True)
+    trace_parts = [read_table(parts / f"{j.stem}.traces") for j in protocol
                    if (parts / f"{j.stem}.traces.parquet").is_file()]
     write_table(episodes, folder / "episodes")
     if trace_parts:
         write_table(pd.concat(trace_parts, ignore_index=True), folder / "traces")
+    both = [(j, read_table(parts / j.stem)) for j in jobs if not j.protocol]
+    if both:
+        other = {(j.experiment, j.case) for j, _ in both}
+        rows = [frame.assign(evaluation=j.evaluation) for j, frame in both]
+        rows += [read_table(parts / j.stem).assign(evaluation=j.evaluation) for j in protocol
+                 if (j.experiment, j.case) in other]
+        write_table(pd.concat(rows, ignore_index=True)
+                    .sort_values(["experiment", "case", "evaluation", "episode"], kind="stable")
+                    .reset_index(drop=True), folder / "both_ways")
     return episodes

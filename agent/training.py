@@ -27,8 +27,14 @@ from tqdm import tqdm
 from agent.config import ExperimentConfig, flatten
 from agent.envs import LOST, START_METHOD, training_env
 from agent.evaluation import Validator
-from agent.policy import ExplorationSchedule, configure_torch, freeze_std, make_model
-from agent.ppo import DeferredValuePPO
+from agent.policy import (
+    ExplorationSchedule,
+    configure_torch,
+    freeze_std,
+    make_model,
+    model_class,
+    uses_schedule,
+)
 from agent.selection import Candidate, choose, merge, update_top
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
 from agent.turns import TakeTurns, installed
@@ -282,7 +288,8 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
         model, state = _model(config, paths, venv)
         resume = _load_resume_snapshot(paths, state)
         schedule = ExplorationSchedule(config.exploration,
-                                       current=resume["std"] if resume else None)
+                                       current=resume["std"] if resume else None
+                                       ) if uses_schedule(config) else None
         monitor = TrainingMonitor(config, paths, validator, state, position, schedule,
                                   running=resume)
         remaining = config.total_steps - model.num_timesteps
@@ -343,7 +350,7 @@ def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | No
         if not checkpoint.is_file():
             raise UserError(f"names the model {checkpoint.name}, which is missing; delete "
                             "the checkpoints folder to start this training again", paths.state)
-        model = DeferredValuePPO.load(checkpoint, env=venv, device="cpu",
+        model = model_class(config).load(checkpoint, env=venv, device="cpu",
                                       tensorboard_log=str(paths.tensorboard))
         freeze_std(model)
         log.info("%s: resuming at step %d", config.name, model.num_timesteps)

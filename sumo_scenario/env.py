@@ -118,6 +118,9 @@ class UncertainPerceptionEnv(gym.Env):
                                               cfg.mpc.cases)
         self.failures = PerceptionFailures(cfg.failures)
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float32)
+        #: Steps back of the past masks, oldest first, and the ring of the last masks.
+        self._history_steps = sorted(cfg.history, reverse=True)
+        self._past = np.zeros((max(cfg.history, default=0), self._cells), np.float32)
         self._episode: EpisodeState | None = None
         self._roles = {v.id: v.role for v in self.scenario.vehicles}
         self._renderer = None
@@ -137,6 +140,8 @@ class UncertainPerceptionEnv(gym.Env):
         if cfg.uncertainty_info:
             low += [0.0] * len(cfg.informed_cases)
             high += [1.0] * len(cfg.informed_cases)
+        low += [0.0] * cells * len(cfg.history)
+        high += [255.0] * cells * len(cfg.history)
         return gym.spaces.Box(np.array(low, np.float32), np.array(high, np.float32),
                               dtype=np.float32)
 
@@ -395,8 +400,25 @@ class UncertainPerceptionEnv(gym.Env):
             # scenario 4 and the blind control tell the agent its perception is correct
             told_correct = cfg.scenario == 4 or case == BLIND
             ep.reported = "e" if told_correct else self.estimator.report(case)
-            obs[cells + NON_VISUAL:] = self.estimator.vector(ep.reported)
+            informed = len(cfg.informed_cases)
+            obs[cells + NON_VISUAL:cells + NON_VISUAL + informed] = self.estimator.vector(
+                ep.reported)
+        if self._history_steps:
+            self._add_history(ep.t, obs)
         return obs.copy()
+
+    def _add_history(self, t: int, obs: np.ndarray) -> None:
+        """Write the past masks into the tail of ``obs`` and remember step ``t``'s mask.
+        The ring holds the masks of steps t − 1 … t − H at index (step mod H); a reset
+        fills it with the first mask, which therefore stands for every earlier step."""
+        cells, past = self._cells, self._past
+        mask = obs[:cells]
+        if t == 0:
+            past[:] = mask
+        start = len(obs) - cells * len(self._history_steps)
+        for i, back in enumerate(self._history_steps):
+            obs[start + i * cells:start + (i + 1) * cells] = past[(t - back) % len(past)]
+        past[t % len(past)] = mask
 
     def _drawables(self, states: VehicleStates, keep: np.ndarray) -> tuple:
         """``BevRasterizer.render``'s arguments for the vehicles in ``keep``."""

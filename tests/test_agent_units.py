@@ -153,8 +153,11 @@ def test_test_chunks_act_as_their_experiment_says_and_are_keyed_by_it():
     models = {"one": Path("one.zip"), "two": Path("two.zip")}
     jobs = plan(TestConfig(episodes=10, cases=("e",)), experiments, models)
     modes = {j.experiment if not j.model.startswith(DRIVER) else "driver": j.evaluation
-             for j in jobs}
+             for j in jobs if j.protocol}
     assert modes == {"driver": "deterministic", "one": "deterministic", "two": "sampled"}
+    other_way = {(j.experiment, j.evaluation) for j in jobs if not j.protocol}
+    assert other_way == {("one", "sampled"), ("two", "deterministic")}
+    assert len({j.stem for j in jobs}) == len(jobs)
     job = next(j for j in jobs if j.experiment == "two")
     digests = {"two.zip": "same bytes"}
     other = dataclasses.replace(job, evaluation="deterministic")

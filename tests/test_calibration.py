@@ -65,3 +65,64 @@ def test_per_seed_rows_and_the_closest_failing_setting(table):
                           ["value:setting"])
     # far misses 0.9 by 1 %, slow 0.85 by 1.2 %, crash 0.8 by 12.5 %
     assert lines[-1].startswith("No setting passes. The closest: setting=far")
+
+
+def _trained(point: str, gaps: dict[str, float]) -> list[dict]:
+    """Tested-as-trained rows of one point: experiment -> test minus training success."""
+    return [{"point": point, "experiment": name, "case": "e" if name == "exp1" else "mpc",
+             "evaluation": "deterministic", "test_success": 0.5 + gap, "train_success": 0.5,
+             "gap": gap, "passes": abs(gap) <= 0.15} for name, gap in gaps.items()]
+
+
+def test_criterion2_needs_every_condition_on_every_seed():
+    from agent.calibration import criterion2, criterion2_lines, criterion2_settings
+
+    rows = []
+    for seed in (1, 2):
+        rows += episodes("pass", seed, successes=9, in_reach=95, speed=1.8)
+        rows += episodes("success", seed, successes=9 if seed == 1 else 7, in_reach=95,
+                         speed=1.8)
+        rows += episodes("reach", seed, successes=9, in_reach=95 if seed == 1 else 85,
+                         speed=1.8)
+        rows += episodes("speed", seed, successes=9, in_reach=95,
+                         speed=1.8 if seed == 1 else 1.6)
+        rows += episodes("trained", seed, successes=9, in_reach=95, speed=1.8)
+    c = CriterionConfig()
+    seeds = per_seed(pd.DataFrame(rows), c)
+    ok = {"exp1": 0.1, "exp2": -0.15, "exp3": 0.0}
+    trained = pd.DataFrame([r for s in ("pass", "success", "reach", "speed", "trained")
+                            for seed in (1, 2)
+                            for r in _trained(f"{s}-s{seed}", ok if (s, seed) != (
+                                "trained", 2) else {**ok, "exp3": -0.2})])
+    points = criterion2(seeds, trained, c)
+    by_point = points.set_index("point")
+    failed = {"success-s2": "success_ok", "reach-s2": "reach_ok", "speed-s2": "speed_ratio_ok",
+              "trained-s2": "as_trained_ok"}
+    for point, row in by_point.iterrows():
+        assert row["passes"] == (point not in failed), point
+        if point in failed:
+            wrong = [k for k in ("success_ok", "reach_ok", "speed_ratio_ok", "as_trained_ok")
+                     if not row[k]]
+            assert wrong == [failed[point]], point
+    assert by_point.loc["trained-s2", "as_trained_failing"] == "exp3"
+    settings = criterion2_settings(points).set_index("value:setting")
+    assert settings["passes_all_seeds"].to_dict() == {
+        "pass": True, "success": False, "reach": False, "speed": False, "trained": False}
+    assert "Passing on all their seeds: setting=pass." in "\n".join(
+        criterion2_lines(points, trained, c))
+    # a point without a tested-as-trained table does not pass (b)
+    assert not criterion2(seeds, trained[trained["point"] != "pass-s1"], c).set_index(
+        "point").loc["pass-s1", "as_trained_ok"]
+
+
+def test_training_success_is_that_of_the_episodes_before_the_checkpoint():
+    from agent.as_trained import training_success
+    from agent.training import FINAL
+
+    table = pd.DataFrame({"episode": range(1, 301),
+                          "outcome": ["success" if e <= 150 else "collision"
+                                      for e in range(1, 301)]})
+    assert training_success(table, 150) == (1.0, 100)
+    assert training_success(table, 200) == (0.5, 100)
+    assert training_success(table, FINAL) == (0.0, 100)
+    assert training_success(table, 40) == (1.0, 40)

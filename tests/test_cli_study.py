@@ -63,6 +63,19 @@ def test_smoke_study_end_to_end(tmp_path):
         assert any((out / name / "tensorboard").rglob("events.out.tfevents.*"))
     for saved in ("config.yaml", "command.txt", "versions.json"):
         assert (out / saved).is_file()
+    # every agent on e, MPC and blind both ways; the two ways are different policies
+    both = pd.read_parquet(out / "test" / "both_ways.parquet")
+    assert set(both.groupby(["experiment", "case", "evaluation"]).size()) == {2}
+    assert set(both["experiment"]) == {"exp1", "exp2", "exp3"}
+    assert set(both["case"]) == {"e", "mpc", "blind"}
+    assert set(both["evaluation"]) == {"deterministic", "sampled"}
+    speeds = both.pivot_table(index=["experiment", "case", "episode"], columns="evaluation",
+                              values="mean_speed")
+    assert (speeds["deterministic"] != speeds["sampled"]).any()
+    section = report[report.index("## Tested as trained"):report.index("## What was run")]
+    assert "| success det. | success sampled |" in section
+    for name in ("exp1", "exp2", "exp3"):
+        assert f"\n| {name} | e |" in section and f"\n| {name} | mpc |" in section
     # a video of one test episode of the informed agent
     gif = out / "watch.gif"
     watched = pudrive("watch", str(out), "--case", "c", "--every", "10", "--output", str(gif))

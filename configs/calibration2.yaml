@@ -1,0 +1,34 @@
+# Calibration 2, stage 1 (the tested-as-trained issue): action/policy x observation for
+# experiment 1 at 1e6 steps on two seeds, narrowing before the full budget.
+# Each point: experiment 1 tested on e and blind beside idm_true (configs/
+# study-calibration.yaml), deterministic and sampled. Criterion 2 per seed: (a) the
+# calibration criterion below on e; (b) tested as trained, the chosen model's test
+# success on e within 15 points of the 100 training episodes before its checkpoint
+# (agent/as_trained.py). Never H2-H6; the blind control is reported, not part of it.
+# The recurrent learner is not in this stage (see docs/calibration.md).
+# Run: pudrive sweep configs/calibration2.yaml
+output: runs/calibration2
+base: study-calibration.yaml
+points:
+  - {env.action: signed, policy: beta, env.history: [], seed: 1, total_steps: 1000000}
+  - {env.action: signed, policy: beta, env.history: [16, 11, 6, 1], seed: 1, total_steps: 1000000}
+  - {env.action: signed, policy: gaussian, env.history: [], seed: 1, total_steps: 1000000}
+  - {env.action: signed, policy: gaussian, env.history: [16, 11, 6, 1], seed: 1, total_steps: 1000000}
+  - {env.action: pedals, policy: gaussian, env.history: [16, 11, 6, 1], seed: 1, total_steps: 1000000}
+  - {env.action: pedals, policy: gaussian, env.history: [], seed: 1, total_steps: 1000000}
+  - {env.action: signed, policy: beta, env.history: [], seed: 2, total_steps: 1000000}
+  - {env.action: signed, policy: beta, env.history: [16, 11, 6, 1], seed: 2, total_steps: 1000000}
+  - {env.action: signed, policy: gaussian, env.history: [], seed: 2, total_steps: 1000000}
+  - {env.action: signed, policy: gaussian, env.history: [16, 11, 6, 1], seed: 2, total_steps: 1000000}
+  - {env.action: pedals, policy: gaussian, env.history: [16, 11, 6, 1], seed: 2, total_steps: 1000000}
+  - {env.action: pedals, policy: gaussian, env.history: [], seed: 2, total_steps: 1000000}
+executor: local
+workers: 2
+retries: 0
+criterion:
+  experiment: exp1
+  case: e
+  reference: idm_true
+  min_success: 0.8
+  min_reach: 0.9
+  min_speed_ratio: 0.85
