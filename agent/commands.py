@@ -34,24 +34,30 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 def cmd_train(args: argparse.Namespace) -> int:
     from agent.config import load_experiment
+    from agent.run_folder import claimed, study_of
     from agent.tables import folder_lock
-    from agent.training import train
+    from agent.training import Paths, train
 
     _setup_logging()
     config = load_experiment(args.config, _sets(args))
     out = Path(args.output) if args.output else Path("runs") / config.name
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"cannot create the output folder: {exc.strerror}", out) from None
-    with folder_lock(out):
-        model = train(config, out)
+    study = study_of(out)
+    if study is None:
+        with claimed(out, "experiment", out, None):
+            model = train(config, out)
+    else:  # an experiment of a study run folder: under the study's lock, its own config
+        if not Paths(out).config.is_file():
+            raise UserError(f"inside the study run folder {study}, which holds no such "
+                            "experiment; train into a folder of its own", out)
+        with folder_lock(study):
+            model = train(config, out)
     print(f"trained {config.name}: {model}")
     return 0
 
 
 def cmd_test(args: argparse.Namespace) -> int:
     from agent.run_folder import load_resolved
+    from agent.tables import folder_lock
     from agent.testing import plan, run_test
     from agent.training import Paths
     from agent.turns import usable_cores
@@ -64,29 +70,39 @@ def cmd_test(args: argparse.Namespace) -> int:
     if missing:
         raise UserError(f"no trained model for {', '.join(missing)}; run `pudrive study` first",
                         root)
-    episodes = run_test(plan(study.test, experiments, models), root / "test",
-                        study.test_workers or usable_cores())
+    with folder_lock(root):
+        episodes = run_test(plan(study.test, experiments, models), root / "test",
+                            study.test_workers or usable_cores())
     print(f"tested {len(episodes)} episodes: {root / 'test' / 'episodes.parquet'}")
     return 0
 
 
 def cmd_report(args: argparse.Namespace) -> int:
     from agent.report import write_report
+    from agent.tables import folder_lock
 
     root = _run_dir(args.run_dir)
     if not (root / "test" / "episodes.parquet").is_file():
         raise UserError("no test table (test/episodes.parquet); run `pudrive test` first", root)
-    print(f"report: {write_report(root)}")
+    with folder_lock(root):
+        report = write_report(root)
+    print(f"report: {report}")
     return 0
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from agent.sweep import run_sweep
+    from agent.sweep import failed_points, run_sweep
 
     _setup_logging()
     report = run_sweep(Path(args.config), _sets(args), args.executor, args.address,
                        args.report_only)
     print(f"sweep report: {report}")
+    failed = failed_points(report.parent)
+    if failed:
+        print(f"pudrive: error: {len(failed)} point(s) failed: {', '.join(failed)} (see "
+              f"{report.parent / 'points.json'}); run the sweep again to retry them",
+              file=sys.stderr)
+        return 1
     return 0
 
 
@@ -104,6 +120,8 @@ def cmd_watch(args: argparse.Namespace) -> int:
     if args.every < 1 or args.fps <= 0:
         raise UserError("--every must be at least 1 and --fps positive", root)
     output = Path(args.output) if args.output else default_output(root, episode, args.format)
+    if not gui:
+        _check_writable(output, "--output")
     video = record(episode, output, args.every, args.fps, gui)
     where = f"wrote {video.path} ({video.frames} frames)" if video.path else "shown in sumo-gui"
     print(f"{where}: {episode.title}, case {episode.case}: {video.outcome} after "
@@ -119,11 +137,31 @@ def cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_writable(path: Path, key: str) -> None:
+    """Refuse a file path whose folder cannot be made or written, before any work."""
+    import os
+    import tempfile
+
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot create the folder {path.parent}: {exc.strerror}", path,
+                        key) from None
+    if path.is_dir():
+        raise UserError("is a folder; give a file name", path, key)
+    try:
+        fd, probe = tempfile.mkstemp(dir=path.parent, prefix=".pudrive-probe-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise UserError(f"cannot write into {path.parent}: {exc.strerror}", path,
+                        key) from None
+
+
 def _run_dir(text: str) -> Path:
-    root = Path(text)
-    if not (root / "config.yaml").is_file():
-        raise UserError("not a study run folder (no config.yaml)", root)
-    return root
+    from agent.run_folder import require_study
+
+    return require_study(Path(text))
 
 
 def add_to(sub: argparse._SubParsersAction) -> None:

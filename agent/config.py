@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any, Literal, get_args
 
 import yaml
-from pydantic import Field, model_validator
+from pydantic import Field, StrictBool, model_validator
 
 from sumo_scenario.config import EnvConfig, StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError
@@ -44,6 +44,8 @@ PAPER = {
     "validation.include_final": False,
     "env.action": "signed",  # the text's one value (the paper's code had two pedals)
     "evaluation": "deterministic",  # σ set to zero in validation and test
+    "policy": "gaussian",  # a fixed, scheduled std
+    "env.history": [],  # one frame: the current mask only
 }
 #: Values the paper does not state, against Stable-Baselines3's defaults.
 SB3_DEFAULTS = {
@@ -61,7 +63,7 @@ class PPOConfig(StrictModel):
     """Stable-Baselines3 PPO hyperparameters (SB3 names)."""
 
     learning_rate: float = Field(1e-5, gt=0)
-    n_steps: int = Field(2048, ge=8)  # per env, per rollout
+    n_steps: int = Field(2048, ge=8, le=1_000_000)  # per env, per rollout
     batch_size: int = Field(64, ge=2)
     n_epochs: int = Field(10, ge=1)
     gamma: float = Field(0.999, gt=0, le=1)
@@ -74,7 +76,7 @@ class PPOConfig(StrictModel):
     net_arch: tuple[int, ...] = (500, 300, 100)
     activation: Literal["tanh", "relu"] = "tanh"
     #: Torch's fused CPU Adam: the same algorithm, about 30 % faster training here.
-    fused_adam: bool = True
+    fused_adam: StrictBool = True
     #: ``constant``, or ``linear``: from learning_rate down to 0 over the budget.
     lr_schedule: Literal["constant", "linear"] = "constant"
     #: Stop a rollout's epochs early once the approximate KL exceeds 1.5 × this (SB3).
@@ -100,7 +102,7 @@ class ExplorationConfig(StrictModel):
     schedule: Literal["steps", "linear"] = "steps"
     #: Clear Adam's running moments whenever the std changes (the scale of the
     #: log-probability gradients changes with it).
-    reset_optimizer: bool = False
+    reset_optimizer: StrictBool = False
 
     @model_validator(mode="after")
     def _reset_with_steps(self) -> ExplorationConfig:
@@ -116,7 +118,7 @@ class ValidationConfig(StrictModel):
     #: Validate after every this many training episodes.
     every_episodes: int = Field(100, ge=1)
     #: Episodes per validation (the same seeds every time; acting as ``evaluation`` says).
-    episodes: int = Field(20, ge=1)
+    episodes: int = Field(20, ge=1, le=10_000)
     #: Checkpoints of the highest training returns kept as candidates.
     top_k: int = Field(3, ge=1)
     #: Also keep as candidates the checkpoints of this many best periodic validations
@@ -124,13 +126,15 @@ class ValidationConfig(StrictModel):
     validated_k: int = Field(0, ge=0)
     #: Also validate the final policy as a candidate (not the paper's rule, which picks
     #: only among the top-k training returns; see the configs for why one may want it).
-    include_final: bool = False
+    include_final: StrictBool = False
     #: Episode seed of the first validation episode.
     seed: int = Field(100_000, ge=0)
 
 
 #: How validation and test episodes act (``ExperimentConfig.evaluation``).
 Evaluation = Literal["deterministic", "sampled"]
+#: The policy's action distribution (``ExperimentConfig.policy``).
+ActionDistribution = Literal["gaussian", "beta", "beta_learned"]
 
 
 class ExperimentConfig(StrictModel):
@@ -143,13 +147,13 @@ class ExperimentConfig(StrictModel):
     #: Seeds the networks, PPO's sampling and the training episodes.
     seed: int = Field(1, ge=0)
     #: Training budget [env steps].
-    total_steps: int = Field(2_000_000, ge=1)
+    total_steps: int = Field(2_000_000, ge=1, le=1_000_000_000)
     #: Training envs: one runs in the trainer's process, more run each in a worker process
     #: and pay a pipe round trip per step (one env in a worker trains at 0.37 of its
     #: in-process speed on the 2-core VM of README's Performance).
     n_envs: int = Field(1, ge=1, le=64)
     #: Scale the mask by 1/255 (and the speeds to about [0, 1]) inside the policy.
-    observation_scale: bool = False
+    observation_scale: StrictBool = False
     #: Overrides of the env config (see ``sumo_scenario.config.EnvConfig``).
     env: dict[str, Any] = Field(default_factory=dict)
     ppo: PPOConfig = PPOConfig()
@@ -159,6 +163,12 @@ class ExperimentConfig(StrictModel):
     #: paper: σ set to zero); ``sampled``, the mean plus Gaussian noise at the std the
     #: checkpoint trained with (``agent.evaluation.SampledPolicy``).
     evaluation: Evaluation = "deterministic"
+    #: The action distribution: ``gaussian``, the paper's, a fixed std on the exploration
+    #: schedule; ``beta``, a Beta on the signed axis whose concentration follows the same
+    #: schedule (its std at the axis' centre is the schedule's); ``beta_learned``, a Beta
+    #: whose α and β the actor outputs (trained). Both Betas need ``env.action: signed``
+    #: and act deterministically with their mean (``agent.beta``).
+    policy: ActionDistribution = "gaussian"
     #: A resumable checkpoint at the first rollout start after every this many steps.
     checkpoint_every: int = Field(50_000, ge=1)  # [steps]
     #: Why a value differs from the paper's: ``{"ppo.learning_rate": "reason"}``.
@@ -169,9 +179,12 @@ class ExperimentConfig(StrictModel):
         if "scenario" in self.env or "perception" in self.env:
             raise ValueError("set the scenario with the top-level 'scenario' key, not in env")
         try:
-            validate(EnvConfig, self.env_config_dict(), prefix="env")
+            env = validate(EnvConfig, self.env_config_dict(), prefix="env")
         except UserError as exc:
             raise ValueError(f"{exc.key}: {exc.message}") from None
+        if self.policy != "gaussian" and env.action != "signed":
+            raise ValueError(f"policy {self.policy!r} acts on the signed axis: set "
+                             "env.action: signed")
         return self
 
     def env_config_dict(self, **overrides: Any) -> dict[str, Any]:
@@ -187,16 +200,20 @@ class TestConfig(StrictModel):
     """The test protocol: paired episodes per case and model (SPEC section 8)."""
 
     #: Paired test episodes per model and case.
-    episodes: int = Field(60, ge=1)
+    episodes: int = Field(60, ge=1, le=100_000)
     #: ``blind``: the control case, every vehicle but the ego removed from the mask.
-    cases: tuple[Literal["a", "b", "c", "d", "e", "mpc", "blind"], ...] = (
-        "a", "b", "c", "d", "e", "mpc", "blind")
+    cases: tuple[Literal["a", "b", "c", "d", "e", "mpc", "blind"], ...] = Field((
+        "a", "b", "c", "d", "e", "mpc", "blind"), min_length=1)
     #: Also test the scenario-3 agent on correct perception with zero information.
-    scenario4: bool = True
+    scenario4: StrictBool = True
     #: Episode seed of the first test episode (then +1 per episode).
     seed: int = Field(200_000, ge=0)
     #: Per-step traces kept for this many episodes per model and case (for the figures).
     traces: int = Field(3, ge=0)
+    #: Cases on which every agent is also tested acting the other way than its
+    #: ``evaluation`` (deterministic and sampled side by side: ``test/both_ways``).
+    both_ways: tuple[Literal["a", "b", "c", "d", "e", "mpc", "blind"], ...] = (
+        "e", "mpc", "blind")
     #: Classical drivers tested beside the agents: IDM on the true state, IDM on the mask.
     reference_drivers: tuple[ReferenceDriver, ...] = get_args(ReferenceDriver)
 
@@ -239,7 +256,10 @@ def parse_sets(items: list[str] | None) -> dict[str, Any]:
         key, sep, text = item.partition("=")
         if not sep or not key:
             raise UserError(f"--set wants KEY=VALUE, got {item!r}")
-        value = yaml.safe_load(text) if text else ""
+        try:
+            value = yaml.safe_load(text) if text else ""
+        except yaml.YAMLError:
+            raise UserError(f"--set {key}: the value {text!r} is not valid YAML") from None
         if isinstance(value, str):
             with contextlib.suppress(ValueError):
                 value = float(value)  # YAML 1.1 reads 3e-5 as a string
@@ -314,12 +334,12 @@ SPEC_SCENARIO = {f"leaders.{k}": v for k, v in asdict(BrakingProfile()).items()}
 
 
 def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
-    """The action mode and the leaders' braking values this experiment's env uses (a
+    """The action mode, the past masks and the leaders' braking values this experiment's env uses (a
     value the leaders do not share is listed as their sorted list)."""
     env = EnvConfig.model_validate(config.env_config_dict())
     profiles = [dataclasses.replace(v.braking, **env.leaders.given())
                 for v in load_scenario(env.sumo).leaders if v.braking is not None]
-    out: dict[str, Any] = {"env.action": env.action}
+    out: dict[str, Any] = {"env.action": env.action, "env.history": list(env.history)}
     for key in SPEC_SCENARIO:
         values = sorted({getattr(p, key.removeprefix("leaders.")) for p in profiles})
         if values:

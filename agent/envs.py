@@ -39,6 +39,24 @@ class EnvFactory:
         return RestartOnFailure(EpisodeRecorder(env)) if self.restart else env
 
 
+class WorkerEnv:
+    """A factory called in a ``SubprocVecEnv`` worker: the worker dies with the process
+    that made this object (:func:`agent.lifetime.die_with`), then builds ``factory``'s
+    env."""
+
+    def __init__(self, factory):
+        import os
+
+        self.factory = factory
+        self.owner = os.getpid()
+
+    def __call__(self) -> gym.Env:
+        from agent.lifetime import die_with
+
+        die_with(self.owner)
+        return self.factory()
+
+
 class EpisodeRecorder(gym.Wrapper):
     """Keeps what reproduces the current episode, so that a resumed training can bring a
     fresh env to exactly where the interrupted one was: the reset's arguments, the env's
@@ -140,6 +158,6 @@ def vectorize(factories: list, seed: int) -> VecEnv:
     if len(factories) == 1:
         venv: VecEnv = InProcessVecEnv(factories)
     else:
-        venv = SubprocVecEnv(factories, start_method=START_METHOD)
+        venv = SubprocVecEnv([WorkerEnv(f) for f in factories], start_method=START_METHOD)
     venv.seed(seed)
     return venv

@@ -15,23 +15,32 @@ from sumo_scenario.errors import UserError
 
 #: Files of a study run folder worth keeping, relative to it.
 STUDY_FILES = ("report.md", "config.yaml", "command.txt", "versions.json", "timings.json",
-               "test/episodes.parquet", "test/episodes.csv")
+               "test/episodes.parquet", "test/episodes.csv", "test/both_ways.parquet",
+               "test/both_ways.csv")
 #: Files of each experiment's folder.
 EXPERIMENT_FILES = ("config.yaml", "selection.json", "validation.csv", "validation.parquet",
                     "train_episodes.csv", "train_episodes.parquet")
 #: Files of a sweep's folder.
 SWEEP_FILES = ("report.md", "points.json", "episodes.parquet", "episodes.csv",
                "success_rates.csv", "criterion.csv", "criterion_per_seed.csv",
-               "perception_per_seed.csv")
+               "perception_per_seed.csv", "criterion2_per_seed.csv", "as_trained.csv",
+               "both_ways.csv")
 
 
 def export_run(source: Path, dest: Path) -> list[Path]:
-    """Copy a study or sweep run folder's results to ``dest``; returns the files written."""
-    if (source / "points.json").is_file():
-        return _export_sweep(source, dest)
-    if not (source / "report.md").is_file() or not (source / "config.yaml").is_file():
+    """Copy a study or sweep run folder's results to ``dest`` (a new or empty folder, or
+    an earlier export); returns the files written."""
+    from agent.run_folder import claim
+
+    sweep = (source / "points.json").is_file()
+    if not sweep and not ((source / "report.md").is_file()
+                          and (source / "config.yaml").is_file()):
         raise UserError("not a finished study or sweep (no report.md and config.yaml)", source)
-    return _export_study(source, dest)
+    there, here = dest.resolve(), source.resolve()
+    if there == here or here in there.parents:
+        raise UserError(f"is the run folder {source} or inside it; export elsewhere", dest)
+    claim(dest, "export", dest, None)
+    return _export_sweep(source, dest) if sweep else _export_study(source, dest)
 
 
 def _export_study(source: Path, dest: Path) -> list[Path]:

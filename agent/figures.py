@@ -61,7 +61,11 @@ def front_distance(traces: pd.DataFrame, case: str, path: Path) -> Path:
     ax.set(title=f"distance to the front vehicle, one test episode, case {CASE_LABELS[case]}",
            xlabel="time step", ylabel="bumper gap [m]")
     ax.grid(alpha=0.3)
-    ax.legend()
+    if ax.lines:
+        ax.legend()
+    else:
+        ax.text(0.5, 0.5, f"no kept trace of case {CASE_LABELS[case]}", ha="center",
+                transform=ax.transAxes)
     return save(fig, path)
 
 

@@ -1,21 +1,195 @@
-"""Reading a study's run folder: the resolved study and experiments saved in it.
+"""Run folders: which folders are pudrive's, of which config, and the saved config.
 
-The one place that knows the layout of ``config.yaml`` in a run folder, shared by the
-study (which writes it), the report, the test command, the sweep and ``watch``.
+The one rule for "this folder is a pudrive run folder of this config", used by every
+command that writes or reads one (study, train, test, report, watch, export, sweep):
+
+- A run folder is **created by pudrive**: a new or empty folder is claimed (a marker
+  file, ``.pudrive``, says what kind of run it holds); a folder that holds anything
+  else is refused, unless it is a run folder of an earlier version (its saved config
+  reads as this kind's, then it is claimed too).
+- A run is **resumed or reused only with the same resolved config**: the config saved
+  in the folder is compared with the new one before anything is skipped or written;
+  the keys that only say how to run (workers, cores, output) and the prose reasons do
+  not count.
+- Every command that writes into it holds the folder's lock; a study's experiment
+  folder is locked through its study's.
 """
 
 from __future__ import annotations
 
+import contextlib
+import json
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import yaml
 
-from agent.config import ExperimentConfig, StudyConfig
+from agent.config import ExperimentConfig, StudyConfig, flatten
+from agent.tables import folder_lock, write_text
 from sumo_scenario.errors import UserError
+
+MARKER = ".pudrive"
+KINDS = ("study", "experiment", "sweep", "export")
+#: Files a folder may hold before pudrive claims it (its own lock of an earlier try).
+HARMLESS = {".lock"}
+#: Study keys that say how to run, not what: they may change between resumes.
+EXECUTION_KEYS = ("output", "workers", "cores", "test_workers")
+
+
+def kind_of(root: Path) -> str | None:
+    """The kind of run the folder's marker names (None: no marker)."""
+    path = root / MARKER
+    if not path.is_file():
+        return None
+    try:
+        kind = json.loads(path.read_text(encoding="utf-8")).get("kind")
+    except (json.JSONDecodeError, AttributeError, UnicodeDecodeError):
+        raise UserError("unreadable run folder marker; delete it if this is a run "
+                        "folder of pudrive", path) from None
+    if kind not in KINDS:
+        raise UserError(f"unknown run folder kind {kind!r}", path)
+    return kind
+
+
+def _legacy(root: Path, kind: str) -> bool:
+    """Whether ``root`` is a run folder of ``kind`` from before markers."""
+    if kind == "sweep":
+        return (root / "points.json").is_file()
+    if kind == "export":
+        return (root / "report.md").is_file() and (
+            (root / "points.json").is_file() or (root / "config.yaml").is_file())
+    path = root / "config.yaml"
+    if not path.is_file():
+        return False
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        if kind == "study":
+            StudyConfig.model_validate(data["study"])
+        else:
+            ExperimentConfig.model_validate(data)
+    except (yaml.YAMLError, KeyError, TypeError, ValueError, UnicodeDecodeError):
+        return False
+    return True
+
+
+def check_owner(root: Path, kind: str, source: str | Path | None = None,
+                key: str | None = "output") -> None:
+    """Refuse ``root`` unless it is new, empty, or a pudrive run folder of ``kind``
+    (writes nothing)."""
+    if str(root).strip() in ("", "."):
+        raise UserError("must name a run folder, not the current directory", source, key)
+    if root.exists() and not root.is_dir():
+        raise UserError(f"{root} is a file, not a folder", source, key)
+    if not root.is_dir():
+        return
+    found = kind_of(root)
+    if found == "export" and kind == "sweep" and (root / "points.json").is_file():
+        return  # an exported sweep: a sweep run into it skips the points it holds
+    if found is not None:
+        if found != kind:
+            raise UserError(f"{root} is a pudrive {found} folder, not a {kind} folder; "
+                            "use another output folder", source, key)
+        return
+    contents = {p.name for p in root.iterdir()} - HARMLESS
+    if contents and not _legacy(root, kind):
+        raise UserError(f"{root} holds files pudrive did not write ({sorted(contents)[0]}, "
+                        "...); use a new or empty folder", source, key)
+
+
+def claim(root: Path, kind: str, source: str | Path | None = None,
+          key: str | None = "output") -> None:
+    """:func:`check_owner`, then create ``root`` if needed and mark it as ``kind``."""
+    check_owner(root, kind, source, key)
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        if kind_of(root) is None:
+            write_text(root / MARKER, json.dumps({"kind": kind}) + "\n")
+    except OSError as exc:
+        raise UserError(f"cannot create the output folder {root}: {exc.strerror}", source,
+                        key) from None
+
+
+@contextlib.contextmanager
+def claimed(root: Path, kind: str, source: str | Path | None = None,
+            key: str | None = "output") -> Iterator[None]:
+    """Check, create and lock ``root`` as a run folder of ``kind`` for the duration."""
+    check_owner(root, kind, source, key)
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot create the output folder {root}: {exc.strerror}", source,
+                        key) from None
+    with folder_lock(root):
+        claim(root, kind, source, key)
+        yield
+
+
+def study_of(folder: Path) -> Path | None:
+    """The study run folder that ``folder`` is an experiment folder of, if any."""
+    parent = folder.resolve().parent
+    with contextlib.suppress(UserError):
+        if kind_of(parent) == "study" or _legacy(parent, "study"):
+            return parent
+    return None
+
+
+def resolved_study(study: StudyConfig, experiments: list[ExperimentConfig]
+                   ) -> dict[str, Any]:
+    """What ``config.yaml`` of a study run folder holds."""
+    return {"study": study.model_dump(mode="json"),
+            "experiments": {e.name: e.model_dump(mode="json") for e in experiments}}
+
+
+def _comparable_study(data: dict[str, Any]) -> dict[str, Any]:
+    """A saved or new study config without what does not change results."""
+    study = {k: v for k, v in (data.get("study") or {}).items() if k not in EXECUTION_KEYS}
+    with contextlib.suppress(ValueError, TypeError):  # keys added since: their defaults
+        study = {k: v for k, v in StudyConfig.model_validate(
+            {**data.get("study", {}), "experiments": data["study"]["experiments"]})
+            .model_dump(mode="json").items() if k not in EXECUTION_KEYS}
+    experiments = {}
+    for name, exp in (data.get("experiments") or {}).items():
+        with contextlib.suppress(ValueError, TypeError):
+            exp = ExperimentConfig.model_validate(exp).model_dump(mode="json")
+        experiments[name] = {k: v for k, v in exp.items() if k != "reasons"}
+    return {"study": study, "experiments": experiments}
+
+
+def check_same_study(root: Path, resolved: dict[str, Any]) -> None:
+    """Refuse to resume or reuse a study run folder saved with another config (before
+    anything in it is skipped or written)."""
+    path = root / "config.yaml"
+    if not path.is_file():
+        return
+    try:
+        saved = yaml.safe_load(path.read_text(encoding="utf-8"))
+        saved = _comparable_study(saved)
+    except (yaml.YAMLError, AttributeError, KeyError, TypeError, UnicodeDecodeError):
+        raise UserError("unreadable saved config; use another output folder", path) from None
+    now = _comparable_study(resolved)
+    if saved != now:
+        flat_saved, flat_now = flatten(saved), flatten(now)
+        key = next((k for k in sorted(set(flat_saved) | set(flat_now))
+                    if flat_saved.get(k) != flat_now.get(k)), "?")
+        raise UserError(f"this folder holds a study with another config ({key}: "
+                        f"{flat_saved.get(key)!r} there, {flat_now.get(key)!r} now); use "
+                        "another output folder or delete this one", path, key)
+
+
+def require_study(root: Path) -> Path:
+    """``root`` if it is a study run folder (marked, or of an earlier version)."""
+    if not (root / "config.yaml").is_file():
+        raise UserError("not a study run folder (no config.yaml)", root)
+    found = kind_of(root)
+    if found not in (None, "study"):
+        raise UserError(f"a pudrive {found} folder, not a study run folder", root)
+    return root
 
 
 def load_resolved(root: Path) -> tuple[StudyConfig, list[ExperimentConfig]]:
-    """The study and experiments as saved in a run folder."""
+    """The study and experiments as saved in a run folder; every experiment the study
+    names must be there (a config cut short is refused, not read as a smaller study)."""
     path = root / "config.yaml"
     if not path.is_file():
         raise UserError("not a study run folder (no config.yaml)", root)
@@ -23,7 +197,17 @@ def load_resolved(root: Path) -> tuple[StudyConfig, list[ExperimentConfig]]:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
         study = StudyConfig.model_validate(data["study"])
         experiments = [ExperimentConfig.model_validate(e) for e in data["experiments"].values()]
-    except (yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
+    except (yaml.YAMLError, KeyError, TypeError, ValueError, AttributeError,
+            UnicodeDecodeError) as exc:
         raise UserError(f"not a run folder of this version ({type(exc).__name__}); run "
                         "the study again into a new folder", path) from None
+    if len(experiments) != len(study.experiments):
+        raise UserError(f"names {len(study.experiments)} experiment files but holds "
+                        f"{len(experiments)} experiment configs: the file is incomplete; "
+                        "run the study again", path)
     return study, experiments
+
+
+def save_config(root: Path, resolved: dict[str, Any]) -> None:
+    """Write a study run folder's ``config.yaml``."""
+    write_text(root / "config.yaml", yaml.safe_dump(resolved, sort_keys=False))

@@ -17,15 +17,14 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.envs import START_METHOD
-from agent.tables import folder_lock, write_json, write_text
+from agent.lifetime import WorkerInit
+from agent.run_folder import check_same_study, claimed, resolved_study, save_config
+from agent.tables import write_json, write_text
 from agent.testing import plan, run_test
-from agent.training import Paths, train
+from agent.training import Paths, check_same_config, train
 from agent.turns import Turns, install, usable_cores
-from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
 PACKAGES = ("pudrive", "eclipse-sumo", "libsumo", "sumolib", "gymnasium", "stable-baselines3",
@@ -46,9 +45,7 @@ def versions() -> dict[str, str]:
 def save_run_info(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
                   argv: list[str]) -> None:
     """Resolved config, command line and library versions, beside the results."""
-    resolved = {"study": study.model_dump(mode="json"),
-                "experiments": {e.name: e.model_dump(mode="json") for e in experiments}}
-    write_text(root / "config.yaml", yaml.safe_dump(resolved, sort_keys=False))
+    save_config(root, resolved_study(study, experiments))
     write_text(root / "command.txt", shlex.join(argv) + "\n")
     write_json(root / "versions.json", versions())
 
@@ -70,7 +67,7 @@ def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Pat
         log.info("%d trainings at once on %d cores: they take turns, rollout by rollout",
                  workers, cores)
     with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context,
-                                initializer=install, initargs=(shared,)) as pool:
+                                initializer=WorkerInit(install, shared)) as pool:
         futures = [pool.submit(train, exp, root / exp.name, i) for i, exp in todo]
         for future in cf.as_completed(futures):
             future.result()
@@ -81,17 +78,18 @@ def run_study(config_path: Path, sets: dict[str, Any], argv: list[str]) -> Path:
     """Run (or resume) the whole study; returns the report's path."""
     study, experiments = load_study(config_path, sets)
     root = study.output
-    _make_folder(root, config_path)
-    with folder_lock(root):
+    with claimed(root, "study", config_path):
+        check_resumable(root, study, experiments)
         return _run_locked(study, experiments, root, argv)
 
 
-def _make_folder(root: Path, config_path: Path) -> None:
-    try:
-        root.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"cannot create the output folder {root}: {exc.strerror}",
-                        config_path, "output") from None
+def check_resumable(root: Path, study: StudyConfig, experiments: list[ExperimentConfig]
+                    ) -> None:
+    """Refuse a folder holding a study, or any of its experiments, with another config:
+    checked before any stage skips or writes anything."""
+    check_same_study(root, resolved_study(study, experiments))
+    for exp in experiments:
+        check_same_config(Paths(root / exp.name).config, exp.model_dump(mode="json"))
 
 
 def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: Path,

@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import itertools
+import json
 import logging
 import multiprocessing as mp
 import re
 import traceback
+from functools import partial
 from pathlib import Path
 from typing import Any, Literal
 
@@ -25,7 +27,9 @@ from pydantic import Field
 from agent.calibration import CriterionConfig
 from agent.config import deep_merge
 from agent.envs import START_METHOD
-from agent.tables import folder_lock, read_table, write_json, write_table, write_text
+from agent.lifetime import WorkerInit
+from agent.run_folder import claimed
+from agent.tables import read_json, read_table, write_json, write_table, write_text
 from agent.turns import usable_cores
 from sumo_scenario.config import StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError
@@ -65,6 +69,39 @@ def expand(config: SweepConfig) -> list[dict[str, Any]]:
     if not points:
         raise UserError("a sweep needs a grid or points", key="grid")
     return points
+
+
+def check_points(points: list[dict[str, Any]], base: Path, path: Path) -> None:
+    """Refuse, before anything runs, a point whose keys the study does not take (an
+    unknown or impossible value) and two points with the same values."""
+    from agent.config import load_study
+
+    seen: dict[str, int] = {}
+    for i, point in enumerate(points):
+        text = json.dumps(point, sort_keys=True, default=str)
+        if text in seen:
+            raise UserError(f"points {seen[text]} and {i} are the same ({text}); each point "
+                            "must differ", path, "grid")
+        seen[text] = i
+        try:
+            load_study(base, nest(point))
+        except UserError as exc:
+            raise UserError(f"point {i} ({text}): {exc.key or ''}: {exc.message}", path,
+                            "grid" if config_key_in_grid(point, exc.key) else "points"
+                            ) from None
+
+
+def config_key_in_grid(point: dict[str, Any], key: str | None) -> bool:
+    """Whether the failing key is one of the point's swept keys."""
+    return key is not None and any(key == k or key.startswith(f"{k}.") for k in point)
+
+
+def failed_points(root: Path) -> list[str]:
+    """The names of the sweep's points that failed (``points.json``)."""
+    path = root / "points.json"
+    if not path.is_file():
+        return []
+    return [p["point"] for p in read_json(path) if p.get("status") == "failed"]
 
 
 def point_name(index: int, point: dict[str, Any]) -> str:
@@ -134,12 +171,7 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
     if not base.is_file():
         raise UserError("the base study config does not exist", path, "base")
     root = config.output
-    try:
-        root.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"cannot create the output folder {root}: {exc.strerror}", path,
-                        "output") from None
-    with folder_lock(root):
+    with claimed(root, "sweep", path):
         return _sweep_locked(config, path, base, root, report_only)
 
 
@@ -149,6 +181,7 @@ def _sweep_locked(config: SweepConfig, path: Path, base: Path, root: Path,
         points = expand(config)
     except UserError as exc:
         raise UserError(exc.message, path, exc.key) from None
+    check_points(points, base, path)
     if config.executor == "ray":  # each point a one-CPU task
         at_once, resources = 0, {"workers": 1, "test_workers": 1}
     else:
@@ -195,7 +228,8 @@ def _run_local(jobs: list, config: SweepConfig, workers: int) -> list[dict[str, 
     results: dict[str, dict[str, Any]] = {}
     pending = list(jobs)
     for attempt in range(config.retries + 1):
-        with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                    initializer=WorkerInit()) as pool:
             futures = {pool.submit(run_point, b, s, n): n for b, s, n, _ in pending}
             for future in cf.as_completed(futures):
                 result = future.result()
@@ -210,8 +244,13 @@ def _run_local(jobs: list, config: SweepConfig, workers: int) -> list[dict[str, 
 def _run_ray(jobs: list, config: SweepConfig) -> list[dict[str, Any]]:
     import ray
 
-    ray.init(address=config.address, include_dashboard=False, log_to_driver=True,
-             ignore_reinit_error=True)
+    try:
+        ray.init(address=config.address, include_dashboard=False, log_to_driver=True,
+                 ignore_reinit_error=True, logging_level=logging.WARNING)
+    except Exception as exc:  # Ray raises ConnectionError, RuntimeError, ... here
+        where = config.address or "a local instance"
+        raise UserError(f"cannot start or reach Ray at {where}: {_one_line(exc)}",
+                        key="address") from None
     try:
         task = ray.remote(num_cpus=1, max_retries=config.retries)(_ray_point)
         refs = [task.options(retry_exceptions=True).remote(b, s, n) for b, s, n, _ in jobs]
@@ -252,6 +291,76 @@ def gather(root: Path, jobs: list, results: list[dict[str, Any]]) -> pd.DataFram
     return table
 
 
+def _finished_points(jobs: list, results: list[dict[str, Any]]):
+    """(output folder, name, values) of each finished point."""
+    for (_, sets, name, point), result in zip(jobs, results, strict=True):
+        if result["status"] == "done":
+            yield Path(sets["output"]), name, point
+
+
+def _with_values(frame: pd.DataFrame, name: str, point: dict[str, Any]) -> pd.DataFrame:
+    frame = frame.copy()
+    frame.insert(0, "point", name)
+    for key, value in point.items():
+        frame.insert(1, f"value:{key}", _text(value))
+    return frame
+
+
+def gather_as_trained(jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
+    """Each finished point's tested-as-trained rows (``agent.as_trained``)."""
+    from agent.as_trained import as_trained_rows
+    from agent.run_folder import load_resolved
+
+    frames = []
+    for output, name, point in _finished_points(jobs, results):
+        _, experiments = load_resolved(output)
+        rows = as_trained_rows(output, experiments, read_table(output / "test" / "episodes"))
+        if rows:
+            frames.append(_with_values(pd.DataFrame(rows), name, point))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def gather_both_ways(jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
+    """Each finished point's deterministic and sampled summary (``test/both_ways``)."""
+    from agent.as_trained import both_ways_summary
+
+    frames = []
+    for output, name, point in _finished_points(jobs, results):
+        if (output / "test" / "both_ways.parquet").is_file():
+            summary = both_ways_summary(read_table(output / "test" / "both_ways"))
+            frames.append(_with_values(summary, name, point))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def _cell(row: pd.Series, quantity: str, evaluation: str, fmt: str) -> str:
+    value = row.get((quantity, evaluation), float("nan"))
+    return format(value, fmt) if value == value else "–"
+
+
+def _both_ways_section(root: Path, jobs: list, results: list[dict[str, Any]]) -> list[str]:
+    """Every point's agents acting deterministically and sampled, side by side."""
+    table = gather_both_ways(jobs, results)
+    if table.empty:
+        return []
+    write_table(table, root / "both_ways")
+    wide = table.pivot_table(index=["point", "experiment", "case"], columns="evaluation",
+                             values=["success", "collision", "mean_speed"]).reset_index()
+    lines = ["## Deterministic and sampled, per point", "",
+             "| point | experiment | case | success det. | success sampled | collisions det. "
+             "| collisions sampled | speed det. | speed sampled |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for _, r in wide.iterrows():
+        cell = partial(_cell, r)
+        lines.append(f"| {r[('point', '')]} | {r[('experiment', '')]} | {r[('case', '')]} | "
+                     f"{cell('success', 'deterministic', '.0%')} | "
+                     f"{cell('success', 'sampled', '.0%')} | "
+                     f"{cell('collision', 'deterministic', '.0%')} | "
+                     f"{cell('collision', 'sampled', '.0%')} | "
+                     f"{cell('mean_speed', 'deterministic', '.2f')} | "
+                     f"{cell('mean_speed', 'sampled', '.2f')} |")
+    return [*lines, ""]
+
+
 def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]],
                        criterion: CriterionConfig | None = None) -> Path:
     """``report.md`` comparing the points, with figures (and the calibration criterion
@@ -279,11 +388,30 @@ def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]],
         figures.by_point(table, "brake_frequency", root / "figures" / "brake_by_point.png")
         if criterion is not None:
             lines += _criterion_section(root, table, criterion)
+            lines += _criterion2_section(root, table, criterion, jobs, results)
+        lines += _both_ways_section(root, jobs, results)
         lines += _seed_section(root, table, jobs, results)
         lines += _value_section(root, table, jobs)
     path = root / "report.md"
     write_text(path, "\n".join(lines) + "\n")
     return path
+
+
+def _criterion2_section(root: Path, table: pd.DataFrame, c: CriterionConfig, jobs: list,
+                        results: list[dict[str, Any]]) -> list[str]:
+    """Criterion 2 per seed: the criterion's conditions and tested as trained."""
+    from agent import calibration
+
+    seeds = calibration.per_seed(table, c)
+    if seeds.empty:
+        return []
+    trained = gather_as_trained(jobs, results)
+    points = calibration.criterion2(seeds, trained, c)
+    write_table(points, root / "criterion2_per_seed")
+    if not trained.empty:
+        write_table(trained, root / "as_trained")
+    return ["## Criterion 2: every seed", "", *calibration.criterion2_lines(points, trained, c),
+            ""]
 
 
 def _criterion_section(root: Path, table: pd.DataFrame, c: CriterionConfig) -> list[str]:

@@ -45,7 +45,14 @@ def write_json(path: Path, data: Any, sort_keys: bool = True) -> None:
 
 
 def read_json(path: Path) -> Any:
-    return json.loads(path.read_text(encoding="utf-8"))
+    """A JSON file; a missing, truncated or garbled one is one :class:`UserError` line."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise UserError("file not found", path) from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise UserError(f"not readable JSON ({type(exc).__name__}); the file is damaged: "
+                        "delete it and run the command that writes it again", path) from None
 
 
 def write_table(rows: list[dict[str, Any]] | pd.DataFrame, stem: Path) -> pd.DataFrame:
@@ -57,7 +64,15 @@ def write_table(rows: list[dict[str, Any]] | pd.DataFrame, stem: Path) -> pd.Dat
 
 
 def read_table(stem: Path) -> pd.DataFrame:
-    return pd.read_parquet(with_suffix(stem, ".parquet"))
+    """``stem.parquet``; a missing or damaged file is one :class:`UserError` line."""
+    path = with_suffix(stem, ".parquet")
+    try:
+        return pd.read_parquet(path)
+    except FileNotFoundError:
+        raise UserError("file not found", path) from None
+    except Exception as exc:  # pyarrow raises several types for a damaged file
+        raise UserError(f"not a readable table ({type(exc).__name__}); the file is damaged: "
+                        "delete it and run the command that writes it again", path) from None
 
 
 def with_suffix(stem: Path, suffix: str) -> Path:
@@ -71,9 +86,12 @@ def folder_lock(folder: Path) -> Iterator[None]:
     stops at once (one line naming the process that holds it) instead of corrupting it."""
     import fcntl
 
-    folder.mkdir(parents=True, exist_ok=True)
     path = folder / ".lock"
-    handle = path.open("a+", encoding="utf-8")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        handle = path.open("a+", encoding="utf-8")
+    except OSError as exc:
+        raise UserError(f"cannot write into this folder: {exc.strerror}", folder) from None
     try:
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)

@@ -10,7 +10,14 @@ from pathlib import Path
 from typing import Any, Literal, TypeVar
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictBool,
+    ValidationError,
+    model_validator,
+)
 
 from sumo_scenario.errors import UserError
 from sumo_scenario.paths import DEFAULT_SUMOCFG
@@ -32,9 +39,10 @@ SCENARIOS: dict[int, tuple[Perception, bool]] = {
 
 
 class StrictModel(BaseModel):
-    """A frozen model that rejects unknown keys."""
+    """A frozen model that rejects unknown keys and infinite or NaN numbers (``inf``
+    passes every ``gt=0`` bound and means nothing as a setting)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class SumoConfig(StrictModel):
@@ -49,7 +57,7 @@ class SumoConfig(StrictModel):
     step_length: float = Field(0.05, gt=0, le=1.0)  # [s]
     backend: Literal["libsumo", "traci"] = "libsumo"
     #: Run ``sumo-gui`` (over TraCI) to watch the simulation; needs a display.
-    gui: bool = False
+    gui: StrictBool = False
     collision_mingap_factor: float = Field(0.0, ge=0)
     #: Vehicles within this distance of the ego are read each step [m]; farther ones are
     #: neither drawn (the mask reaches about 41 m) nor counted as the front vehicle.
@@ -98,7 +106,7 @@ class RewardConfig(StrictModel):
 class LimitsConfig(StrictModel):
     """Episode limits, in steps and metres."""
 
-    t_max: int = Field(7500, ge=1)  # [steps]
+    t_max: int = Field(7500, ge=1, le=1_000_000)  # [steps]
     t_bound: int = Field(500, ge=1)  # [steps]
     min_progress: float = Field(3.0, ge=0)  # [m] to travel by t_bound
     route_length: float = Field(150.0, gt=0)  # [m]
@@ -207,7 +215,7 @@ class EnvConfig(StrictModel):
     #: The case in force: a–e, g, p, x, ``blind`` (the control), or ``mpc`` (switching).
     perception: Perception = "e"
     #: Append the uncertainty component (the case's one-hot, or the estimator's vector).
-    uncertainty_info: bool = False
+    uncertainty_info: StrictBool = False
     #: ``agent``: the action drives the ego; ``sumo``: SUMO's car-following model drives
     #: it and the action is ignored (a reference driver that shows the scene is drivable).
     ego_driver: Literal["agent", "sumo"] = "agent"
@@ -215,6 +223,11 @@ class EnvConfig(StrictModel):
     #: ``pedals``: two values in [−1, 1], throttle and brake, each mapped to [0, 1], the
     #: larger applied (the paper's code). Both then pass the same inertia model.
     action: Literal["signed", "pedals"] = "signed"
+    #: Past masks appended to the observation, as steps back from the current one
+    #: (Roach's ``[16, 11, 6, 1]``; empty: the current mask only, the paper's). They come
+    #: after the uncertainty information, oldest first; a step before the episode's
+    #: first shows the first step's mask.
+    history: tuple[int, ...] = ()
     #: Each start gap (bumper to bumper) is shifted by U(−j, j) per episode [m].
     start_gap_jitter: float = Field(2.0, ge=0)
     sumo: SumoConfig = SumoConfig()
@@ -235,6 +248,17 @@ class EnvConfig(StrictModel):
         if missing and self.uncertainty_info:
             raise ValueError(f"case(s) {', '.join(missing)} need an uncertainty entry: "
                              "list them in failures.extra_cases")
+        return self
+
+    @model_validator(mode="after")
+    def _history_steps(self) -> EnvConfig:
+        steps = self.history
+        if any(k < 1 for k in steps) or len(set(steps)) != len(steps):
+            raise ValueError(f"history must list distinct steps back, each >= 1, got "
+                             f"{list(steps)}")
+        if steps and max(steps) >= self.limits.t_max:
+            raise ValueError(f"history reaches {max(steps)} steps back, beyond an episode "
+                             f"(limits.t_max = {self.limits.t_max})")
         return self
 
     @property

@@ -179,6 +179,8 @@ def check_files(paths: list[Path], net: Path | None = None) -> list[str]:
     from sumo_scenario.paths import DATA_DIR
 
     net = net or DATA_DIR / "road.net.xml"
+    if any(not p.name.endswith((".sumocfg", ".net.xml")) for p in paths):
+        check_net(net)
     lines = []
     for path in paths:
         name = path.name
@@ -186,6 +188,7 @@ def check_files(paths: list[Path], net: Path | None = None) -> list[str]:
             scenario = load_scenario(SumoConfig(sumocfg=path))
             check_net(scenario.net_file)
             dry_run(scenario.net_file, scenario.route_files)
+            start_episode(SumoConfig(sumocfg=path), path)
             lines.append(f"{path}: ok ({_describe(scenario.vehicles)})")
         elif name.endswith(".net.xml"):
             lanes = check_net(path)
@@ -195,8 +198,13 @@ def check_files(paths: list[Path], net: Path | None = None) -> list[str]:
             if not any(s.role == "ego" for s in specs):
                 raise UserError("no vehicle with role 'ego' (id 'ego' or "
                                 "<param key=\"role\" value=\"ego\"/>)", path)
+            egos = [s.id for s in specs if s.role == "ego"]
+            if len(egos) > 1:
+                raise UserError(f"{len(egos)} vehicles with role 'ego' ({', '.join(egos)}); "
+                                "a scenario has one", path)
             close = check_start_gaps(path)
             dry_run(net, (path,))
+            start_episode(SumoConfig(net_file=net, route_files=(path,)), path)
             lines.append(f"{path}: ok ({_describe(specs)})")
             lines += [f"{path}: warning: {text}" for text in close]
     return lines
@@ -251,12 +259,34 @@ def check_net(path: Path) -> int:
     """Read ``path`` as a SUMO net; returns its number of lanes."""
     import sumolib
 
-    _parse_xml(path)
+    root = _parse_xml(path)
+    if root.tag != "net":
+        raise UserError(f"expected a SUMO net (<net>), found <{root.tag}>", path)
     try:
         net = sumolib.net.readNet(str(path))
     except Exception as exc:  # sumolib raises assorted errors on a bad net
         raise UserError(f"not a readable SUMO net: {exc}", path) from None
-    return sum(len(edge.getLanes()) for edge in net.getEdges())
+    lanes = sum(len(edge.getLanes()) for edge in net.getEdges())
+    if lanes == 0:
+        raise UserError("the net has no lanes", path)
+    return lanes
+
+
+def start_episode(config: SumoConfig, path: Path) -> None:
+    """Start an episode of the env on these files, as a training would (place the
+    vehicles, take the ego's control, find the route's end) and take one step: what the
+    env refuses, the check refuses."""
+    from sumo_scenario.env import UncertainPerceptionEnv
+    from sumo_scenario.errors import SimulationError
+
+    env = UncertainPerceptionEnv({"sumo": config.model_dump(), "perception": "e"})
+    try:
+        env.reset(seed=0)
+        env.step(env.action_space.sample() * 0.0)
+    except SimulationError as exc:
+        raise UserError(f"SUMO failed on the files: {exc}", path) from None
+    finally:
+        env.close()
 
 
 def dry_run(net: Path, routes: tuple[Path, ...]) -> None:

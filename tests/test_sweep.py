@@ -144,17 +144,19 @@ def test_local_and_ray_executors_give_the_same_tables(tmp_path, ray_cluster):
 
 def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path):
     out = tmp_path / "out"
-    sweep = tiny_sweep(tmp_path, out, "points:\n  - {seed: 3, ppo.batch_size: 0}\n")
+    missing = tmp_path / "missing.rou.xml"  # valid as a config, fails when the point runs
+    sweep = tiny_sweep(tmp_path, out, f"points:\n  - {{seed: 3, env.sumo.route_files: "
+                       f"[{missing}]}}\n")
     done = pudrive("sweep", str(sweep))
-    assert done.returncode == 0, done.stderr[-3000:]
+    assert done.returncode == 1 and "1 point(s) failed" in done.stderr, done.stderr[-3000:]
     report = (out / "report.md").read_text()
-    assert "| failed | 2 |" in report and "batch_size" in report  # tried twice, reported
+    assert "| failed | 2 |" in report and "missing.rou.xml" in report  # tried twice
     assert report.count("| done |") == 2
     marker = out / "points" / "p000__seed-1" / "report.md"
     stamp = marker.stat().st_mtime_ns
     shutil.rmtree(out / "points" / "p001__seed-2")
     again = pudrive("sweep", str(sweep))
-    assert again.returncode == 0
+    assert again.returncode == 1  # the failing point fails again
     assert marker.stat().st_mtime_ns == stamp  # finished point skipped
     assert (out / "points" / "p001__seed-2" / "report.md").is_file()  # redone
 

@@ -1,0 +1,78 @@
+"""Worker processes die with the process that started them.
+
+The study's trainings, validations and tests run in worker processes started through
+multiprocessing's forkserver, so a worker's parent is the forkserver, not the process
+that made its pool, and the forkserver lives as long as any worker does. Each worker
+therefore watches its owner (the process that created the pool) itself: a daemon thread
+waits on a Linux pidfd of the owner, which becomes readable when the owner exits, and
+then ends the worker at once. When the main process is killed (SIGKILL leaves it no
+chance to clean up) its workers go, then theirs, then the forkservers; none keeps
+training beside a rerun. What a worker wrote is whole (every file is written
+atomically), so a rerun resumes.
+"""
+
+from __future__ import annotations
+
+import os
+import select
+import signal
+import threading
+from collections.abc import Callable
+from typing import Any
+
+#: Exit status of a worker whose owner died.
+ORPHANED = 137
+
+
+def _quiet_exit(signum: int, frame: Any) -> None:
+    os._exit(128 + signum)
+
+
+def die_with(owner: int) -> None:
+    """End this process as soon as process ``owner`` exits (at once if it is already
+    gone). Also make Ctrl-C (SIGINT, sent to the whole process group) end this worker at
+    once and quietly: the main process reports the interruption once."""
+    signal.signal(signal.SIGINT, _quiet_exit)
+    try:
+        handle = os.pidfd_open(owner)
+    except ProcessLookupError:
+        os._exit(ORPHANED)
+    except (AttributeError, OSError):  # no pidfd here: poll the owner instead
+        threading.Thread(target=_poll, args=(owner,), daemon=True,
+                         name="die-with-owner").start()
+        return
+    threading.Thread(target=_wait, args=(handle,), daemon=True,
+                     name="die-with-owner").start()
+
+
+def _wait(handle: int) -> None:
+    select.select([handle], [], [])
+    os._exit(ORPHANED)
+
+
+def _poll(owner: int, every: float = 0.5) -> None:
+    event = threading.Event()
+    while True:
+        try:
+            os.kill(owner, 0)
+        except ProcessLookupError:
+            os._exit(ORPHANED)
+        except PermissionError:
+            pass
+        event.wait(every)
+
+
+class WorkerInit:
+    """A pool's ``initializer``: the worker dies with the process that made this object
+    (:func:`die_with`), then ``then(*args)`` runs if given. Picklable, for forkserver
+    pools."""
+
+    def __init__(self, then: Callable[..., None] | None = None, *args: Any):
+        self.owner = os.getpid()
+        self.then = then
+        self.args = args
+
+    def __call__(self) -> None:
+        die_with(self.owner)
+        if self.then is not None:
+            self.then(*self.args)

@@ -1,0 +1,288 @@
+"""Trust: a run folder is never taken over or rewritten by another config, workers die
+with their study, and bad input is one line. Through the real CLI, on tiny budgets."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from test_cli_study import CONFIGS, ROOT, one_line, pudrive, tiny_study
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory) -> Path:
+    """A finished tiny study (exp3 alone), to be copied, never changed."""
+    folder = tmp_path_factory.mktemp("finished")
+    config = tiny_study(folder, folder / "run")
+    done = pudrive("study", str(config))
+    assert done.returncode == 0, done.stderr[-3000:]
+    return folder / "run"
+
+
+def _copy(finished: Path, where: Path) -> tuple[Path, Path]:
+    """A copy of the finished run and a study config that points at it."""
+    run = where / "run"
+    shutil.copytree(finished, run)
+    config = tiny_study(where, run)
+    return run, config
+
+
+def _snapshot(run: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(run)): p.read_bytes() for p in sorted(run.rglob("*"))
+            if p.is_file() and p.name != ".lock"}
+
+
+@pytest.mark.parametrize("change", ["total_steps=2048", "test.episodes=1",
+                                    "exp3.ppo.n_epochs=3"])
+def test_a_changed_config_is_refused_before_anything_is_written(finished, tmp_path, change):
+    run, config = _copy(finished, tmp_path)
+    before = _snapshot(run)
+    key = change.split("=")[0].split(".")[-1]
+    one_line(pudrive("study", str(config), "--set", change, timeout=120),
+             "another config", key)
+    assert _snapshot(run) == before
+
+
+def test_a_changed_config_with_a_model_deleted_leaves_the_record(finished, tmp_path):
+    run, config = _copy(finished, tmp_path)
+    (run / "exp3" / "model.zip").unlink()
+    before = _snapshot(run)
+    one_line(pudrive("study", str(config), "--set", "total_steps=2048", timeout=120),
+             "another config", "total_steps")
+    assert _snapshot(run) == before
+
+
+def test_the_same_config_resumes_and_changes_nothing(finished, tmp_path):
+    run, config = _copy(finished, tmp_path)
+    tables = {t: pd.read_parquet(run / f"{t}.parquet") for t in ("test/episodes",
+                                                                  "exp3/train_episodes")}
+    done = pudrive("study", str(config), "--set", "test_workers=1")  # how, not what
+    assert done.returncode == 0 and "already trained" in done.stderr, done.stderr[-2000:]
+    for name, table in tables.items():
+        pd.testing.assert_frame_equal(table, pd.read_parquet(run / f"{name}.parquet"),
+                                      check_exact=True)
+
+
+def test_an_empty_output_and_a_foreign_folder_are_refused(tmp_path):
+    user = tmp_path / "mine"
+    user.mkdir()
+    (user / "config.yaml").write_text("my: own\n")
+    (user / "command.txt").write_text("mine\n")
+    for output, part in ((f"{user}", "pudrive did not write"), ("", "current directory")):
+        done = pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", f"output={output}",
+                       timeout=120, )
+        one_line(done, "smoke.yaml", "output", part)
+    assert (user / "config.yaml").read_text() == "my: own\n"
+    assert sorted(p.name for p in user.iterdir()) == ["command.txt", "config.yaml"]
+    assert not (ROOT / "command.txt").exists()
+    # a folder pudrive made for a study is not a training's
+    (tmp_path / "study").mkdir()
+    (tmp_path / "study" / ".pudrive").write_text('{"kind": "study"}\n')
+    one_line(pudrive("train", str(CONFIGS / "exp1.yaml"), "--output", str(tmp_path / "study"),
+                     timeout=120), "study folder, not a experiment folder")
+
+
+def _session(pid: int) -> list[int]:
+    """Live (not zombie) processes of the session ``pid`` leads."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()
+        if int(fields[3]) == pid and fields[0] != "Z":
+            found.append(int(entry.name))
+    return found
+
+
+def _start(config: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "agent.cli", "study", str(config)],
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+
+
+def _wait_for(condition, seconds: float = 180) -> None:
+    deadline = time.monotonic() + seconds
+    while not condition():
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.05)
+
+
+def test_killing_the_main_process_alone_leaves_no_worker(tmp_path):
+    """SIGKILL of the study's main process only (not its group): within a few seconds no
+    process of its session is left, and a rerun resumes to the uninterrupted tables."""
+    longer = "total_steps: 1024", "total_steps: 4096"
+    whole = tiny_study(tmp_path, tmp_path / "whole", ("exp1", "exp3"))
+    whole.write_text(whole.read_text().replace(*longer))
+    assert pudrive("study", str(whole)).returncode == 0
+    broken = tmp_path / "broken.yaml"
+    broken.write_text(whole.read_text().replace(str(tmp_path / "whole"),
+                                                str(tmp_path / "broken")))
+    proc = _start(broken)
+    state = tmp_path / "broken" / "exp3" / "checkpoints" / "state.json"
+    _wait_for(lambda: state.is_file() or proc.poll() is not None)
+    assert proc.poll() is None, "the study ended before it could be killed"
+    assert len(_session(proc.pid)) > 2  # the main process and its workers
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    _wait_for(lambda: not _session(proc.pid), seconds=10)
+    again = pudrive("study", str(broken))
+    assert again.returncode == 0, again.stderr[-2000:]
+    for table in ("exp1/train_episodes", "exp3/train_episodes", "test/episodes"):
+        pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "whole" / f"{table}.parquet"),
+                                      pd.read_parquet(tmp_path / "broken" / f"{table}.parquet"),
+                                      check_exact=True, obj=table)
+
+
+def test_train_into_a_running_studys_experiment_is_refused(tmp_path):
+    config = tiny_study(tmp_path, tmp_path / "run")
+    config.write_text(config.read_text().replace("total_steps: 1024", "total_steps: 8192"))
+    proc = _start(config)
+    try:
+        exp = tmp_path / "run" / "exp3"
+        _wait_for(lambda: (exp / "config.yaml").is_file() or proc.poll() is not None)
+        before = (exp / "config.yaml").read_bytes()
+        done = pudrive("train", str(CONFIGS / "exp3.yaml"), "--output", str(exp),
+                       "--set", "total_steps=512", timeout=120)
+        one_line(done, "in use by pudrive")
+        assert (exp / "config.yaml").read_bytes() == before
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    # finished or not, a study's experiment folder takes only its own config
+    done = pudrive("train", str(CONFIGS / "exp3.yaml"), "--output", str(exp),
+                   "--set", "total_steps=512", timeout=120)
+    one_line(done, "another config")
+    done = pudrive("train", str(CONFIGS / "exp1.yaml"), "--output",
+                   str(tmp_path / "run" / "exp9"), timeout=120)
+    one_line(done, "inside the study run folder")
+
+
+@pytest.mark.parametrize(("sets", "key"), [
+    (["ppo.learning_rate=inf"], "ppo.learning_rate"),
+    (["test.episodes=1e12"], "test.episodes"),
+    (["env.leaders.cruise_speed=.inf"], "env.leaders.cruise_speed"),
+    (["test.cases=[a,"], "test.cases"),
+    (["test.cases=[]", "test.scenario4=false"], "test.cases"),
+    (["exploration.initial=nan"], "exploration.initial"),
+])
+def test_values_that_would_mean_nothing_are_one_line(tmp_path, sets, key):
+    args = [a for s in sets for a in ("--set", s)]
+    one_line(pudrive("study", str(CONFIGS / "smoke.yaml"), "--set",
+                     f"output={tmp_path / 'x'}", *args, timeout=120), key)
+    assert not (tmp_path / "x").exists()
+
+
+def test_sweeps_are_validated_before_they_run_and_fail_loudly(tmp_path):
+    study = tiny_study(tmp_path, tmp_path / "unused")
+    sweep = tmp_path / "sweep.yaml"
+    base = f"base: {study.name}\noutput: {tmp_path / 'sweep'}\nretries: 0\n"
+    sweep.write_text(base + "grid: {sede: [1, 2]}\n")
+    one_line(pudrive("sweep", str(sweep), timeout=120), "sede", "unknown key")
+    sweep.write_text(base + "grid: {seed: [1, 1]}\n")
+    one_line(pudrive("sweep", str(sweep), timeout=120), "points 0 and 1 are the same")
+    assert not (tmp_path / "sweep" / "points").exists()
+    sweep.write_text(base + "grid: {env.sumo.route_files: [[" + str(tmp_path / "no.rou.xml")
+                     + "]]}\n")
+    done = pudrive("sweep", str(sweep), timeout=300)
+    assert done.returncode == 1 and "1 point(s) failed" in done.stderr, done.stderr[-2000:]
+
+
+def test_the_env_refuses_nan_and_wrong_shaped_actions(make_env):
+    import numpy as np
+
+    env = make_env({"scenario": 1, "action": "pedals"})
+    env.reset(seed=1)
+    for bad in (np.array([np.nan, np.nan]), np.zeros((2, 2)), [None, None], np.zeros(3),
+                np.array([np.inf, 0.0])):
+        with pytest.raises(ValueError, match="action"):
+            env.step(bad)
+    obs, *_ = env.step(np.array([0.5, -1.0]))
+    assert np.isfinite(obs).all()
+
+
+def test_strings_are_not_booleans(make_env):
+    from sumo_scenario.errors import UserError
+
+    with pytest.raises(UserError, match="uncertainty_info"):
+        make_env({"perception": "e", "uncertainty_info": "yes"})
+
+
+def test_scenario_check_is_as_strict_as_the_env(tmp_path):
+    from conftest import vehicle, write_routes
+
+    ego = vehicle("ego", 30, "ego", vtype="ego_car")
+    files = {
+        "two": [ego, vehicle("ego2", 10, "ego", vtype="ego_car")],
+        "late": [ego.replace('depart="0"', 'depart="5000"')],
+        "far": [vehicle("ego", 900, "ego", vtype="ego_car")],
+    }
+    for name, cars in files.items():
+        path = write_routes(tmp_path / f"{name}.rou.xml", [*cars, vehicle("f1", 45, "leader")])
+        done = pudrive("scenario", "check", str(path), timeout=120)
+        assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, \
+            (name, done.stderr)
+    routes = write_routes(tmp_path / "ok.rou.xml", [ego, vehicle("f1", 45, "leader")])
+    assert pudrive("scenario", "check", str(routes), timeout=120).returncode == 0
+    one_line(pudrive("scenario", "check", str(routes), "--net", str(routes), timeout=120),
+             "expected a SUMO net")
+    empty = tmp_path / "empty.net.xml"
+    empty.write_text("<net></net>")
+    one_line(pudrive("scenario", "check", str(empty), timeout=120), str(empty))
+
+
+def test_damaged_and_impossible_inputs_to_the_other_commands_are_one_line(finished, tmp_path):
+    run, _ = _copy(finished, tmp_path)
+    one_line(pudrive("watch", str(run), "--seed", "-4", timeout=120), "--seed")
+    one_line(pudrive("watch", str(run), "--episode", "-1", timeout=120), "--episode")
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    one_line(pudrive("watch", str(run), "--output", str(blocker / "v.mp4"), timeout=120),
+             "--output")
+    one_line(pudrive("export", str(run), str(blocker), timeout=120), "is a file")
+    one_line(pudrive("export", str(run), str(run), timeout=120), "export elsewhere")
+    user = tmp_path / "user"
+    user.mkdir()
+    (user / "report.md").write_text("my report\n")
+    one_line(pudrive("export", str(run), str(user), timeout=120), "pudrive did not write")
+    assert (user / "report.md").read_text() == "my report\n"
+    selection = run / "exp3" / "selection.json"
+    kept = selection.read_bytes()
+    selection.write_bytes(kept[: len(kept) // 2])
+    one_line(pudrive("report", str(run), timeout=120), "selection.json", "damaged")
+    selection.write_bytes(kept)
+    episodes = run / "test" / "episodes.parquet"
+    episodes.write_bytes(b"garbage")
+    one_line(pudrive("report", str(run), timeout=120), "episodes.parquet", "damaged")
+    config = run / "config.yaml"
+    text = config.read_text()
+    config.write_text(text[: text.index("  exp3:") + len("  exp3:")] + " {}\n")
+    one_line(pudrive("report", str(run), timeout=120), "config.yaml")
+
+
+def test_a_deleted_training_table_is_reported_as_missing(finished, tmp_path):
+    run, _ = _copy(finished, tmp_path)
+    (run / "exp3" / "train_episodes.parquet").unlink()
+    done = pudrive("report", str(run), timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "training-episode table is missing" in done.stderr
+    assert "**missing** (train_episodes.parquet)" in (run / "report.md").read_text()
+
+
+def test_an_unreachable_ray_cluster_is_one_line(tmp_path):
+    pytest.importorskip("ray")
+    study = tiny_study(tmp_path, tmp_path / "unused")
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"base: {study.name}\noutput: {tmp_path / 'sweep'}\ngrid: {{seed: [1]}}\n")
+    one_line(pudrive("sweep", str(sweep), "--executor", "ray", "--address", "127.0.0.1:1",
+                     timeout=300), "cannot start or reach Ray")
