@@ -7,12 +7,20 @@ theme:
   features: [navigation.sections, content.code.copy]
 nav:
   - Getting started: index.md
+  - A tour: guide.md
   - The environment: environment.md
+  - The study's specification: specification.md
+  - Command line: cli.md
   - Configuration reference: configuration.md
   - Writing your own traffic: traffic.md
   - Adding a perturbation case: perturbations.md
   - Reading a run folder: run-folder.md
+  - Watching episodes: watching.md
+  - Sweeps and Ray: sweeps.md
+  - Docker: docker.md
   - The study's findings: findings.md
+  - The calibration: calibration.md
+  - Performance and runtimes: performance.md
   - Decisions the paper leaves open: decisions.md
   - API: api.md
 plugins:

@@ -1,4 +1,4 @@
-"""The paper's findings (SPEC section 9) as data, in one place.
+"""The paper's findings (specification §9) as data, in one place.
 
 Each hypothesis H1–H6 is a sentence and a set of claims; each claim reads one quantity
 from a test table and says where it must lie: in a band (a rate "about 70 %") or on one

@@ -35,17 +35,28 @@ def build_parser() -> argparse.ArgumentParser:
         prog="pudrive",
         description="Does an RL agent drive better when it knows its perception is uncertain?",
     )
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _add_study_commands(sub)
     scenario = sub.add_parser("scenario", help="build or check SUMO scenario files")
     scen_sub = scenario.add_subparsers(dest="scenario_command", required=True)
     build = scen_sub.add_parser("build", help="regenerate the net with netconvert")
     build.set_defaults(func=_scenario_build)
     check = scen_sub.add_parser("check", help="validate SUMO files (.sumocfg, .rou.xml, .net.xml)")
-    check.add_argument("files", nargs="+", metavar="FILE")
+    check.add_argument("files", nargs="+", metavar="FILE",
+                       help="SUMO files: a .sumocfg, route files (.rou.xml) or nets (.net.xml)")
     check.add_argument("--net", help="net for the dry run of route files (default: shipped)")
     check.set_defaults(func=_scenario_check)
-    _add_study_commands(sub)
     return parser
+
+
+def _version() -> str:
+    from importlib import metadata
+
+    try:
+        return metadata.version("pudrive")
+    except metadata.PackageNotFoundError:
+        return "unknown"
 
 
 def _add_study_commands(sub: argparse._SubParsersAction) -> None:

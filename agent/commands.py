@@ -28,7 +28,10 @@ def cmd_study(args: argparse.Namespace) -> int:
     from agent.study import run_study
 
     _setup_logging()
-    run_study(Path(args.config), _sets(args), ["pudrive", *sys.argv[1:]])
+    sets = _sets(args)
+    if args.output is not None:
+        sets["output"] = args.output
+    run_study(Path(args.config), sets, ["pudrive", *sys.argv[1:]])
     return 0
 
 
@@ -108,22 +111,32 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_watch(args: argparse.Namespace) -> int:
     from agent.run_folder import load_resolved
-    from agent.watch import choose, default_output, has_display, record
+    from agent.watch import choose, default_output, has_display, real_time_fps, record
 
     root = _run_dir(args.run_dir)
     study, experiments = load_resolved(root)
     episode = choose(root, study, experiments, args.experiment, args.case, args.episode,
                      args.seed)
-    gui = args.gui == "yes"
+    gui = args.gui
     if gui and not has_display():
-        raise UserError("--gui yes needs a display (DISPLAY) and sumo-gui", root)
-    if args.every < 1 or args.fps <= 0:
-        raise UserError("--every must be at least 1 and --fps positive", root)
-    output = Path(args.output) if args.output else default_output(root, episode, args.format)
+        raise UserError("--gui needs a display (DISPLAY) and sumo-gui", root)
+    if args.every < 1 or (args.fps is not None and not 0 < args.fps < 1000):
+        raise UserError("--every must be at least 1 and --fps in (0, 1000)", root)
+    fmt = "png" if args.still is not None else args.format
+    output = Path(args.output) if args.output else default_output(root, episode, fmt)
     if not gui:
         _check_writable(output, "--output")
-    video = record(episode, output, args.every, args.fps, gui)
-    where = f"wrote {video.path} ({video.frames} frames)" if video.path else "shown in sumo-gui"
+    if args.still is not None and (args.still < 0 or gui):
+        raise UserError("--still takes a step >= 0, and not with --gui", root, "--still")
+    fps = args.fps or real_time_fps(episode.config, args.every)
+    video = record(episode, output, args.every, fps, gui, args.still)
+    if args.still is not None:
+        print(f"wrote {video.path}: {episode.title}, step {video.steps}")
+        return 0
+    speed = fps / real_time_fps(episode.config, args.every)
+    pace = "real time" if abs(speed - 1) < 1e-9 else f"{speed:g}x real time"
+    where = (f"wrote {video.path} ({video.frames} frames at {fps:g} fps: {pace})"
+             if video.path else "shown in sumo-gui")
     print(f"{where}: {episode.title}, case {episode.case}: {video.outcome} after "
           f"{video.steps} steps")
     return 0
@@ -164,51 +177,82 @@ def _run_dir(text: str) -> Path:
     return require_study(Path(text))
 
 
+#: ``watch --case``: the protocol's cases and what each shows.
+WATCH_CASES = {"a": "f1 hidden", "b": "every vehicle behind hidden",
+               "c": "every vehicle ahead hidden", "d": "every ego-lane vehicle hidden",
+               "e": "correct perception", "g": "a ghost car", "p": "positions displaced",
+               "x": "cells dropped", "mpc": "a-e switched at random",
+               "blind": "every vehicle but the ego hidden",
+               "s4": "scenario 4: the informed agent on e, told zeros"}
+
+
+class DefaultsShown(argparse.HelpFormatter):
+    """Help that shows each argument's default, where it has one worth showing."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if (action.default not in (None, False, argparse.SUPPRESS) and "default" not in text
+                and action.dest != "help"):
+            text += " (default: %(default)s)"
+        return text
+
+
+def _parser(sub: argparse._SubParsersAction, name: str, text: str) -> argparse.ArgumentParser:
+    return sub.add_parser(name, help=text, description=text, formatter_class=DefaultsShown)
+
+
 def add_to(sub: argparse._SubParsersAction) -> None:
-    """Register the subcommands on ``pudrive``'s parser."""
-    study = sub.add_parser("study", help="train, select, test and report the whole study")
+    """Register the subcommands on ``pudrive``'s parser, in the order of the workflow:
+    run the study (or its stages), look at it, compare many."""
+    study = _parser(sub, "study", "train, select, test and report the whole study")
     study.add_argument("config", nargs="?", default=str(DEFAULT_STUDY),
-                       help=f"study config (default {DEFAULT_STUDY})")
-    train = sub.add_parser("train", help="train one experiment")
+                       help="study config")
+    study.add_argument("--output", help="run folder (default: the config's output)")
+    train = _parser(sub, "train", "train one experiment (a stage of the study)")
     train.add_argument("config", help="experiment config, e.g. configs/exp1.yaml")
     train.add_argument("--output", help="run folder (default runs/NAME)")
-    sweep = sub.add_parser("sweep", help="run a grid of studies (local processes or Ray)")
+    test = _parser(sub, "test", "run the test protocol on a study's models")
+    test.add_argument("run_dir", help="a study run folder")
+    test.set_defaults(func=cmd_test)
+    report = _parser(sub, "report", "write figures and report.md of a study run")
+    report.add_argument("run_dir", help="a study run folder")
+    report.set_defaults(func=cmd_report)
+    watch = _parser(sub, "watch", "render one test episode as a video (MP4 or GIF), or "
+                    "show it in sumo-gui")
+    watch.add_argument("run_dir", help="a study run folder")
+    watch.add_argument("--experiment", help="an experiment or reference driver (idm_true, "
+                       "idm_mask); default: the informed (scenario 3) agent")
+    watch.add_argument("--case", default="mpc", choices=list(WATCH_CASES),
+                       help="the case: " + "; ".join(f"{k}: {v}"
+                                                     for k, v in WATCH_CASES.items()))
+    watch.add_argument("--episode", type=int, default=0,
+                       help="the test episode number (its seed: test.seed + N)")
+    watch.add_argument("--seed", type=int, help="an episode seed instead of --episode")
+    watch.add_argument("--every", type=int, default=4, help="a frame every N steps")
+    watch.add_argument("--fps", type=float, help="frames per second (default: real time, "
+                       "1 / (every x step length), 5 fps at --every 4)")
+    watch.add_argument("--format", choices=["mp4", "gif"], default="mp4",
+                       help="the video format when --output is not given")
+    watch.add_argument("--output", help="video path (default RUN_DIR/videos/...; .gif: GIF)")
+    watch.add_argument("--still", type=int, metavar="STEP",
+                       help="write only the frame of this step, as a PNG (--output X.png)")
+    watch.add_argument("--gui", action="store_true",
+                       help="drive in sumo-gui (needs a display) instead of a video")
+    watch.set_defaults(func=cmd_watch)
+    export = _parser(sub, "export", "copy a run's report, figures and tables (no models) "
+                     "to a folder to commit, e.g. results/study")
+    export.add_argument("run_dir", help="a study or sweep run folder")
+    export.add_argument("dest", help="a new or empty folder, or an earlier export")
+    export.set_defaults(func=cmd_export)
+    sweep = _parser(sub, "sweep", "run a grid of studies (local processes or Ray)")
     sweep.add_argument("config", help="sweep config, e.g. configs/sweep.yaml")
     sweep.add_argument("--executor", choices=["local", "ray"], help="override the config's")
     sweep.add_argument("--address", help="Ray cluster address, e.g. 10.0.0.5:6379")
     sweep.add_argument("--report-only", action="store_true",
                        help="run nothing; rewrite the report from the finished points")
     sweep.set_defaults(func=cmd_sweep)
-    watch = sub.add_parser("watch", help="render one test episode as a video (MP4 or GIF), "
-                           "or show it in sumo-gui")
-    watch.add_argument("run_dir")
-    watch.add_argument("--experiment", help="an experiment or reference driver (idm_true, "
-                       "idm_mask); default: the informed (scenario 3) agent")
-    watch.add_argument("--case", default="mpc",
-                       choices=["a", "b", "c", "d", "e", "mpc", "s4", "blind"])
-    watch.add_argument("--episode", type=int, default=0,
-                       help="the test episode number (its seed: test.seed + N)")
-    watch.add_argument("--seed", type=int, help="an episode seed instead of --episode")
-    watch.add_argument("--every", type=int, default=4, help="a frame every N steps")
-    watch.add_argument("--fps", type=float, default=20.0, help="frames per second")
-    watch.add_argument("--format", choices=["mp4", "gif"], default="mp4")
-    watch.add_argument("--output", help="video path (default RUN_DIR/videos/...; .gif: GIF)")
-    watch.add_argument("--gui", choices=["no", "yes"], default="no",
-                       help="yes: drive in sumo-gui (needs a display) instead of a video")
-    watch.set_defaults(func=cmd_watch)
     for parser in (study, train, sweep):
         parser.add_argument("--set", action="append", metavar="KEY=VALUE",
                             help="override one config key, e.g. ppo.learning_rate=3e-5")
     study.set_defaults(func=cmd_study)
     train.set_defaults(func=cmd_train)
-    test = sub.add_parser("test", help="run the test protocol on a study's models")
-    test.add_argument("run_dir")
-    test.set_defaults(func=cmd_test)
-    report = sub.add_parser("report", help="write figures and report.md of a study run")
-    report.add_argument("run_dir")
-    report.set_defaults(func=cmd_report)
-    export = sub.add_parser("export", help="copy a run's report, figures and tables (no "
-                            "models) to a folder to commit, e.g. results/study")
-    export.add_argument("run_dir")
-    export.add_argument("dest")
-    export.set_defaults(func=cmd_export)

@@ -21,7 +21,7 @@ from sumo_scenario.config import EnvConfig, StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError
 from sumo_scenario.scenario_files import BrakingProfile, load_scenario
 
-#: The paper's values (SPEC section 7), against which the report lists deviations.
+#: The paper's values (specification §7), against which the report lists deviations.
 PAPER = {
     "ppo.learning_rate": 1e-5,
     "ppo.gamma": 0.999,
@@ -113,7 +113,7 @@ class ExplorationConfig(StrictModel):
 
 
 class ValidationConfig(StrictModel):
-    """Validation during training and model selection (SPEC section 8)."""
+    """Validation during training and model selection (specification §8)."""
 
     #: Validate after every this many training episodes.
     every_episodes: int = Field(100, ge=1)
@@ -197,7 +197,7 @@ ReferenceDriver = Literal["idm_true", "idm_mask"]
 
 
 class TestConfig(StrictModel):
-    """The test protocol: paired episodes per case and model (SPEC section 8)."""
+    """The test protocol: paired episodes per case and model (specification §8)."""
 
     #: Paired test episodes per model and case.
     episodes: int = Field(60, ge=1, le=100_000)
@@ -327,7 +327,7 @@ def load_study(path: str | Path, sets: dict[str, Any] | None = None,
     return study, experiments
 
 
-#: The scenario as the SPEC decided it (section 1), where the paper leaves it open:
+#: The scenario as first decided (specification §1), where the paper leaves it open:
 #: the scripted leaders' braking profile (``leaders.*``, read from the route file with
 #: the env's overrides), against which a calibrated scenario is listed.
 SPEC_SCENARIO = {f"leaders.{k}": v for k, v in asdict(BrakingProfile()).items()}
@@ -349,13 +349,13 @@ def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
 
 def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
     """Every value that differs from the paper's (or, where the paper is silent, from
-    SB3's default or the SPEC's scenario), with the reason the config gives."""
+    SB3's default or the scenario's first decided defaults), with the reason the config gives."""
     flat = {**flatten(config.model_dump(mode="json"), keep=("env", "reasons")),
             **scenario_values(config)}
     references = [(key, value, value) for key, value in PAPER.items()]
     references += [(key, value, f"not stated (SB3 default {value})")
                    for key, value in SB3_DEFAULTS.items()]
-    references += [(key, value, f"not stated (SPEC {value})")
+    references += [(key, value, f"not stated (decided default {value})")
                    for key, value in SPEC_SCENARIO.items()]
     rows = []
     for key, reference, shown in references:

@@ -1,4 +1,4 @@
-"""The paper's findings (SPEC section 9) judged on one study's test table.
+"""The paper's findings (specification §9) judged on one study's test table.
 
 A hypothesis is *supported* when every one of its claims (:mod:`agent.claims`) holds on
 this run, *not supported* when one fails, and *not tested* when the table lacks a cell a

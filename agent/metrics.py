@@ -1,4 +1,4 @@
-"""Behavioural metrics of an episode, from its per-step trace (SPEC section 8)."""
+"""Behavioural metrics of an episode, from its per-step trace (specification §8)."""
 
 from __future__ import annotations
 

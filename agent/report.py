@@ -184,6 +184,7 @@ def write_report(root: Path) -> Path:
     parts = [
         "# Does knowledge about perceptual uncertainty help an agent? — study report",
         "",
+        *smoke_banner(experiments),
         "This run reproduces on SUMO the study of the paper (CARLA). "
         "All numbers below come from this run folder's tables.",
         "",
@@ -237,6 +238,21 @@ def write_report(root: Path) -> Path:
     path = root / "report.md"
     write_text(path, "\n".join(parts))
     return path
+
+
+#: A training budget below this many steps is a smoke run, not a result.
+SMOKE_STEPS = 100_000
+
+
+def smoke_banner(experiments) -> list[str]:
+    """A warning at the top of a report whose trainings are too short to mean anything."""
+    steps = min(e.total_steps for e in experiments)
+    if steps >= SMOKE_STEPS:
+        return []
+    return [f"> **Not a result.** A smoke run: {steps:,} training steps per experiment "
+            f"(the study's budget is 2,000,000). It checks the pipeline; nothing in it, "
+            "the reference drivers' numbers included (a smoke run may cut the episodes "
+            "short), is a result.", ""]
 
 
 def _collision_section(episodes: pd.DataFrame) -> list[str]:

@@ -1,4 +1,4 @@
-"""Model selection (SPEC section 8): of the checkpoints taken during the training episodes
+"""Model selection (specification §8): of the checkpoints taken during the training episodes
 with the highest returns (and, optionally, the best periodically validated ones), the one
 with the highest mean validation return."""
 

@@ -40,7 +40,22 @@ class Episode:
     @property
     def title(self) -> str:
         which = f"test episode {self.number}" if self.number is not None else "episode"
-        return f"{self.name}   {which} (seed {self.seed})"
+        case = CASE_TITLES.get(self.case, f"case {self.case}")
+        return f"{self.name}   {case}   {which} (seed {self.seed})"
+
+
+#: How a video's title names the case in force (the rest: "case X").
+CASE_TITLES = {"mpc": "MPC (cases a-e switched at random, schedule in the strip chart)",
+               "s4": "scenario 4 (correct perception, told zeros)",
+               "blind": "blind control (every vehicle but the ego hidden)"}
+
+
+def real_time_fps(config: dict[str, Any], every: int) -> float:
+    """The frame rate at which a video with a frame every ``every`` steps plays in real
+    time: 1 / (every × step length)."""
+    from sumo_scenario.config import EnvConfig
+
+    return 1.0 / (every * EnvConfig.model_validate(config).sumo.step_length)
 
 
 @dataclass(frozen=True)
@@ -89,10 +104,13 @@ def choose(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
                    evaluation)
 
 
-def record(episode: Episode, output: Path, every: int = 4, fps: float = 20.0,
-           gui: bool = False) -> Video:
+def record(episode: Episode, output: Path, every: int = 4, fps: float | None = None,
+           gui: bool = False, still: int | None = None) -> Video:
     """Drive ``episode``; write a frame every ``every`` steps (and at step 0) as MP4 (or
-    GIF when ``output`` ends in .gif) at ``fps``, or show it in sumo-gui."""
+    GIF when ``output`` ends in .gif) at ``fps`` (None: real time), or show it in
+    sumo-gui; with ``still``, write only the frame of that step as a PNG (the episode
+    stops there)."""
+    fps = fps or real_time_fps(episode.config, every)
     import gymnasium as gym
 
     import sumo_scenario
@@ -110,28 +128,44 @@ def record(episode: Episode, output: Path, every: int = 4, fps: float = 20.0,
         if gui:
             result = run_episode(env, policy, episode.seed)
             return Video(None, 0, result.metrics["steps"], result.metrics["outcome"])
-        frames, info = _frames(env, policy, episode, every)
+        frames, info = _frames(env, policy, episode, every, still)
     finally:
         env.close()
+    if still is not None:
+        write_still(frames[-1], output)
+        return Video(output, 1, info["step"], info["outcome"] or "running")
     write_video(frames, output, fps)
     return Video(output, len(frames), info["step"], info["outcome"])
 
 
-def _frames(env, policy, episode: Episode, every: int) -> tuple[list[np.ndarray], dict]:
+def _frames(env, policy, episode: Episode, every: int, still: int | None = None,
+            ) -> tuple[list[np.ndarray], dict]:
+    """The kept frames and the last info; with ``still``, stop at that step."""
     unwrapped = env.unwrapped
     obs, info = env.reset(seed=episode.seed)
     if hasattr(policy, "reset"):
         policy.reset(episode.seed)
     frames = [unwrapped.frame(episode.title)]
     bar = tqdm(desc=f"render {episode.name} {episode.case}", unit="step", dynamic_ncols=True)
-    while True:
+    while still is None or info["step"] < still:
         obs, _, terminated, truncated, info = env.step(policy(obs, info))
         bar.update(1)
-        if info["step"] % every == 0:
+        if info["step"] % every == 0 or info["step"] == still:
             frames.append(unwrapped.frame(episode.title))
         if terminated or truncated:
-            bar.close()
-            return frames, info
+            break
+    bar.close()
+    if still is not None and info["step"] != still:
+        raise UserError(f"the episode ended at step {info['step']}, before step {still}",
+                        key="--still")
+    return frames, info
+
+
+def write_still(frame: np.ndarray, path: Path) -> None:
+    """One frame as a PNG, written atomically."""
+    from PIL import Image
+
+    atomic_write(path, lambda tmp: Image.fromarray(frame).save(tmp, format="PNG"))
 
 
 def write_video(frames: list[np.ndarray], path: Path, fps: float) -> None:

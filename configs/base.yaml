@@ -1,6 +1,6 @@
 # What the experiments share: the budget, the PPO settings, exploration, validation and
 # selection. Each configs/expN.yaml names this file as its base and says only what differs.
-# Keys: agent/config.py (ExperimentConfig). Paper values: SPEC section 7.
+# Keys: agent/config.py (ExperimentConfig). Paper values: specification §7.
 seed: 1            # every experiment's; `--set seed=N` (and configs/study-seeds.yaml) varies it
 total_steps: 2000000
 # Training envs: 1 runs SUMO in the trainer's process (fastest); more run each SUMO in a
@@ -42,7 +42,7 @@ validation:
 checkpoint_every: 50000
 reasons:
   ppo.learning_rate: >-
-    The paper's 1e-5 did not learn within 3e5 steps in SB3 (SPEC section 7 measurements);
+    The paper's 1e-5 did not learn within 3e5 steps in SB3 (specification §7 measurements);
     3e-4 did, with the mask scaled to [0, 1].
   observation_scale: >-
     With the raw 0-255 mask the networks saturate; scaling inside the policy keeps the
@@ -81,6 +81,6 @@ reasons:
     (episodes 900 and 1,800, validated at 100 % and 65 %), not the final policies.
   leaders.cruise_speed: >-
     The paper's code drove the vehicles ahead at 25 % of Town 2's 30 km/h (about
-    2.1 m/s); at the SPEC's 4 m/s the agents crawled 44-84 m behind, beyond the mask's
+    2.1 m/s); at the first decided 4 m/s the agents crawled 44-84 m behind, beyond the mask's
     40 m, so perception could not matter. At 2.1 m/s every calibration point kept the
     front vehicle in the mask's reach in 100 % of the late steps.

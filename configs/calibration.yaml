@@ -1,6 +1,6 @@
 # Calibration, stage 1 (narrowing, 5e5 steps, one seed): does experiment 1's agent drive
 # with the leaders, inside the mask's reach? Swept: the leaders' cruise speed (the
-# paper's code drove them at about 2.1 m/s, the SPEC's default is 4 m/s) and the action
+# paper's code drove them at about 2.1 m/s, the first decided default was 4 m/s) and the action
 # (one signed value, the paper's text; two pedals, the paper's code). Every point uses
 # the smooth std schedule and the periodically validated checkpoints as candidates.
 # The criterion (issue 9) never looks at H2-H6: success on e, the true front vehicle in

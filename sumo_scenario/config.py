@@ -1,7 +1,7 @@
 """Typed, validated configuration of the environment.
 
 Configuration is data: YAML or a dict is validated once, here, into frozen models; the
-rest of the code trusts them. Every number of SPEC sections 1–6 is a default below.
+rest of the code trusts them. Every number of specification §1–6 is a default below.
 """
 
 from __future__ import annotations
@@ -85,7 +85,7 @@ class BevConfig(StrictModel):
 
 
 class DynamicsConfig(StrictModel):
-    """The ego's longitudinal model and action inertia (SPEC section 1–2)."""
+    """The ego's longitudinal model and action inertia (specification §1–2)."""
 
     a_max: float = Field(3.5, gt=0)  # [m/s²]
     b_max: float = Field(8.0, gt=0)  # [m/s²]
@@ -95,7 +95,7 @@ class DynamicsConfig(StrictModel):
 
 
 class RewardConfig(StrictModel):
-    """Reward constants (SPEC section 6)."""
+    """Reward constants (specification §6)."""
 
     beta: float = 3.0
     beta_tilde: float = 2.0

@@ -1,4 +1,4 @@
-"""The ego's action inertia and longitudinal model (SPEC sections 1–2)."""
+"""The ego's action inertia and longitudinal model (specification §1–2)."""
 
 from __future__ import annotations
 

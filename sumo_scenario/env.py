@@ -3,7 +3,7 @@
 Each step: the action passes the inertia model and sets the ego's speed; the scenario
 controller commands the scripted leaders; SUMO advances one step; the env reads every
 vehicle, hides those the current perturbation case removes, rasterises the mask, and
-computes the reward and the outcome (SPEC sections 1–6).
+computes the reward and the outcome (specification §1–6).
 """
 
 from __future__ import annotations

@@ -16,10 +16,13 @@ backend:
 from __future__ import annotations
 
 import functools
+import itertools
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from sumo_scenario.bev import ROAD, ROAD_LINE, SIDEWALK, UNLABELED, VEHICLE
 
 FRAME_SIZE = (1024, 576)  # [px] width, height: H.264-friendly (multiples of 16)
 DPI = 80
@@ -115,7 +118,7 @@ class FrameRenderer:
         for col, (mask, label) in enumerate(((s.true_mask, "true"),
                                              (s.perceived, f"perceived: {s.case}"))):
             ax = fig.add_subplot(grid[:, 1 + col])
-            ax.imshow(mask, cmap="gray", vmin=0, vmax=255, aspect="auto",
+            ax.imshow(mask, cmap=_mask_colours(), norm=_mask_norm(), aspect="auto",
                       interpolation="nearest")
             ax.set_title(label, fontsize=9, color=CASE_COLOURS.get(s.case, "black")
                          if col else "black")
@@ -183,15 +186,17 @@ class FrameRenderer:
         for start, end, case in _runs(t, s.cases):
             ax.axvspan(start, end, color=CASE_COLOURS.get(case, "#dddddd"), alpha=0.18, lw=0)
         ax.plot(t, s.gap, color="black", lw=1.2, label="gap [m]")
-        ax.plot(t, 5.0 * s.speed, color="#1f77b4", lw=1.2, label="speed × 5 [m/s]")
+        ax.plot(t, 3.6 * s.speed, color="#1f77b4", lw=1.2, label="speed [km/h]")
         ax.set_xlim(0, horizon)
-        ax.set_ylim(0, 45)
+        ax.set_ylim(0, 52)
         ax.set_xlabel("time [s]", fontsize=8)
+        ax.set_ylabel("gap [m], speed [km/h]", fontsize=8)
         ax.tick_params(labelsize=7)
         pedals = ax.twinx()
         pedals.plot(t, s.throttle, color="#2ca02c", lw=0.9, label="throttle")
         pedals.plot(t, -s.brake, color="#d62728", lw=0.9, label="− brake")
         pedals.set_ylim(-1.05, 1.05)
+        pedals.set_ylabel("throttle (+), brake (−)", fontsize=8)
         pedals.tick_params(labelsize=7)
         lines = ax.get_lines() + pedals.get_lines()
         ax.legend(lines, [ln.get_label() for ln in lines], fontsize=7, ncol=4,
@@ -202,6 +207,28 @@ class FrameRenderer:
         xy = ax.transData.transform(view)
         self.pixels = {vid: (float(x), float(height - y))
                        for vid, (x, y) in zip(s.ids, xy, strict=True)}
+
+
+#: The mask's classes (grey values, the paper's) drawn in colours of their own:
+#: unlabeled, vehicle, road, sidewalk, road line.
+MASK_CLASSES = ((UNLABELED, "#000000"), (VEHICLE, "#d62728"), (ROAD, "#555555"),
+                (SIDEWALK, "#c8b48a"), (ROAD_LINE, "#ffffff"))
+
+
+@functools.lru_cache(maxsize=1)
+def _mask_colours():
+    from matplotlib.colors import ListedColormap
+
+    return ListedColormap([colour for _, colour in MASK_CLASSES])
+
+
+@functools.lru_cache(maxsize=1)
+def _mask_norm():
+    from matplotlib.colors import BoundaryNorm
+
+    values = [value for value, _ in MASK_CLASSES]
+    edges = [-0.5, *((a + b) / 2 for a, b in itertools.pairwise(values)), 255.5]
+    return BoundaryNorm(edges, len(values))
 
 
 def _runs(time: np.ndarray, cases: list[str]) -> list[tuple[float, float, str]]:

@@ -1,4 +1,4 @@
-"""Reward and termination (SPEC section 6)."""
+"""Reward and termination (specification §6)."""
 
 from __future__ import annotations
 

@@ -132,7 +132,7 @@ def test_experiment_config_validates_env_and_lists_deviations():
     assert rows["ppo.n_epochs"]["paper"] == "not stated (SB3 default 10)"
     assert rows["ppo.n_epochs"]["reason"] == "(no reason given in the config)"
     assert "env.action" not in rows
-    # the shipped route file's leaders cruise at 2.1 m/s, the SPEC decided 4 m/s
+    # the shipped route file's leaders cruise at 2.1 m/s, first decided 4 m/s
     assert rows["leaders.cruise_speed"]["used"] == 2.1
     assert not any(k.startswith("leaders.") and k != "leaders.cruise_speed" for k in rows)
     assert "evaluation" not in rows
@@ -174,12 +174,12 @@ def test_scenario_deviations_come_from_the_effective_env_and_are_listed_once():
     rows = {r["key"]: r for r in deviations(exps[0])}
     assert rows["env.action"]["used"] == "pedals" and rows["env.action"]["paper"] == "signed"
     assert rows["leaders.cruise_speed"]["used"] == 2.1
-    assert rows["leaders.cruise_speed"]["paper"] == "not stated (SPEC 4.0)"
+    assert rows["leaders.cruise_speed"]["paper"] == "not stated (decided default 4.0)"
     assert rows["leaders.cruise_speed"]["reason"] == "the paper's code"
-    assert "leaders.decel" not in rows  # the route file's 3 m/s², the SPEC's
+    assert "leaders.decel" not in rows  # the route file's 3 m/s², the decided default's
     table = _deviation_table(exps)
     assert table.count("`leaders.cruise_speed`") == 1
-    assert "| all | `leaders.cruise_speed` | not stated (SPEC 4.0) | 2.1 |" in table
+    assert "| all | `leaders.cruise_speed` | not stated (decided default 4.0) | 2.1 |" in table
 
 
 def test_collision_table_counts_partners_per_experiment_and_case():

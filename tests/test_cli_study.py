@@ -27,6 +27,7 @@ def test_smoke_study_end_to_end(tmp_path):
     assert done.returncode == 0, done.stderr[-3000:]
     assert "report:" in done.stdout
     report = (out / "report.md").read_text()
+    assert report.splitlines()[2].startswith("> **Not a result.** A smoke run: 2,048 training")
     for figure in ("reward_progression", "boxplots", "front_distance", "mpc_episode",
                    "outcomes"):
         assert (out / "figures" / f"{figure}.png").stat().st_size > 1000

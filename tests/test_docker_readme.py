@@ -47,7 +47,9 @@ def test_image_entry_is_the_readme_main_job():
 def test_readme_docker_section_builds_this_dockerfile():
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     assert "docker build -f docker/Dockerfile" in text
-    assert "../shared/tools/podman-build" in text
+    page = (ROOT / "docs" / "docker.md").read_text(encoding="utf-8")
+    assert "docker build -f docker/Dockerfile" in page
+    assert "podman build -f docker/Dockerfile" in page
 
 
 def readme_test_command() -> list[str]:

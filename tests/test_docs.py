@@ -44,3 +44,33 @@ def test_the_site_builds_strictly(tmp_path):
     assert done.returncode == 0, done.stderr[-3000:]
     assert (tmp_path / "site" / "configuration" / "index.html").is_file()
     assert (tmp_path / "site" / "img" / "mask.png").is_file()
+
+
+def test_cli_page_is_generated_from_the_parser():
+    from agent.cli_reference import cli_reference
+
+    page = (DOCS / "cli.md").read_text(encoding="utf-8")
+    assert page == cli_reference(), (
+        "docs/cli.md is out of date: python -m agent.cli_reference > docs/cli.md")
+    for command in ("study", "train", "test", "report", "watch", "export", "sweep",
+                    "scenario check"):
+        assert f"## pudrive {command}\n" in page
+
+
+def test_readme_and_docs_link_nowhere_outside_the_repository():
+    """Every relative link or image of README and docs resolves to a file of the
+    repository, and no text points into the folders around a clone."""
+    import re
+
+    root = DOCS.parent
+    pages = [root / "README.md", *sorted(DOCS.glob("*.md"))]
+    link = re.compile(r"\]\(([^)\s]+)\)")
+    for page in pages:
+        text = page.read_text(encoding="utf-8")
+        assert "../shared" not in text and "/work/" not in text, page.name
+        for target in link.findall(text):
+            if re.match(r"[a-z]+:", target) or target.startswith("#"):
+                continue  # a web address or an anchor
+            path = (page.parent / target.split("#")[0]).resolve()
+            assert path.is_relative_to(root), f"{page.name}: {target} leaves the repository"
+            assert path.exists(), f"{page.name}: {target} does not exist"

@@ -1,4 +1,4 @@
-"""Each case removes exactly the vehicles the SPEC names, with background traffic too."""
+"""Each case removes exactly the vehicles the specification names, with background traffic too."""
 
 from __future__ import annotations
 
