@@ -107,3 +107,22 @@ def test_record_video_wrapper_writes_a_decodable_video(tmp_path):
     (video,) = (tmp_path / "videos").glob("*.mp4")
     size, frames = decoded(video)
     assert size == FRAME_SIZE and frames == steps + 1
+
+
+def test_watch_plays_in_real_time_and_writes_a_still(run_folder):
+    from PIL import Image
+
+    gif = run_folder / "real.gif"
+    done = pudrive("watch", str(run_folder), "--experiment", "idm_true", "--case", "mpc",
+                   "--every", "20", "--output", str(gif))
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "at 1 fps: real time" in done.stdout  # 1 / (20 x 0.05 s)
+    with Image.open(gif) as image:
+        assert image.info["duration"] == 1000
+    still = run_folder / "frame.png"
+    done = pudrive("watch", str(run_folder), "--experiment", "idm_true", "--case", "mpc",
+                   "--still", "37", "--output", str(still))
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "step 37" in done.stdout and "MPC" in done.stdout
+    with Image.open(still) as image:
+        assert image.size == FRAME_SIZE
