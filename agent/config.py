@@ -218,6 +218,26 @@ class TestConfig(StrictModel):
     reference_drivers: tuple[ReferenceDriver, ...] = get_args(ReferenceDriver)
 
 
+class RedundancyConfig(StrictModel):
+    """The redundancy diagnostic (``agent.redundancy``): how well the uninformed
+    observation predicts the case, on MPC episodes of the study's scenario."""
+
+    #: MPC episodes per driver (``idm_true`` and each agent); 0 skips the diagnostic.
+    episodes: int = Field(40, ge=0, le=10_000)
+    #: Episode seed of the first (then +1 per episode): apart from the test's.
+    seed: int = Field(300_000, ge=0)
+    #: Share of the episodes the classifier trains on; the rest are held out.
+    train_share: float = Field(0.7, gt=0, lt=1)
+    #: Keep every this many steps of an episode.
+    every: int = Field(1, ge=1, le=1000)
+
+    @model_validator(mode="after")
+    def _two_episodes(self) -> RedundancyConfig:
+        if self.episodes == 1:
+            raise ValueError("episodes must be 0 (skip) or at least 2 (train and hold out)")
+        return self
+
+
 class StudyConfig(StrictModel):
     """The whole study: experiments, test protocol, output folder."""
 
@@ -234,6 +254,7 @@ class StudyConfig(StrictModel):
     #: Test worker processes (0: one per usable CPU core).
     test_workers: int = Field(0, ge=0)
     test: TestConfig = TestConfig()
+    redundancy: RedundancyConfig = RedundancyConfig()
     #: Keys applied to every experiment (e.g. ``total_steps`` for a short study).
     overrides: dict[str, Any] = Field(default_factory=dict)
 

@@ -16,7 +16,8 @@ from sumo_scenario.errors import UserError
 #: Files of a study run folder worth keeping, relative to it.
 STUDY_FILES = ("report.md", "config.yaml", "command.txt", "versions.json", "timings.json",
                "test/episodes.parquet", "test/episodes.csv", "test/both_ways.parquet",
-               "test/both_ways.csv")
+               "test/both_ways.csv", "redundancy/redundancy.parquet",
+               "redundancy/redundancy.csv")
 #: Files of each experiment's folder.
 EXPERIMENT_FILES = ("config.yaml", "selection.json", "validation.csv", "validation.parquet",
                     "train_episodes.csv", "train_episodes.parquet")

@@ -191,6 +191,7 @@ def write_report(root: Path) -> Path:
         "## The value of perception: the blind control",
         "",
         *perception_section(episodes, names),
+        *_redundancy_section(root),
         *as_trained.report_section(root, experiments, episodes),
         "## What was run",
         "",
@@ -253,6 +254,16 @@ def smoke_banner(experiments) -> list[str]:
             f"(the study's budget is 2,000,000). It checks the pipeline; nothing in it, "
             "the reference drivers' numbers included (a smoke run may cut the episodes "
             "short), is a result.", ""]
+
+
+def _redundancy_section(root: Path) -> list[str]:
+    """How much the mask already gives away of the information (when it was measured)."""
+    from agent.redundancy import summary_lines
+
+    stem = root / "redundancy" / "redundancy"
+    if not with_suffix(stem, ".parquet").is_file():
+        return []
+    return ["## How redundant is the information?", "", *summary_lines(read_table(stem))]
 
 
 def _collision_section(episodes: pd.DataFrame) -> list[str]:

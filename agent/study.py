@@ -17,6 +17,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from agent import redundancy
 from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.envs import START_METHOD
 from agent.lifetime import WorkerInit
@@ -105,6 +106,11 @@ def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: P
     episodes = run_test(plan(study.test, experiments, models), root / "test",
                         study.test_workers or usable_cores())
     timings["test_s"] = round(time.perf_counter() - started, 1)
+    if study.redundancy.episodes:
+        started = time.perf_counter()
+        redundancy.run(study.redundancy, experiments, models, root / "redundancy",
+                       study.test_workers or usable_cores())
+        timings["redundancy_s"] = round(time.perf_counter() - started, 1)
     report = write_report(root)
     write_json(root / "timings.json", timings)
     print(summary(root, episodes, report))

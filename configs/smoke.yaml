@@ -9,6 +9,7 @@ test:
   scenario4: true
   seed: 200000
   traces: 1
+redundancy: {episodes: 4}
 overrides:
   total_steps: 2048
   ppo: {n_steps: 512, batch_size: 64, n_epochs: 2}

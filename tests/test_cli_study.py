@@ -73,6 +73,11 @@ def test_smoke_study_end_to_end(tmp_path):
     speeds = both.pivot_table(index=["experiment", "case", "episode"], columns="evaluation",
                               values="mean_speed")
     assert (speeds["deterministic"] != speeds["sampled"]).any()
+    redundancy = pd.read_parquet(out / "redundancy" / "redundancy.parquet")
+    assert set(redundancy["driver"]) == {"idm_true", "exp1", "exp2", "exp3"}
+    assert set(redundancy["target"]) == {"case", "f1_hidden"}
+    assert report.index("## How redundant is the information?") < report.index(
+        "## What was run")
     section = report[report.index("## Tested as trained"):report.index("## What was run")]
     assert "| success det. | success sampled |" in section
     for name in ("exp1", "exp2", "exp3"):

@@ -1,0 +1,211 @@
+"""How much of the uncertainty information does the mask already give away?
+
+The informed agent is told the perturbation case in force. If the uninformed
+observation already shows it (in the paper's scene an empty ego lane can only mean that
+the leaders are hidden), telling the agent can add almost nothing, whatever it learns.
+This diagnostic measures that bound: on MPC episodes of the study's own scenario it
+trains a classifier (scikit-learn's gradient boosting) to predict, from the uninformed
+observation alone, the case in force and whether ``f1`` is hidden (cases a, c, d),
+holds out whole episodes, and reports the held-out accuracy against the base rate
+(always guessing the most common answer), per true case. It does so under the state
+distribution of ``idm_true`` and of each trained agent (each drives its own MPC
+episodes; the observations recorded are the uninformed ones, whatever the agent saw).
+
+Accuracy near the base rate: the mask says little about the case, so the information
+can be worth something. Accuracy near 100 %: the information is redundant, and an
+informed agent cannot gain much from being told.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+#: The cases in which f1, the nearest vehicle ahead, is missing from the mask.
+F1_HIDDEN = ("a", "c", "d")
+TARGETS = ("case", "f1_hidden")
+
+
+@dataclass(frozen=True)
+class Samples:
+    """Per step of the recorded episodes: the uninformed observation, the true case and
+    the episode it belongs to."""
+
+    features: np.ndarray  # (steps, observation size without the information)
+    cases: np.ndarray  # (steps,) case letters
+    episodes: np.ndarray  # (steps,) episode seeds
+
+
+def uninformed(obs: np.ndarray, cells: int, informed: int) -> np.ndarray:
+    """The observation without the uncertainty entries (which follow the mask's cells
+    and the 6 non-visual values)."""
+    if informed == 0:
+        return obs
+    start = cells + 6
+    return np.concatenate([obs[:start], obs[start + informed:]])
+
+
+def record(env, policy, seeds: list[int], every: int = 1) -> Samples:
+    """Drive ``policy`` on ``env`` (an MPC env) for the episodes ``seeds``; keep every
+    ``every``-th step's uninformed observation and true case."""
+    cfg = env.unwrapped.config
+    cells, informed = cfg.bev.rows * cfg.bev.cols, (
+        len(cfg.informed_cases) if cfg.uncertainty_info else 0)
+    features, cases, episodes = [], [], []
+    for seed in seeds:
+        obs, info = env.reset(seed=seed)
+        if hasattr(policy, "reset"):
+            policy.reset(seed)
+        while True:
+            if info["step"] % every == 0:
+                features.append(uninformed(obs, cells, informed))
+                cases.append(info["case"])
+                episodes.append(seed)
+            obs, _, terminated, truncated, info = env.step(policy(obs, info))
+            if terminated or truncated:
+                break
+    return Samples(np.asarray(features, np.float32), np.asarray(cases),
+                   np.asarray(episodes))
+
+
+def split(samples: Samples, train_share: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Boolean masks of the training and held-out steps: whole episodes, drawn with
+    ``seed`` (at least one episode on each side)."""
+    episodes = np.unique(samples.episodes)
+    if len(episodes) < 2:
+        raise ValueError("the diagnostic needs at least two episodes")
+    rng = np.random.default_rng(seed)
+    count = min(max(1, round(train_share * len(episodes))), len(episodes) - 1)
+    train = set(rng.permutation(episodes)[:count].tolist())
+    is_train = np.isin(samples.episodes, list(train))
+    return is_train, ~is_train
+
+
+def classify(samples: Samples, train_share: float = 0.7, seed: int = 0
+             ) -> list[dict[str, Any]]:
+    """Held-out accuracy against the base rate, for each target, overall and per true
+    case: rows of ``target``, ``case`` (``all`` or a letter), ``steps``, ``accuracy``,
+    ``base_rate``."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+
+    is_train, is_test = split(samples, train_share, seed)
+    rows = []
+    for target in TARGETS:
+        labels = (samples.cases if target == "case"
+                  else np.isin(samples.cases, F1_HIDDEN))
+        model = HistGradientBoostingClassifier(random_state=seed, max_iter=100)
+        if len(np.unique(labels[is_train])) < 2:  # one class only: the guess is the model
+            predicted = np.full(is_test.sum(), labels[is_train][0])
+        else:
+            model.fit(samples.features[is_train], labels[is_train])
+            predicted = model.predict(samples.features[is_test])
+        truth = labels[is_test]
+        values, counts = np.unique(labels[is_train], return_counts=True)
+        guess = values[np.argmax(counts)]
+        held_cases = samples.cases[is_test]
+        for case in ("all", *sorted(np.unique(held_cases))):
+            pick = np.ones(len(truth), bool) if case == "all" else held_cases == case
+            rows.append({"target": target, "case": case, "steps": int(pick.sum()),
+                         "accuracy": float((predicted[pick] == truth[pick]).mean()),
+                         "base_rate": float((truth[pick] == guess).mean())})
+    return rows
+
+
+def summary_lines(table: pd.DataFrame) -> list[str]:
+    """Markdown: the report's redundancy section."""
+    lines = ["How much the uninformed observation already tells about the perturbation: a "
+             "classifier trained on held-out-split MPC episodes predicts the case in force "
+             f"and whether f1 is hidden (cases {', '.join(F1_HIDDEN)}) from the mask and "
+             "the non-visual values alone. Accuracy near 100 % means the information an "
+             "informed agent is given is redundant with what it sees, so being told can "
+             "add little; accuracy near the base rate (guessing the most common answer) "
+             "means it is not.", "",
+             "| driving | target | held-out steps | accuracy | base rate | accuracy per true "
+             "case |", "|---|---|---|---|---|---|"]
+    for (driver, target), rows in table.groupby(["driver", "target"], sort=False):
+        every = rows[rows["case"] == "all"].iloc[0]
+        per_case = ", ".join(f"{r['case']} {r['accuracy']:.0%}"
+                             for _, r in rows[rows["case"] != "all"].iterrows())
+        what = "the case (a–e)" if target == "case" else "f1 hidden"
+        lines.append(f"| {driver} | {what} | {int(every['steps']):,} | "
+                     f"**{every['accuracy']:.1%}** | {every['base_rate']:.1%} | "
+                     f"{per_case} |")
+    return [*lines, ""]
+
+
+def job_result(job, every: int, train_share: float, seed: int) -> list[dict[str, Any]]:
+    """One driver's diagnostic in this process: record its MPC episodes, classify."""
+    import gymnasium as gym
+
+    import sumo_scenario
+    from agent.policy import configure_torch
+    from agent.testing import load_policy
+
+    configure_torch()
+    env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)
+    try:
+        policy = load_policy(job.model, env.unwrapped.config.action, job.evaluation)
+        samples = record(env, policy, list(job.seeds), every)
+    finally:
+        env.close()
+    return [{"driver": job.experiment, **row} for row in classify(samples, train_share, seed)]
+
+
+def plan(config, experiments, models: dict[str, Any]) -> list:
+    """The diagnostic's jobs: ``idm_true`` and each experiment's model on MPC episodes
+    (``TestJob``s: their key is what produced them)."""
+    from agent.testing import DRIVER, TestJob, driver_env_config, test_env_config
+
+    seeds = tuple(config.seed + i for i in range(config.episodes))
+    jobs = [TestJob("idm_true", f"{DRIVER}idm_true", "mpc",
+                    driver_env_config(experiments, "mpc"), seeds, 0, 0)]
+    jobs += [TestJob(e.name, str(models[e.name]), "mpc", test_env_config(e, "mpc"), seeds,
+                     0, 0, e.evaluation) for e in experiments]
+    return jobs
+
+
+def run(config, experiments, models: dict[str, Any], folder, workers: int) -> pd.DataFrame:
+    """Run the jobs not yet saved under ``folder`` by what now produces them; write and
+    return the whole table (``folder/redundancy``)."""
+    import concurrent.futures as cf
+    import hashlib
+    import json
+    import multiprocessing as mp
+    from pathlib import Path
+
+    from agent.envs import START_METHOD
+    from agent.lifetime import WorkerInit
+    from agent.tables import read_table, write_table, write_text
+    from agent.testing import DRIVER, file_digest, job_key
+
+    folder = Path(folder)
+    jobs = plan(config, experiments, models)
+    digests = {j.model: file_digest(Path(j.model)) for j in jobs
+               if not j.model.startswith(DRIVER)}
+    settings = json.dumps([config.every, config.train_share, config.seed])
+    keys = {j.experiment: hashlib.sha256((job_key(j, digests) + settings).encode()).hexdigest()
+            for j in jobs}
+    parts = folder / "parts"
+
+    def saved(job) -> bool:
+        marker = parts / f"{job.experiment}.key"
+        return (marker.is_file() and (parts / f"{job.experiment}.parquet").is_file()
+                and marker.read_text(encoding="utf-8").strip() == keys[job.experiment])
+
+    todo = [j for j in jobs if not saved(j)]
+    if todo:
+        context = mp.get_context(START_METHOD)
+        with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context,
+                                    initializer=WorkerInit()) as pool:
+            futures = {pool.submit(job_result, j, config.every, config.train_share,
+                                   config.seed): j for j in todo}
+            for future in cf.as_completed(futures):
+                job = futures[future]
+                write_table(future.result(), parts / job.experiment)
+                write_text(parts / f"{job.experiment}.key", keys[job.experiment] + "\n")
+    table = pd.concat([read_table(parts / j.experiment) for j in jobs], ignore_index=True)
+    write_table(table, folder / "redundancy")
+    return table
