@@ -210,6 +210,9 @@ class TestConfig(StrictModel):
     seed: int = Field(200_000, ge=0)
     #: Per-step traces kept for this many episodes per model and case (for the figures).
     traces: int = Field(3, ge=0)
+    #: Also test each informed agent on MPC told "correct" at every step and told a
+    #: random case per interval (``env.uncertainty.told``; ``test/information_controls``).
+    information_controls: StrictBool = True
     #: Cases on which every agent is also tested acting the other way than its
     #: ``evaluation`` (deterministic and sampled side by side: ``test/both_ways``).
     both_ways: tuple[Literal["a", "b", "c", "d", "e", "mpc", "blind"], ...] = (

@@ -17,6 +17,7 @@ from sumo_scenario.errors import UserError
 STUDY_FILES = ("report.md", "config.yaml", "command.txt", "versions.json", "timings.json",
                "test/episodes.parquet", "test/episodes.csv", "test/both_ways.parquet",
                "test/both_ways.csv", "redundancy/redundancy.parquet",
+               "test/information_controls.parquet", "test/information_controls.csv",
                "redundancy/redundancy.csv")
 #: Files of each experiment's folder.
 EXPERIMENT_FILES = ("config.yaml", "selection.json", "validation.csv", "validation.parquet",

@@ -188,10 +188,11 @@ def write_report(root: Path) -> Path:
         "This run reproduces on SUMO the study of the paper (CARLA). "
         "All numbers below come from this run folder's tables.",
         "",
+        *_information_section(root, episodes, experiments),
+        *_redundancy_section(root),
         "## The value of perception: the blind control",
         "",
         *perception_section(episodes, names),
-        *_redundancy_section(root),
         *as_trained.report_section(root, experiments, episodes),
         "## What was run",
         "",
@@ -254,6 +255,17 @@ def smoke_banner(experiments) -> list[str]:
             f"(the study's budget is 2,000,000). It checks the pipeline; nothing in it, "
             "the reference drivers' numbers included (a smoke run may cut the episodes "
             "short), is a result.", ""]
+
+
+def _information_section(root: Path, episodes: pd.DataFrame, experiments) -> list[str]:
+    """E3 − E2 on MPC, and the information controls (when tested)."""
+    from agent import information
+    from sumo_scenario.config import EnvConfig
+
+    stem = root / "test" / "information_controls"
+    controls = read_table(stem) if with_suffix(stem, ".parquet").is_file() else None
+    step = EnvConfig.model_validate(experiments[0].env_config_dict()).sumo.step_length
+    return information.section(episodes, controls, experiments, step)
 
 
 def _redundancy_section(root: Path) -> list[str]:

@@ -9,6 +9,7 @@ an interrupted test resumes where it stopped.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import dataclasses
 import hashlib
 import json
 import logging
@@ -20,7 +21,7 @@ from typing import Any
 import pandas as pd
 from tqdm import tqdm
 
-from agent.config import ExperimentConfig, TestConfig
+from agent.config import ExperimentConfig, TestConfig, deep_merge
 from agent.envs import START_METHOD
 from agent.evaluation import EVALUATIONS
 from agent.lifetime import WorkerInit
@@ -32,6 +33,8 @@ log = logging.getLogger("pudrive")
 CHUNK = 10  # episodes per job
 SCENARIO4 = "s4"  # correct perception, zeros as information (scenario 4)
 DRIVER = "driver:"  # a job's model that is a reference driver, not a file
+#: The information controls an informed agent is tested with on MPC (besides the truth).
+CONTROLS = ("zeros", "random")
 
 
 @dataclass(frozen=True)
@@ -44,12 +47,17 @@ class TestJob:
     first_episode: int
     traces: int  # keep traces for episodes numbered below this
     evaluation: str = "deterministic"  # how a model acts (ExperimentConfig.evaluation)
-    #: False: the model acting the other way than its protocol's (the both-ways table)
+    #: False: the model acting the other way than its protocol's (the both-ways table),
+    #: or told something else than the truth (the information controls)
     protocol: bool = True
+    #: What an informed agent is told (``uncertainty.told``): the controls' column
+    told: str = "truth"
 
     @property
     def stem(self) -> str:
         name = f"{self.experiment}__{self.case}__{self.first_episode:04d}"
+        if self.told != "truth":
+            return f"{name}__told-{self.told}"
         return name if self.protocol else f"{name}__{self.evaluation}"
 
 
@@ -83,6 +91,12 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
         for case in cases:
             jobs += _chunks(exp.name, str(models[exp.name]), case, test_env_config(exp, case),
                             seeds, test.traces, exp.evaluation)
+    for exp in experiments:
+        if test.information_controls and "mpc" in test.cases and SCENARIOS[exp.scenario][1]:
+            for told in CONTROLS:
+                config = deep_merge(test_env_config(exp, "mpc"), {"uncertainty": {"told": told}})
+                jobs += [dataclasses.replace(j, protocol=False, told=told) for j in _chunks(
+                    exp.name, str(models[exp.name]), "mpc", config, seeds, 0, exp.evaluation)]
     for exp in experiments:
         other = next(e for e in EVALUATIONS if e != exp.evaluation)
         for case in (c for c in test.cases if c in test.both_ways):
@@ -227,7 +241,17 @@ def gather(jobs: list[TestJob], folder: Path) -> pd.DataFrame:
     write_table(episodes, folder / "episodes")
     if trace_parts:
         write_table(pd.concat(trace_parts, ignore_index=True), folder / "traces")
-    both = [(j, read_table(parts / j.stem)) for j in jobs if not j.protocol]
+    controls = [j for j in jobs if j.told != "truth"]
+    if controls:
+        told = {j.experiment for j in controls}
+        rows = [read_table(parts / j.stem).assign(told=j.told) for j in controls]
+        rows += [read_table(parts / j.stem).assign(told="truth") for j in protocol
+                 if j.experiment in told and j.case == "mpc"]
+        write_table(pd.concat(rows, ignore_index=True)
+                    .sort_values(["experiment", "told", "episode"], kind="stable")
+                    .reset_index(drop=True), folder / "information_controls")
+    both = [(j, read_table(parts / j.stem)) for j in jobs
+            if not j.protocol and j.told == "truth"]
     if both:
         other = {(j.experiment, j.case) for j, _ in both}
         rows = [frame.assign(evaluation=j.evaluation) for j, frame in both]

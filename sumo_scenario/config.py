@@ -167,6 +167,12 @@ class EstimatorConfig(StrictModel):
 
     miss_rate: float = Field(0.0, ge=0, le=1)
     false_alarm_rate: float = Field(0.0, ge=0, le=1)
+    #: What an informed agent is told: ``truth`` (through the estimator above);
+    #: ``zeros``, "perception correct" at every step (the MPC counterpart of scenario 4);
+    #: ``random``, a case drawn uniformly from ``mpc.cases`` per MPC interval, the same
+    #: schedule of switches as the truth but independent of it (controls for whether the
+    #: agent uses its information at all).
+    told: Literal["truth", "zeros", "random"] = "truth"
     delay: int = Field(0, ge=0)  # [steps]
     confidence: Literal["one_hot", "calibrated"] | float = "one_hot"
 

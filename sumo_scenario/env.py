@@ -73,6 +73,8 @@ class EpisodeState:
     hidden: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     perceived: np.ndarray | None = None  # the mask the agent saw at step t
     reported: str = "e"  # the case the uncertainty component reported at step t
+    #: ``uncertainty.told: random``: the case told during each MPC interval
+    told: tuple[str, ...] = ()
 
 
 class UncertainPerceptionEnv(gym.Env):
@@ -152,8 +154,8 @@ class UncertainPerceptionEnv(gym.Env):
         """Start an episode; ``options={"mpc_schedule": records}`` replays a schedule."""
         super().reset(seed=seed)
         episode_seed = seed if seed is not None else int(self.np_random.integers(2**31 - 1))
-        place_rng, leader_rng, mpc_rng, estimator_rng, failure_rng = (
-            np.random.default_rng(s) for s in np.random.SeedSequence(episode_seed).spawn(5))
+        place_rng, leader_rng, mpc_rng, estimator_rng, failure_rng, told_rng = (
+            np.random.default_rng(s) for s in np.random.SeedSequence(episode_seed).spawn(6))
         self.estimator.reset(estimator_rng)
         self.failures.reset(failure_rng)
         self.kernel.start(episode_seed % 2**31)
@@ -171,6 +173,10 @@ class UncertainPerceptionEnv(gym.Env):
             location=location,
             ego=ego,
         )
+        if self.config.uncertainty.told == "random":
+            cases = self.config.mpc.cases
+            self._episode.told = tuple(cases[i] for i in told_rng.integers(
+                len(cases), size=len(self._episode.schedule.intervals)))
         self.controller.reset(leader_rng, dict(zip(states.ids, states.speed, strict=True)))
         obs = self._observe(self._episode, states)
         info = self._info(self._episode, states, None, {})
@@ -398,8 +404,14 @@ class UncertainPerceptionEnv(gym.Env):
         obs[cells + 3] = kmh / cfg.observation.speed_scale
         if cfg.uncertainty_info:
             # scenario 4 and the blind control tell the agent its perception is correct
-            told_correct = cfg.scenario == 4 or case == BLIND
-            ep.reported = "e" if told_correct else self.estimator.report(case)
+            told = cfg.uncertainty.told
+            told_correct = cfg.scenario == 4 or case == BLIND or told == "zeros"
+            if told_correct:
+                ep.reported = "e"
+            elif told == "random":
+                ep.reported = ep.told[ep.schedule.interval_at(ep.t)]
+            else:
+                ep.reported = self.estimator.report(case)
             informed = len(cfg.informed_cases)
             obs[cells + NON_VISUAL:cells + NON_VISUAL + informed] = self.estimator.vector(
                 ep.reported)

@@ -171,3 +171,8 @@ class MpcSchedule:
             i = int(np.searchsorted(self._starts, step, side="right")) - 1
             self._cursor = min(max(i, 0), len(self.intervals) - 1)
         return self.intervals[self._cursor].case
+
+    def interval_at(self, step: int) -> int:
+        """The index of the interval in force at ``step`` (after :meth:`case_at`)."""
+        self.case_at(step)
+        return self._cursor

@@ -76,8 +76,12 @@ def test_smoke_study_end_to_end(tmp_path):
     redundancy = pd.read_parquet(out / "redundancy" / "redundancy.parquet")
     assert set(redundancy["driver"]) == {"idm_true", "exp1", "exp2", "exp3"}
     assert set(redundancy["target"]) == {"case", "f1_hidden"}
-    assert report.index("## How redundant is the information?") < report.index(
-        "## What was run")
+    assert report.index("## The value of information") < report.index(
+        "## How redundant is the information?") < report.index("## The value of perception")
+    controls = pd.read_parquet(out / "test" / "information_controls.parquet")
+    assert set(controls["experiment"]) == {"exp3"}
+    assert set(controls.groupby("told").size()) == {2}
+    assert set(controls["told"]) == {"truth", "zeros", "random"}
     section = report[report.index("## Tested as trained"):report.index("## What was run")]
     assert "| success det. | success sampled |" in section
     for name in ("exp1", "exp2", "exp3"):
