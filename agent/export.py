@@ -26,6 +26,7 @@ EXPERIMENT_FILES = ("config.yaml", "selection.json", "validation.csv", "validati
 SWEEP_FILES = ("report.md", "points.json", "episodes.parquet", "episodes.csv",
                "success_rates.csv", "criterion.csv", "criterion_per_seed.csv",
                "perception_per_seed.csv", "criterion2_per_seed.csv", "as_trained.csv",
+               "information_per_seed.csv",
                "both_ways.csv")
 
 

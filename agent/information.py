@@ -10,6 +10,8 @@ information at all: the same agent on the same episodes told "correct" at every 
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pandas as pd
 from scipy import stats
@@ -27,22 +29,26 @@ def _per_episode(episodes: pd.DataFrame) -> pd.DataFrame:
 
 
 def _ci(values: np.ndarray) -> tuple[float, float]:
-    """BCa 95 % CI of the mean (the value itself when every value is the same)."""
-    if len(values) < 2 or np.all(values == values[0]):
-        return float(values[0]), float(values[0])
-    res = stats.bootstrap((values,), np.mean, n_resamples=RESAMPLES, method="BCa",
-                          rng=np.random.default_rng(SEED))
-    low, high = res.confidence_interval
-    return float(low), float(high)
+    """BCa 95 % CI of the mean (``agent.seed_stats.bootstrap_ci``)."""
+    from agent.seed_stats import bootstrap_ci
+
+    return bootstrap_ci(values, np.random.default_rng(SEED))
 
 
 def _ci_difference(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
     """BCa 95 % CI of mean(a) − mean(b) for two independent samples."""
     if min(len(a), len(b)) < 2:
         return float("nan"), float("nan")
-    res = stats.bootstrap((a, b), lambda x, y: np.mean(x) - np.mean(y), n_resamples=RESAMPLES,
-                          method="BCa", rng=np.random.default_rng(SEED))
-    low, high = res.confidence_interval
+    if np.ptp(a) == 0 and np.ptp(b) == 0:
+        return float(a[0] - b[0]), float(a[0] - b[0])
+    for method in ("BCa", "percentile"):  # BCa is undefined on few distinct values
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            low, high = stats.bootstrap((a, b), lambda x, y: np.mean(x) - np.mean(y),
+                                        n_resamples=RESAMPLES, method=method,
+                                        rng=np.random.default_rng(SEED)).confidence_interval
+        if np.isfinite(low) and np.isfinite(high):
+            break
     return float(low), float(high)
 
 
@@ -112,4 +118,37 @@ def section(episodes: pd.DataFrame, controls: pd.DataFrame | None, experiments,
             lines.append(f"| {name} | {len(sub)} | {sub['success'].mean():.0%} | "
                          f"{sub['collision'].mean():.0%} | {sub['return'].mean():.1f} | "
                          f"{sub['mean_speed'].mean():.2f} |")
+    return [*lines, ""]
+
+
+def over_seeds(table: pd.DataFrame, informed: str, uninformed: str) -> pd.DataFrame:
+    """Per seed (a sweep's ``value:seed``) the mean E3 − E2 difference of each quantity on
+    the paired MPC episodes of that seed's point."""
+    rows = []
+    for seed, point in table.groupby("value:seed", sort=True):
+        for r in value_rows(point, informed, uninformed, step_length=1.0)[:len(QUANTITIES)]:
+            rows.append({"seed": seed, "quantity": r["quantity"],
+                         "difference": r["difference"]})
+    return pd.DataFrame(rows)
+
+
+def seeds_section(per_seed: pd.DataFrame, informed: str, uninformed: str) -> list[str]:
+    """Markdown: the value of information with the seed as the unit (BCa CIs over
+    seeds)."""
+    from agent.seed_stats import bootstrap_ci, seed_test_p
+
+    lines = ["## The value of information over seeds", "",
+             f"{informed} − {uninformed} on the MPC test episodes, per seed (each seed a "
+             "full study) and over seeds: mean, BCa bootstrap 95 % CI over seeds, p of a "
+             "t test across seeds against 0.", "",
+             "| quantity | per seed | mean | 95 % CI | p |", "|---|---|---|---|---|"]
+    for name, (label, fmt) in QUANTITIES.items():
+        values = per_seed[per_seed["quantity"] == name]["difference"].to_numpy(float)
+        if not len(values):
+            continue
+        signed = "+.0%" if fmt.endswith("%") else "+" + fmt
+        low, high = bootstrap_ci(values, np.random.default_rng(SEED))
+        lines.append(f"| {label} | {', '.join(format(v, signed) for v in values)} | "
+                     f"{values.mean():{signed}} | [{low:{signed}}, {high:{signed}}] | "
+                     f"{seed_test_p(values):.2f} |")
     return [*lines, ""]

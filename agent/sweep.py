@@ -449,7 +449,8 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
     scenario_of = {e.name: e.scenario for e in experiments}
     claims = evaluate_seeds(table, scenario_of)
     figures.seed_points(table, root / "figures" / "seed_points.png")
-    return [*_perception_over_seeds(root, table), "## The paper's findings over seeds", "",
+    return [*_information_over_seeds(root, table, experiments),
+            *_perception_over_seeds(root, table), "## The paper's findings over seeds", "",
             "Each seed is one full study; per-seed values are means over its paired test "
             "episodes. CIs are BCa bootstrap 95 % over seeds (scipy; the percentile "
             "interval where BCa is undefined); p from a one-sample t test across seeds "
@@ -460,6 +461,19 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
             verdict_table(claims), "",
             "![per-seed values: points, mean and bootstrap 95 % band](figures/seed_points.png)",
             ""]
+
+
+def _information_over_seeds(root: Path, table: pd.DataFrame, experiments) -> list[str]:
+    """E3 − E2 on MPC per seed and over seeds, when the study has both."""
+    from agent import information
+
+    informed = next((e.name for e in experiments if e.scenario == 3), None)
+    uninformed = next((e.name for e in experiments if e.scenario == 2), None)
+    if informed is None or uninformed is None or "mpc" not in set(table["case"]):
+        return []
+    per_seed = information.over_seeds(table, informed, uninformed)
+    write_table(per_seed, root / "information_per_seed")
+    return information.seeds_section(per_seed, informed, uninformed)
 
 
 def _perception_over_seeds(root: Path, table: pd.DataFrame) -> list[str]:
