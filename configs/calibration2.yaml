@@ -22,6 +22,12 @@ points:
   - {env.action: signed, policy: gaussian, env.history: [16, 11, 6, 1], seed: 2, total_steps: 1000000}
   - {env.action: pedals, policy: gaussian, env.history: [16, 11, 6, 1], seed: 2, total_steps: 1000000}
   - {env.action: pedals, policy: gaussian, env.history: [], seed: 2, total_steps: 1000000}
+  # appended after the first Beta points collapsed to an edge of the axis (the learned
+  # concentration keeps alpha, beta >= 1; a deviation from the paper's fixed exploration)
+  - {env.action: signed, policy: beta_learned, env.history: [], seed: 1, total_steps: 1000000}
+  - {env.action: signed, policy: beta_learned, env.history: [16, 11, 6, 1], seed: 1, total_steps: 1000000}
+  - {env.action: signed, policy: beta_learned, env.history: [], seed: 2, total_steps: 1000000}
+  - {env.action: signed, policy: beta_learned, env.history: [16, 11, 6, 1], seed: 2, total_steps: 1000000}
 executor: local
 workers: 2
 retries: 0
