@@ -215,6 +215,10 @@ def actor_forward_us(model, repeats: int = 2000) -> dict[str, float]:
     return {name: statistics.median(t) * 1e6 for name, t in times.items()}
 
 
+#: The past masks of the history row: Roach's offsets (steps back).
+HISTORY = (16, 11, 6, 1)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", default="configs/exp3.yaml")
@@ -236,8 +240,13 @@ def main() -> None:
     probe.close()
     null = SpacesFactory(NullEnv, *spaces)
     bare = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict())
+    history = load_experiment(args.config, {"env": {"history": list(HISTORY)}})
+    real_history = EnvFactory(history.env_config_dict())
+    beta = load_experiment(args.config, {"policy": "beta", "env": {"action": "signed"}})
+    real_beta = EnvFactory(beta.env_config_dict())
     runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "bare": [],
-                                               "bare_episodes": [], "worker": []}
+                                               "bare_episodes": [], "worker": [],
+                                               "history": [], "beta": []}
     if whole is not None:
         runs["bare_training"] = []
         bare_training = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict(),
@@ -250,6 +259,8 @@ def main() -> None:
         bare_episodes = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict(), episode)
         runs["bare_episodes"].append(measure(config, bare_episodes, args.steps))
         runs["worker"].append(measure(config, real, args.steps, worker=True))
+        runs["history"].append(measure(history, real_history, args.steps))
+        runs["beta"].append(measure(beta, real_beta, args.steps))
         if whole is not None:
             runs["bare_training"].append(measure(config, bare_training, args.steps))
     figures = {env: {key: statistics.median(r[key] for r in rs) for key in rs[0]}
@@ -260,12 +271,16 @@ def main() -> None:
                                           / figures["null"]["steps_per_s"])
     figures["worker_over_real"] = (figures["worker"]["steps_per_s"]
                                    / figures["real"]["steps_per_s"])
+    figures["history_over_real"] = (figures["history"]["steps_per_s"]
+                                    / figures["real"]["steps_per_s"])
+    figures["beta_over_real"] = figures["beta"]["steps_per_s"] / figures["real"]["steps_per_s"]
     if whole is not None:
         figures["study_steps_per_episode"] = whole
         figures["bare_training_over_null"] = (figures["bare_training"]["steps_per_s"]
                                               / figures["null"]["steps_per_s"])
+    same_update = [env for env in runs if env not in ("history", "beta")]  # same network
     figures["one_update_us"], figures["over_null_one_update"] = over_null_with_one_update(
-        {env: figures[env] for env in runs})
+        {env: figures[env] for env in same_update})
     venv = vectorize([null], config.seed)
     figures["actor_forward_us"] = actor_forward_us(make_model(config, venv, None))
     venv.close()
@@ -276,7 +291,9 @@ def main() -> None:
     names = {"real": "PPO on the real env", "null": "PPO on the null env",
              "bare": "PPO on the bare libsumo loop",
              "bare_episodes": f"the bare loop, episodes as the real env's ({episode:.0f} steps)",
-             "worker": "real env in a worker process"}
+             "worker": "real env in a worker process",
+             "history": f"the real env with past masks {list(HISTORY)} (env.history)",
+             "beta": "the real env, signed axis, Beta policy (SB3's PPO loop)"}
     if whole is not None:
         names["bare_training"] = (f"the bare loop, episodes as a whole training's "
                                   f"({whole:.0f} steps, {args.study})")
@@ -292,6 +309,8 @@ def main() -> None:
         rows.append(("ratio bare loop with a whole training's episodes / null (the same, "
                      "over a training)", f"{figures['bare_training_over_null']:.2f}"))
     rows.append(("ratio worker / real", f"{figures['worker_over_real']:.2f}"))
+    rows.append(("ratio history / real (aim >= 0.9)", f"{figures['history_over_real']:.2f}"))
+    rows.append(("ratio Beta policy / real", f"{figures['beta_over_real']:.2f}"))
     one = figures["over_null_one_update"]
     rows.append((f"ratios / null, one update time for all ({figures['one_update_us']:.0f} us, "
                  "the median)", ", ".join(f"{env} {ratio:.2f}" for env, ratio in one.items())))
