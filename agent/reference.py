@@ -22,6 +22,7 @@ from agent.config import (
     ExperimentConfig,
     ExplorationConfig,
     PPOConfig,
+    RedundancyConfig,
     StudyConfig,
     TestConfig,
     ValidationConfig,
@@ -39,12 +40,14 @@ from sumo_scenario.config import (
     ObservationConfig,
     RewardConfig,
     SumoConfig,
+    TrafficDraws,
 )
 
 #: (section title, model, the key prefix it sits under in a config file)
 SECTIONS: tuple[tuple[str, type[BaseModel], str], ...] = (
     ("Study (`configs/study.yaml`)", StudyConfig, ""),
     ("Test protocol", TestConfig, "test."),
+    ("Redundancy diagnostic", RedundancyConfig, "redundancy."),
     ("Experiment (`configs/base.yaml`, `configs/expN.yaml`)", ExperimentConfig, ""),
     ("PPO", PPOConfig, "ppo."),
     ("Exploration", ExplorationConfig, "exploration."),
@@ -62,6 +65,7 @@ SECTIONS: tuple[tuple[str, type[BaseModel], str], ...] = (
     ("Observation scales", ObservationConfig, "env.observation."),
     ("Perceptual failures", FailureConfig, "env.failures."),
     ("Uncertainty estimator", EstimatorConfig, "env.uncertainty."),
+    ("Drawn traffic (the uncertain-traffic scenario)", TrafficDraws, "env.traffic."),
 )
 BOUNDS = (("gt", ">"), ("ge", "≥"), ("lt", "<"), ("le", "≤"), ("min_length", "at least"))
 

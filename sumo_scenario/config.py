@@ -201,6 +201,41 @@ class LeaderOverrides(StrictModel):
         return {k: v for k, v in self.model_dump().items() if v is not None}
 
 
+class TrafficDraws(StrictModel):
+    """Traffic ahead drawn per episode from the env's seeded RNG (the uncertain-traffic
+    scenario): how many of the route file's scripted leaders take part (the nearest
+    ones; the others are taken out), their start gaps, cruise speeds and braking. Each
+    value is drawn uniformly from its (min, max) range, per episode or per leader; the
+    file's other ``brake.*`` values stay. An empty or half-empty mask is then ambiguous:
+    the lane may be free, or its cars hidden."""
+
+    #: Leaders ahead in the ego lane (0: an empty lane), at most the file's scripted ones.
+    leaders: tuple[int, int] = (0, 3)
+    #: Followers behind the ego that take part (the nearest; at most the file's).
+    followers: tuple[int, int] = (0, 1)
+    #: f1's start gap to the ego, bumper to bumper [m] (the mask reaches 40 m ahead).
+    first_gap: tuple[float, float] = (3.0, 80.0)
+    #: The start gap between consecutive leaders [m].
+    spacing: tuple[float, float] = (5.0, 40.0)
+    #: [m/s], per leader: up to near the ego's free speed, so that following a fast
+    #: leader and driving on a free lane look alike.
+    cruise_speed: tuple[float, float] = (1.5, 12.0)
+    period: tuple[float, float] = (6.0, 14.0)  # [s] between brake onsets, per leader
+    decel: tuple[float, float] = (1.5, 4.0)  # [m/s²], per leader
+
+    @model_validator(mode="after")
+    def _ranges(self) -> TrafficDraws:
+        for name in ("leaders", "followers", "first_gap", "spacing", "cruise_speed",
+                     "period", "decel"):
+            low, high = getattr(self, name)
+            if not 0 <= low <= high:
+                raise ValueError(f"{name} must be (min, max) with 0 <= min <= max")
+        for name in ("cruise_speed", "period", "decel"):
+            if getattr(self, name)[0] <= 0:
+                raise ValueError(f"{name} must be positive")
+        return self
+
+
 class ObservationConfig(StrictModel):
     """Scales of the non-visual observation (the paper's convention)."""
 
@@ -246,6 +281,8 @@ class EnvConfig(StrictModel):
     observation: ObservationConfig = ObservationConfig()
     failures: FailureConfig = FailureConfig()
     uncertainty: EstimatorConfig = EstimatorConfig()
+    #: Draw the traffic ahead per episode (None: the route file's, with the jitter).
+    traffic: TrafficDraws | None = None
 
     @model_validator(mode="after")
     def _extra_cases_listed(self) -> EnvConfig:

@@ -68,10 +68,12 @@ class ScenarioController:
         self.profiles = leaders
         self.leaders: list[BrakingLeader] = []
 
-    def reset(self, rng: np.random.Generator, speeds: dict[str, float]) -> None:
-        """Draw this episode's phase offsets; ``speeds`` are the leaders' start speeds."""
+    def reset(self, rng: np.random.Generator, speeds: dict[str, float],
+              profiles: dict[str, BrakingProfile] | None = None) -> None:
+        """Draw this episode's phase offsets; ``speeds`` are the leaders' start speeds;
+        ``profiles`` replaces the file's for this episode (drawn traffic)."""
         self.leaders = []
-        for vid, profile in self.profiles.items():
+        for vid, profile in (self.profiles if profiles is None else profiles).items():
             first = rng.uniform(0.0, profile.period)
             jitter = rng.uniform(-profile.period_jitter, profile.period_jitter)
             self.leaders.append(BrakingLeader(vid, profile, next_brake=max(first + jitter, 0.0),

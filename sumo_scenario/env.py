@@ -154,12 +154,12 @@ class UncertainPerceptionEnv(gym.Env):
         """Start an episode; ``options={"mpc_schedule": records}`` replays a schedule."""
         super().reset(seed=seed)
         episode_seed = seed if seed is not None else int(self.np_random.integers(2**31 - 1))
-        place_rng, leader_rng, mpc_rng, estimator_rng, failure_rng, told_rng = (
-            np.random.default_rng(s) for s in np.random.SeedSequence(episode_seed).spawn(6))
+        place_rng, leader_rng, mpc_rng, estimator_rng, failure_rng, told_rng, traffic_rng = (
+            np.random.default_rng(s) for s in np.random.SeedSequence(episode_seed).spawn(7))
         self.estimator.reset(estimator_rng)
         self.failures.reset(failure_rng)
         self.kernel.start(episode_seed % 2**31)
-        states = self._place_vehicles(place_rng)
+        states, profiles = self._place_vehicles(place_rng, traffic_rng)
         ego = states.index(self.ego_id)
         lane = states.lane[ego]
         location = complex(states.position[ego])
@@ -177,7 +177,8 @@ class UncertainPerceptionEnv(gym.Env):
             cases = self.config.mpc.cases
             self._episode.told = tuple(cases[i] for i in told_rng.integers(
                 len(cases), size=len(self._episode.schedule.intervals)))
-        self.controller.reset(leader_rng, dict(zip(states.ids, states.speed, strict=True)))
+        self.controller.reset(leader_rng, dict(zip(states.ids, states.speed, strict=True)),
+                              profiles)
         obs = self._observe(self._episode, states)
         info = self._info(self._episode, states, None, {})
         info["mpc_schedule"] = self._episode.schedule.records()
@@ -289,8 +290,11 @@ class UncertainPerceptionEnv(gym.Env):
 
     # -- episode set-up ---------------------------------------------------------------
 
-    def _place_vehicles(self, rng: np.random.Generator) -> VehicleStates:
-        """Insert the t = 0 vehicles, shift each start gap by the jitter, hold them still."""
+    def _place_vehicles(self, rng: np.random.Generator, traffic_rng: np.random.Generator
+                        ) -> tuple[VehicleStates, dict | None]:
+        """Insert the t = 0 vehicles, shift each start gap by the jitter (or draw the
+        traffic ahead), hold them still; returns the states and the episode's leader
+        profiles (None: the file's)."""
         k = self.kernel
         k.step()  # SUMO inserts the vehicles that depart at 0
         states = k.states()
@@ -301,7 +305,11 @@ class UncertainPerceptionEnv(gym.Env):
         for vid, shift in self._gap_shifts(states, ego, rng).items():
             i = states.index(vid)
             k.move(vid, states.lane[i], states.lane_pos[i] + shift)
-        role_ids = [v.id for v in self.scenario.vehicles if v.id in states.ids]
+        profiles, removed = None, set()
+        if self.config.traffic is not None:
+            profiles, removed = self._draw_traffic(states, ego, traffic_rng)
+        role_ids = [v.id for v in self.scenario.vehicles
+                    if v.id in states.ids and v.id not in removed]
         for vid in role_ids:
             k.set_speed(vid, float(states.speed[states.index(vid)]))
         if self.config.ego_driver == "agent":
@@ -314,7 +322,39 @@ class UncertainPerceptionEnv(gym.Env):
             k.release(self.ego_id)
         k.watch(self.ego_id, self.config.sumo.observe_range)
         k.step()  # the first step the context subscription reports
-        return k.states(states.lane[ego])  # the ego keeps its lane: only others move
+        return k.states(states.lane[ego]), profiles  # the ego keeps its lane
+
+    def _draw_traffic(self, states: VehicleStates, ego: int, rng: np.random.Generator
+                      ) -> tuple[dict, set[str]]:
+        """``traffic``'s draws: keep the nearest n scripted leaders ahead in the ego lane
+        at drawn gaps and the nearest m followers behind, take the others out; returns
+        the kept leaders' profiles and the removed ids."""
+        t = self.config.traffic
+        lane, here = states.lane[ego], states.lane_pos[ego]
+        scripted = [vid for vid in self.controller.profiles if vid in states.ids
+                    and states.lane[states.index(vid)] == lane
+                    and states.lane_pos[states.index(vid)] > here]
+        scripted.sort(key=lambda vid: states.lane_pos[states.index(vid)])
+        count = int(rng.integers(t.leaders[0], min(t.leaders[1], len(scripted)) + 1))
+        front, profiles = here, {}
+        for n, vid in enumerate(scripted[:count]):
+            i = states.index(vid)
+            gap = rng.uniform(*(t.first_gap if n == 0 else t.spacing))
+            front += gap + float(states.length[i])
+            self.kernel.move(vid, lane, front)
+            profiles[vid] = dataclasses.replace(
+                self.controller.profiles[vid], cruise_speed=float(rng.uniform(*t.cruise_speed)),
+                period=float(rng.uniform(*t.period)), decel=float(rng.uniform(*t.decel)))
+        removed = set(scripted[count:])
+        behind = [v.id for v in self.scenario.vehicles if v.role == "follower"
+                  and v.id in states.ids and states.lane[states.index(v.id)] == lane
+                  and states.lane_pos[states.index(v.id)] <= here]
+        behind.sort(key=lambda vid: -states.lane_pos[states.index(vid)])
+        kept = int(rng.integers(t.followers[0], min(t.followers[1], len(behind)) + 1))
+        removed |= set(behind[kept:])
+        for vid in sorted(removed):
+            self.kernel.remove(vid)
+        return profiles, removed
 
     def _gap_shifts(self, states: VehicleStates, ego: int,
                     rng: np.random.Generator) -> dict[str, float]:

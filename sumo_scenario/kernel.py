@@ -296,6 +296,10 @@ class SumoKernel:
         """Place ``vid``'s front bumper at ``lane_pos`` [m] on ``lane``."""
         self._sumo.vehicle.moveTo(vid, lane, lane_pos)
 
+    def remove(self, vid: str) -> None:
+        """Take ``vid`` out of the simulation (it is gone from the next step)."""
+        self._sumo.vehicle.remove(vid)
+
     def lane_shape(self, lane: str) -> list[tuple[float, float]]:
         return list(self._sumo.lane.getShape(lane))
 
