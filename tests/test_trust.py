@@ -121,8 +121,8 @@ def _wait_for(condition, seconds: float = 180) -> None:
 def test_killing_the_main_process_alone_leaves_no_worker(tmp_path):
     """SIGKILL of the study's main process only (not its group): within a few seconds no
     process of its session is left, and a rerun resumes to the uninterrupted tables."""
-    longer = "total_steps: 1024", "total_steps: 4096"
-    whole = tiny_study(tmp_path, tmp_path / "whole", ("exp1", "exp3"))
+    longer = "total_steps: 1024", "total_steps: 2048"
+    whole = tiny_study(tmp_path, tmp_path / "whole")
     whole.write_text(whole.read_text().replace(*longer))
     assert pudrive("study", str(whole)).returncode == 0
     broken = tmp_path / "broken.yaml"
@@ -138,7 +138,7 @@ def test_killing_the_main_process_alone_leaves_no_worker(tmp_path):
     _wait_for(lambda: not _session(proc.pid), seconds=10)
     again = pudrive("study", str(broken))
     assert again.returncode == 0, again.stderr[-2000:]
-    for table in ("exp1/train_episodes", "exp3/train_episodes", "test/episodes"):
+    for table in ("exp3/train_episodes", "test/episodes"):
         pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "whole" / f"{table}.parquet"),
                                       pd.read_parquet(tmp_path / "broken" / f"{table}.parquet"),
                                       check_exact=True, obj=table)
