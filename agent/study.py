@@ -78,8 +78,15 @@ def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Pat
 def run_study(config_path: Path, sets: dict[str, Any], argv: list[str]) -> Path:
     """Run (or resume) the whole study; returns the report's path."""
     study, experiments = load_study(config_path, sets)
+    return run_resolved(study, experiments, argv, config_path)
+
+
+def run_resolved(study: StudyConfig, experiments: list[ExperimentConfig], argv: list[str],
+                 source: str | Path | None = None) -> Path:
+    """Run (or resume) a study from its resolved configs into ``study.output`` (what a
+    Ray task does with a point shipped as data); returns the report's path."""
     root = study.output
-    with claimed(root, "study", config_path):
+    with claimed(root, "study", source):
         check_resumable(root, study, experiments)
         return _run_locked(study, experiments, root, argv)
 

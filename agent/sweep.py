@@ -1,8 +1,9 @@
 """Batch sweeps: a grid or list of points, each a full train-and-test study run.
 
 Two executors, one code path: ``local`` (a process pool of points sharing the machine's
-cores, see :func:`local_share`) and ``ray`` (each point a Ray task needing one CPU, with
-Ray's scheduling and retries). Finished
+cores, see :func:`local_share`) and ``ray`` (each point a Ray task needing one CPU on any
+node of a cluster, shipped as data and returned as a run folder, with Ray's scheduling
+and retries: :mod:`agent.ray_executor`). Finished
 points are skipped on a rerun; a failed point is retried and, if it fails again, reported
 with its error while the others complete. Results are gathered into one table and one
 comparison report.
@@ -28,11 +29,12 @@ from agent.calibration import CriterionConfig
 from agent.config import deep_merge
 from agent.envs import START_METHOD
 from agent.lifetime import WorkerInit
+from agent.ray_executor import RayConfig
 from agent.run_folder import claimed
 from agent.tables import read_json, read_table, write_json, write_table, write_text
 from agent.turns import usable_cores
 from sumo_scenario.config import StrictModel, read_yaml, validate
-from sumo_scenario.errors import UserError
+from sumo_scenario.errors import UserError, one_line
 
 log = logging.getLogger("pudrive")
 
@@ -50,6 +52,8 @@ class SweepConfig(StrictModel):
     executor: Literal["local", "ray"] = "local"
     #: Ray cluster address (``ray`` executor); None starts a local Ray instance.
     address: str | None = None
+    #: What the ``ray`` executor ships to the nodes besides the code.
+    ray: RayConfig = Field(default_factory=RayConfig)
     #: Points run at once by the local executor (0: as many as the cores can train side
     #: by side, i.e. the usable cores // the study's experiments, at least 1). Each point's
     #: trainings and tests share the usable cores // this many.
@@ -140,7 +144,7 @@ def run_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
         return {"point": name, "status": "done", "error": None, "skipped": False}
     except Exception as exc:
         log.error("point %s failed: %s", name, exc)
-        return {"point": name, "status": "failed", "error": _one_line(exc),
+        return {"point": name, "status": "failed", "error": one_line(exc),
                 "traceback": traceback.format_exc(), "skipped": False}
 
 
@@ -150,11 +154,6 @@ def _finished(sets: dict[str, Any], name: str) -> dict[str, Any]:
     done = (output / "report.md").is_file() and (output / "test" / "episodes.parquet").is_file()
     return {"point": name, "status": "done" if done else "not run", "error": None,
             "skipped": True}
-
-
-def _one_line(exc: BaseException) -> str:
-    text = str(exc).strip().splitlines()
-    return f"{type(exc).__name__}: {text[-1] if text else ''}"
 
 
 def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
@@ -197,7 +196,7 @@ def _sweep_locked(config: SweepConfig, path: Path, base: Path, root: Path,
     if report_only:
         results = [_finished(sets, name) for _, sets, name, _ in jobs]
     elif config.executor == "ray":
-        results = _run_ray(jobs, config)
+        results = _run_ray(jobs, config, root)
     else:
         results = _run_local(jobs, config, at_once)
     write_json(root / "points.json", [{**r, "values": p} for r, (*_, p) in
@@ -241,37 +240,15 @@ def _run_local(jobs: list, config: SweepConfig, workers: int) -> list[dict[str, 
     return [results[n] for _, _, n, _ in jobs]
 
 
-def _run_ray(jobs: list, config: SweepConfig) -> list[dict[str, Any]]:
-    import ray
+def _run_ray(jobs: list, config: SweepConfig, root: Path) -> list[dict[str, Any]]:
+    """The points not finished yet as Ray tasks (``agent.ray_executor``)."""
+    from agent.ray_executor import run_on_ray
 
-    try:
-        ray.init(address=config.address, include_dashboard=False, log_to_driver=True,
-                 ignore_reinit_error=True, logging_level=logging.WARNING)
-    except Exception as exc:  # Ray raises ConnectionError, RuntimeError, ... here
-        where = config.address or "a local instance"
-        raise UserError(f"cannot start or reach Ray at {where}: {_one_line(exc)}",
-                        key="address") from None
-    try:
-        task = ray.remote(num_cpus=1, max_retries=config.retries)(_ray_point)
-        refs = [task.options(retry_exceptions=True).remote(b, s, n) for b, s, n, _ in jobs]
-        outcomes = []
-        for ref, (_, _, name, _) in zip(refs, jobs, strict=True):
-            try:
-                outcomes.append(ray.get(ref))
-            except Exception as exc:
-                outcomes.append({"point": name, "status": "failed", "error": _one_line(exc),
-                                 "skipped": False})
-        return outcomes
-    finally:
-        ray.shutdown()
-
-
-def _ray_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
-    """A Ray task: raises on failure so that Ray retries it."""
-    result = run_point(base, sets, name)
-    if result["status"] == "failed":
-        raise RuntimeError(result["error"])
-    return result
+    results = {name: _finished(sets, name) for _, sets, name, _ in jobs}
+    todo = [job for job in jobs if results[job[2]]["status"] != "done"]
+    if todo:
+        results.update(run_on_ray(todo, config.address, config.retries, config.ray, root))
+    return [results[name] for _, _, name, _ in jobs]
 
 
 def gather(root: Path, jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:

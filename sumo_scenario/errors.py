@@ -21,3 +21,9 @@ class UserError(Exception):
 
 class SimulationError(RuntimeError):
     """SUMO failed or died during a run (not the user's input)."""
+
+
+def one_line(exc: BaseException) -> str:
+    """An unexpected error as one line: its type and the last line of its message."""
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[-1] if text else ''}"

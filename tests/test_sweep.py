@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import secrets
 import shutil
@@ -73,20 +74,50 @@ def _listening(port: int) -> bool:
         return s.connect_ex(("127.0.0.1", port)) == 0
 
 
+class RayCluster:
+    """A Ray cluster on loopback: a head with no CPUs for work and worker nodes added one
+    by one, each ``ray start --block`` in its own process group (so that only these are
+    stopped, never another Ray on the host), each in its own folder (its working and
+    temporary directory, where a point's scratch folder shows that it runs there)."""
+
+    def __init__(self, port: int, head: subprocess.Popen):
+        self.address = f"127.0.0.1:{port}"
+        self.head = head
+        self.nodes: list[subprocess.Popen] = []
+
+    def add_node(self, folder: Path) -> subprocess.Popen:
+        folder.mkdir(parents=True, exist_ok=True)
+        node = subprocess.Popen(
+            [str(RAY), "start", "--address", self.address, "--block", "--num-cpus", "1",
+             "--node-ip-address", "127.0.0.1", "--disable-usage-stats"],
+            cwd=folder, env={**os.environ, "TMPDIR": str(folder)},
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        self.nodes.append(node)
+        return node
+
+    def stop(self) -> None:
+        for node in (*self.nodes, self.head):
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(node.pid, signal.SIGKILL)
+            node.wait()
+
+
+RAY = Path(sys.executable).parent / "ray"
+
+
 @pytest.fixture
 def ray_cluster(tmp_path, monkeypatch):
-    """A local Ray head on loopback, in its own process group (``ray start --block``), so
-    that only this head is stopped afterwards, never another Ray on the host. Ray ≥ 2.61
-    wants an auth token: a fresh one, shared with the client via RAY_AUTH_TOKEN_PATH. A
-    port taken between choosing it and Ray binding it is retried with another."""
+    """A head on loopback with no CPUs (only worker nodes train). Ray ≥ 2.61 wants an
+    auth token: a fresh one, shared with the nodes and the client via
+    RAY_AUTH_TOKEN_PATH. A port taken between choosing it and Ray binding it is retried
+    with another."""
     token = tmp_path / "ray_auth_token"
     token.write_text(secrets.token_hex(32))
     monkeypatch.setenv("RAY_AUTH_TOKEN_PATH", str(token))
-    ray_bin = Path(sys.executable).parent / "ray"
     for _ in range(3):
         port = free_port()
         head = subprocess.Popen(
-            [str(ray_bin), "start", "--head", "--block", "--num-cpus", "2", "--port",
+            [str(RAY), "start", "--head", "--block", "--num-cpus", "0", "--port",
              str(port), "--node-ip-address", "127.0.0.1", "--include-dashboard", "false",
              "--disable-usage-stats"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
@@ -98,38 +129,79 @@ def ray_cluster(tmp_path, monkeypatch):
         _stop(head)
     else:
         pytest.fail("could not start a Ray head on loopback")
+    cluster = RayCluster(port, head)
     try:
-        yield f"127.0.0.1:{port}"
+        yield cluster
     finally:
-        _stop(head)
+        cluster.stop()
 
 
-def _stop(head: subprocess.Popen) -> None:
-    """Stop the head and every process of its group (the GCS, raylet, workers)."""
-    if head.poll() is None:
-        os.killpg(head.pid, signal.SIGTERM)
+def _stop(process: subprocess.Popen) -> None:
+    """Stop a Ray node and every process of its group (GCS, raylet, workers)."""
+    if process.poll() is None:
+        os.killpg(process.pid, signal.SIGTERM)
         try:
-            head.wait(timeout=60)
+            process.wait(timeout=60)
         except subprocess.TimeoutExpired:
-            os.killpg(head.pid, signal.SIGKILL)
-            head.wait()
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
     with contextlib.suppress(ProcessLookupError):
-        os.killpg(head.pid, signal.SIGKILL)  # anything of the group still left
+        os.killpg(process.pid, signal.SIGKILL)  # anything of the group still left
 
 
-def test_local_and_ray_executors_give_the_same_tables(tmp_path, ray_cluster):
+def _wait_for(found, seconds: float) -> None:
+    deadline = time.monotonic() + seconds
+    while not found():
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.2)
+
+
+def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lost_node(
+        tmp_path, ray_cluster):
+    """The head has no CPUs and shares no folder with the nodes: the code goes through
+    ``runtime_env``, the points as data, the run folders come back to the head's output.
+    The node running the first point is killed mid-point; the point is retried on a node
+    started after it, and every table equals the local executor's byte for byte."""
     local = tmp_path / "local"
     done = pudrive("sweep", str(tiny_sweep(tmp_path, local)))
     assert done.returncode == 0, done.stderr[-3000:]
-    remote = tmp_path / "ray"
-    done = pudrive("sweep", str(tiny_sweep(tmp_path, remote)), "--executor", "ray",
-                   "--address", ray_cluster)
-    assert done.returncode == 0, done.stderr[-3000:]
+    project = tmp_path / "project"
+    project.mkdir()
+    tiny_sweep(project, Path("out"), "retries: 2\n")
+    lost = ray_cluster.add_node(tmp_path / "node-a")
+    sweep = subprocess.Popen(
+        [sys.executable, "-m", "agent.cli", "sweep", "sweep.yaml", "--executor", "ray",
+         "--address", ray_cluster.address], cwd=project, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        _wait_for(lambda: any((tmp_path / "node-a").glob("pudrive-point-*/run/exp1")), 300)
+        ray_cluster.add_node(tmp_path / "node-b")
+        os.killpg(lost.pid, signal.SIGKILL)
+        _, err = sweep.communicate(timeout=900)
+    finally:
+        _stop(sweep)
+    assert sweep.returncode == 0, err[-3000:]
+    remote = project / "out"
+    names = sorted(p.name for p in (local / "points").iterdir())
+    assert names == sorted(p.name for p in (remote / "points").iterdir()) and len(names) == 2
+    for name in names:
+        ours, theirs = local / "points" / name, remote / "points" / name
+        tables = sorted(p.relative_to(ours) for p in ours.rglob("*")
+                        if p.suffix in (".parquet", ".csv", ".npz") or p.name == "selection.json")
+        assert len(tables) > 8 and Path("exp1/train_episodes.parquet") in tables
+        for table in tables:
+            assert (ours / table).read_bytes() == (theirs / table).read_bytes(), table
+        assert "out/points" in (remote / "points" / name / "config.yaml").read_text()
+    pd.testing.assert_frame_equal(pd.read_parquet(local / "episodes.parquet"),
+                                  pd.read_parquet(remote / "episodes.parquet"),
+                                  check_exact=True)
+    points = json.loads((remote / "points.json").read_text())
+    assert {p["status"] for p in points} == {"done"}
+    assert all("runtime_resources" in p["code"] and p["host"] for p in points), points
+    assert not list((tmp_path / "node-b").glob("pudrive-point-*"))  # scratch cleaned up
     a = pd.read_parquet(local / "episodes.parquet")
-    b = pd.read_parquet(remote / "episodes.parquet")
     # 2 points × (1 model + 2 reference drivers) × 3 cases × 1 episode
     assert len(a) == 2 * 3 * 3 and set(a["value:seed"]) == {"1", "2"}
-    pd.testing.assert_frame_equal(a, b, check_exact=True)
     assert (local / "figures" / "success_by_point.png").is_file()
     report = (local / "report.md").read_text()
     assert "p000__seed-1" in report
