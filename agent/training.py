@@ -1,4 +1,5 @@
-"""Training one experiment: PPO with validation, top-k checkpoints, resume, selection.
+"""Training one experiment: its learner (``agent.learners``) with validation, top-k
+checkpoints, resume, selection.
 
 The run folder of an experiment holds its resolved config, TensorBoard logs, the
 training-episode and validation tables, the top-k checkpoints, a resumable checkpoint,
@@ -20,21 +21,15 @@ from typing import Any
 
 import numpy as np
 import torch
-from stable_baselines3 import PPO
+from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from tqdm import tqdm
 
 from agent.config import ExperimentConfig, flatten
 from agent.envs import LOST, START_METHOD, training_env
 from agent.evaluation import Validator
-from agent.policy import (
-    ExplorationSchedule,
-    configure_torch,
-    freeze_std,
-    make_model,
-    model_class,
-    uses_schedule,
-)
+from agent.learners import Learner, learner_of
+from agent.policy import ExplorationSchedule, configure_torch
 from agent.selection import Candidate, choose, merge, update_top
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
 from agent.turns import TakeTurns, installed
@@ -59,6 +54,17 @@ class Paths:
         self.validation = root / "validation"
         self.model = root / "model.zip"
         self.selection = root / "selection.json"
+        self.root = root
+
+    def candidate(self, name: str) -> str:
+        """How a kept policy's file ``name`` is recorded: relative to the experiment
+        folder, so that a run folder moved, exported or returned by a Ray node still
+        finds its candidates."""
+        return (self.top / name).relative_to(self.root).as_posix()
+
+    def candidate_file(self, candidate: Candidate) -> Path:
+        """The file of ``candidate`` (one saved by an earlier version names it absolutely)."""
+        return self.root / candidate.path
 
     def checkpoint(self, generation: int) -> Path:
         """The resumable model of checkpoint number ``generation``."""
@@ -90,6 +96,7 @@ class TrainingMonitor(BaseCallback):
                  running: dict[str, Any] | None = None):
         super().__init__()
         self.config = config
+        self.learner = learner_of(config)
         self.paths = paths
         self.validator = validator
         state = state or {}
@@ -163,8 +170,8 @@ class TrainingMonitor(BaseCallback):
             self._validate(number)
 
     def _keep_if_top(self, episode: int, ret: float) -> None:
-        path = self.paths.top / f"episode_{episode}.pt"
-        candidate = Candidate(episode, ret, str(path))
+        name = self.paths.candidate(f"episode_{episode}.pt")
+        candidate = Candidate(episode, ret, name)
         self.top, dropped = update_top(self.top, candidate, self.config.validation.top_k)
         self._store(candidate, dropped)
 
@@ -172,9 +179,8 @@ class TrainingMonitor(BaseCallback):
         k = self.config.validation.validated_k
         if k == 0:
             return
-        path = self.paths.top / f"validated_{episode}.pt"
-        candidate = Candidate(episode, self.episodes[-1]["return"], str(path),
-                              validation_return)
+        name = self.paths.candidate(f"validated_{episode}.pt")
+        candidate = Candidate(episode, self.episodes[-1]["return"], name, validation_return)
         self.validated_top, dropped = update_top(self.validated_top, candidate, k,
                                                  by="validation_return")
         self._store(candidate, dropped)
@@ -185,7 +191,7 @@ class TrainingMonitor(BaseCallback):
         if dropped is candidate:
             return
         state = {k: v.clone() for k, v in self.model.policy.state_dict().items()}
-        atomic_write(Path(candidate.path), lambda tmp: torch.save(state, tmp))
+        atomic_write(self.paths.candidate_file(candidate), lambda tmp: torch.save(state, tmp))
 
     def _validate(self, episode: int) -> None:
         result = self.validator.validate(self.model.policy, validation_seeds(self.config),
@@ -210,7 +216,7 @@ class TrainingMonitor(BaseCallback):
         self.generation += 1
         model = self.paths.checkpoint(self.generation)
         resume = self.paths.resume_file(self.generation)
-        save_model(self.model, model)
+        save_model(self.learner, self.model, model)
         atomic_write(resume, lambda tmp: tmp.write_bytes(pickle.dumps(self.resume_snapshot())))
         self.write_tables()
         # unsorted: the rows keep their columns' order, so a resumed table is the same
@@ -230,6 +236,7 @@ class TrainingMonitor(BaseCallback):
             "episodes": self.training_env.env_method("episode_record"),
             "returns": self._returns.copy(), "lengths": self._lengths.copy(),
             "episode_starts": np.array(self.model._last_episode_starts, copy=True),
+            "learner": self.learner.rollout_state(self.model),
         }
 
     def _remove_unreferenced(self, model: Path, resume: Path) -> None:
@@ -249,12 +256,12 @@ class TrainingMonitor(BaseCallback):
             write_table(self.validations, self.paths.validation)
 
 
-def save_model(model: PPO, path: Path) -> None:
-    """``model.save`` to ``path``, atomically."""
+def save_model(learner: Learner, model: BaseAlgorithm, path: Path) -> None:
+    """The learner's save of ``model`` to ``path``, atomically."""
 
     def write(tmp: Path) -> None:
         with tmp.open("wb") as handle:
-            model.save(handle)
+            learner.save(model, handle)
 
     atomic_write(path, write)
 
@@ -289,13 +296,13 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
         resume = _load_resume_snapshot(paths, state)
         schedule = ExplorationSchedule(config.exploration,
                                        current=resume["std"] if resume else None
-                                       ) if uses_schedule(config) else None
+                                       ) if learner_of(config).uses_schedule(config) else None
         monitor = TrainingMonitor(config, paths, validator, state, position, schedule,
                                   running=resume)
         remaining = config.total_steps - model.num_timesteps
         if remaining > 0:
             if resume is not None:
-                _continue_where_stopped(model, venv, resume)
+                _continue_where_stopped(learner_of(config), model, venv, resume)
             started = time.perf_counter()
             turns = installed()
             taking = TakeTurns(turns) if turns is not None else None
@@ -342,7 +349,8 @@ def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
                         "another output folder or delete this one", path, key)
 
 
-def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | None]:
+def _model(config: ExperimentConfig, paths: Paths, venv
+           ) -> tuple[BaseAlgorithm, dict | None]:
     """A resumed model and its bookkeeping, or a fresh model and None."""
     if paths.state.is_file():
         state = read_json(paths.state)
@@ -350,12 +358,10 @@ def _model(config: ExperimentConfig, paths: Paths, venv) -> tuple[PPO, dict | No
         if not checkpoint.is_file():
             raise UserError(f"names the model {checkpoint.name}, which is missing; delete "
                             "the checkpoints folder to start this training again", paths.state)
-        model = model_class(config).load(checkpoint, env=venv, device="cpu",
-                                      tensorboard_log=str(paths.tensorboard))
-        freeze_std(model)
+        model = learner_of(config).load(checkpoint, config, venv, str(paths.tensorboard))
         log.info("%s: resuming at step %d", config.name, model.num_timesteps)
         return model, state
-    return make_model(config, venv, str(paths.tensorboard)), None
+    return learner_of(config).make(config, venv, str(paths.tensorboard)), None
 
 
 def _load_resume_snapshot(paths: Paths, state: dict | None) -> dict[str, Any] | None:
@@ -374,19 +380,22 @@ def _load_resume_snapshot(paths: Paths, state: dict | None) -> dict[str, Any] | 
                         "checkpoints folder to start this training again", path) from None
 
 
-def _continue_where_stopped(model: PPO, venv, resume: dict[str, Any]) -> None:
+def _continue_where_stopped(learner: Learner, model: BaseAlgorithm, venv,
+                            resume: dict[str, Any]) -> None:
     """Bring the fresh envs to the interrupted episodes' current steps and restore the
     generators, as they were when the checkpoint was written."""
     observations = [venv.env_method("replay_episode", record, indices=i)[0]
                     for i, record in enumerate(resume["episodes"])]
     model._last_obs = np.stack(observations)
     model._last_episode_starts = resume["episode_starts"]
+    learner.restore_rollout_state(model, resume.get("learner", {}))
     torch.set_rng_state(resume["torch"])
     np.random.set_state(resume["numpy"])
     random.setstate(resume["random"])
 
 
-def _select(config: ExperimentConfig, paths: Paths, model: PPO, monitor: TrainingMonitor,
+def _select(config: ExperimentConfig, paths: Paths, model: BaseAlgorithm,
+            monitor: TrainingMonitor,
             validator: Validator) -> None:
     """Validate each candidate (the top-k checkpoints by training return, the best
     periodically validated ones, the final policy) and save the best as ``model.zip``."""
@@ -398,14 +407,16 @@ def _select(config: ExperimentConfig, paths: Paths, model: PPO, monitor: Trainin
     validated: dict[int, float] = {}
     results = {}
     for candidate in candidates:
-        weights = torch.load(candidate.path, weights_only=True) if candidate.path else final
+        weights = (torch.load(paths.candidate_file(candidate), weights_only=True)
+                   if candidate.path else final)
         model.policy.load_state_dict(weights)
         results[candidate.episode] = validator.validate(model.policy, validation_seeds(config),
                                                         config.evaluation)
         validated[candidate.episode] = results[candidate.episode]["mean_return"]
     best = choose(validated, candidates)
-    model.policy.load_state_dict(torch.load(best.path, weights_only=True) if best.path else final)
-    save_model(model, paths.model)
+    model.policy.load_state_dict(torch.load(paths.candidate_file(best), weights_only=True)
+                                 if best.path else final)
+    save_model(learner_of(config), model, paths.model)
     write_json(paths.selection, {
         "chosen_episode": best.episode,
         "candidates": [{**asdict(c), "validation": results[c.episode],
