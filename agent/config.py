@@ -46,6 +46,7 @@ PAPER = {
     "evaluation": "deterministic",  # σ set to zero in validation and test
     "policy": "gaussian",  # a fixed, scheduled std
     "env.history": [],  # one frame: the current mask only
+    "algorithm": "ppo",  # a feed-forward policy
 }
 #: Values the paper does not state, against Stable-Baselines3's defaults.
 SB3_DEFAULTS = {
@@ -135,6 +136,20 @@ class ValidationConfig(StrictModel):
 Evaluation = Literal["deterministic", "sampled"]
 #: The policy's action distribution (``ExperimentConfig.policy``).
 ActionDistribution = Literal["gaussian", "beta", "beta_learned"]
+#: The learner (``ExperimentConfig.algorithm``, ``agent.learners.LEARNERS``).
+Algorithm = Literal["ppo", "recurrent_ppo"]
+
+
+class RecurrentConfig(StrictModel):
+    """The LSTM of ``algorithm: recurrent_ppo`` (sb3-contrib's ``RecurrentPPO`` names and
+    defaults), between the scaled observation and the ``ppo.net_arch`` layers."""
+
+    lstm_hidden_size: int = Field(256, ge=1, le=4096)
+    n_lstm_layers: int = Field(1, ge=1, le=8)
+    #: One LSTM for the actor and the critic (else each its own, or the critic none).
+    shared_lstm: StrictBool = False
+    #: The critic's own LSTM (when not shared); without it the critic is feed-forward.
+    enable_critic_lstm: StrictBool = True
 
 
 class ExperimentConfig(StrictModel):
@@ -169,6 +184,10 @@ class ExperimentConfig(StrictModel):
     #: whose α and β the actor outputs (trained). Both Betas need ``env.action: signed``
     #: and act deterministically with their mean (``agent.beta``).
     policy: ActionDistribution = "gaussian"
+    #: The learner: ``ppo``, the paper's (feed-forward policy); ``recurrent_ppo``,
+    #: sb3-contrib's RecurrentPPO (an LSTM before the layers, Gaussian policy only).
+    algorithm: Algorithm = "ppo"
+    recurrent: RecurrentConfig = RecurrentConfig()
     #: A resumable checkpoint at the first rollout start after every this many steps.
     checkpoint_every: int = Field(50_000, ge=1)  # [steps]
     #: Why a value differs from the paper's: ``{"ppo.learning_rate": "reason"}``.
@@ -182,6 +201,9 @@ class ExperimentConfig(StrictModel):
             env = validate(EnvConfig, self.env_config_dict(), prefix="env")
         except UserError as exc:
             raise ValueError(f"{exc.key}: {exc.message}") from None
+        if self.algorithm == "recurrent_ppo" and self.policy != "gaussian":
+            raise ValueError(f"algorithm recurrent_ppo has a Gaussian policy, not "
+                             f"{self.policy!r}: set policy: gaussian")
         if self.policy != "gaussian" and env.action != "signed":
             raise ValueError(f"policy {self.policy!r} acts on the signed axis: set "
                              "env.action: signed")

@@ -50,11 +50,13 @@ def model_policy(model, evaluation: str = "deterministic") -> Policy:
 
 
 def evaluation_policy(policy, evaluation: str) -> Policy:
-    """An SB3 actor-critic policy acting ``deterministic`` or ``sampled``."""
+    """A trained policy (a model's ``policy``) acting ``deterministic`` or ``sampled``, as
+    its learner does it (``agent.learners``)."""
+    from agent.learners import learner_of_policy
+
     if evaluation not in EVALUATIONS:
         raise ValueError(f"evaluation must be one of {EVALUATIONS}, got {evaluation!r}")
-    return deterministic_policy(policy) if evaluation == "deterministic" else SampledPolicy(
-        policy)
+    return learner_of_policy(policy).acting(policy, evaluation)
 
 
 def _mean_action(policy) -> Callable[[np.ndarray], np.ndarray]:

@@ -104,42 +104,45 @@ def model_class(config: ExperimentConfig) -> type[PPO]:
     return DeferredValuePPO if config.policy == "gaussian" else PPO
 
 
-def uses_schedule(config: ExperimentConfig) -> bool:
-    """Whether the exploration schedule sets the policy's spread (not a learned one)."""
-    return config.policy != "beta_learned"
-
-
-def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -> PPO:
-    """A fresh PPO with the config's hyperparameters and policy: the paper's Gaussian
-    with a fixed, untrained std, or a Beta on the signed axis (:mod:`agent.beta`)."""
+def policy_kwargs(config: ExperimentConfig) -> dict[str, Any]:
+    """The paper's actor and critic layers over the scaled observation, for any learner."""
     p = config.ppo
-    activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[p.activation]
-    initial_std = exploration_std(config.exploration, 0)
-    if config.policy == "gaussian":
-        policy_class: type = FixedStdPolicy
-        head: dict[str, Any] = {"log_std_init": math.log(initial_std)}
-    else:
-        policy_class = BetaPolicy
-        head = {"learned_concentration": config.policy == "beta_learned",
-                "initial_std": initial_std}
-    policy_kwargs: dict[str, Any] = {
+    return {
         "net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)},
-        "activation_fn": activation,
-        **head,
+        "activation_fn": {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[p.activation],
         "features_extractor_class": ScaledObservation,
         "features_extractor_kwargs": {"enabled": config.observation_scale},
         "share_features_extractor": True,
         "optimizer_kwargs": {"fused": True} if p.fused_adam else {},
     }
+
+
+def ppo_kwargs(config: ExperimentConfig) -> dict[str, Any]:
+    """PPO's hyperparameters as SB3 takes them, and the seed."""
+    p = config.ppo
     rate = p.learning_rate
     learning_rate = (lambda remaining: rate * remaining) if p.lr_schedule == "linear" else rate
-    model = model_class(config)(
-        policy_class, env, learning_rate=learning_rate, n_steps=p.n_steps, target_kl=p.target_kl,
-        batch_size=p.batch_size, n_epochs=p.n_epochs, gamma=p.gamma, gae_lambda=p.gae_lambda,
-        clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
-        max_grad_norm=p.max_grad_norm, policy_kwargs=policy_kwargs, seed=config.seed,
-        tensorboard_log=tensorboard, device="cpu", verbose=0,
-    )
+    return {"learning_rate": learning_rate, "n_steps": p.n_steps, "target_kl": p.target_kl,
+            "batch_size": p.batch_size, "n_epochs": p.n_epochs, "gamma": p.gamma,
+            "gae_lambda": p.gae_lambda, "clip_range": p.clip_range, "ent_coef": p.ent_coef,
+            "vf_coef": p.vf_coef, "max_grad_norm": p.max_grad_norm, "seed": config.seed}
+
+
+def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -> PPO:
+    """A fresh PPO with the config's hyperparameters and policy: the paper's Gaussian
+    with a fixed, untrained std, or a Beta on the signed axis (:mod:`agent.beta`)."""
+    initial_std = exploration_std(config.exploration, 0)
+    kwargs = policy_kwargs(config)
+    if config.policy == "gaussian":
+        policy_class: type = FixedStdPolicy
+        kwargs["log_std_init"] = math.log(initial_std)
+    else:
+        policy_class = BetaPolicy
+        kwargs.update(learned_concentration=config.policy == "beta_learned",
+                      initial_std=initial_std)
+    model = model_class(config)(policy_class, env, policy_kwargs=kwargs,
+                                tensorboard_log=tensorboard, device="cpu", verbose=0,
+                                **ppo_kwargs(config))
     freeze_std(model)
     return model
 

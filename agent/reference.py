@@ -22,11 +22,13 @@ from agent.config import (
     ExperimentConfig,
     ExplorationConfig,
     PPOConfig,
+    RecurrentConfig,
     RedundancyConfig,
     StudyConfig,
     TestConfig,
     ValidationConfig,
 )
+from agent.ray_executor import RayConfig
 from agent.sweep import SweepConfig
 from sumo_scenario.config import (
     BevConfig,
@@ -52,7 +54,9 @@ SECTIONS: tuple[tuple[str, type[BaseModel], str], ...] = (
     ("PPO", PPOConfig, "ppo."),
     ("Exploration", ExplorationConfig, "exploration."),
     ("Validation and selection", ValidationConfig, "validation."),
+    ("Recurrent learner (`algorithm: recurrent_ppo`)", RecurrentConfig, "recurrent."),
     ("Sweep (`configs/sweep.yaml`, `configs/calibration*.yaml`)", SweepConfig, ""),
+    ("Ray executor (what ships to the nodes)", RayConfig, "ray."),
     ("Calibration criterion", CriterionConfig, "criterion."),
     ("Environment (an experiment's `env:`)", EnvConfig, "env."),
     ("SUMO", SumoConfig, "env.sumo."),

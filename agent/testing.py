@@ -119,12 +119,11 @@ def load_policy(model: str, action: str = "signed", evaluation: str = "determini
         from agent.drivers import IdmDriver
 
         return IdmDriver(model.removeprefix(DRIVER).removeprefix("idm_"), action=action)
-    from stable_baselines3 import PPO
-
     from agent.evaluation import model_policy
+    from agent.learners import learner_of_model
 
     try:
-        loaded = PPO.load(model, device="cpu")
+        loaded = learner_of_model(model).load(model)
     except Exception as exc:  # a truncated, corrupted or foreign zip: many error types
         raise UserError(f"not a readable model ({type(exc).__name__}: "
                         f"{str(exc).splitlines()[0] if str(exc) else ''}); train it "

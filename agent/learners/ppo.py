@@ -1,0 +1,42 @@
+"""The paper's learner: Stable-Baselines3's PPO with this project's policies (the fixed-std
+Gaussian of :mod:`agent.ppo`, the Betas of :mod:`agent.beta`), built by
+:mod:`agent.policy`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.policies import ActorCriticPolicy
+
+from agent.learners import Learner
+
+
+class PpoLearner(Learner):
+    name = "ppo"
+
+    def make(self, config, env, tensorboard):
+        from agent.policy import make_model
+
+        return make_model(config, env, tensorboard)
+
+    def load(self, path: Path | str, config=None, env=None, tensorboard=None
+             ) -> BaseAlgorithm:
+        from stable_baselines3 import PPO
+
+        from agent.policy import freeze_std, model_class
+
+        algorithm = PPO if config is None else model_class(config)
+        model = algorithm.load(path, env=env, device="cpu", tensorboard_log=tensorboard)
+        freeze_std(model)
+        return model
+
+    def acting(self, policy: Any, evaluation: str):
+        from agent.evaluation import SampledPolicy, deterministic_policy
+
+        return deterministic_policy(policy) if evaluation == "deterministic" else (
+            SampledPolicy(policy))
+
+    def owns(self, policy: Any) -> bool:
+        return isinstance(policy, ActorCriticPolicy) and not hasattr(policy, "lstm_actor")
