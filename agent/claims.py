@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from agent.metrics import nanmean
+from sumo_scenario.cases import CASE_CODES, MPC
 
 FREQUENT = 0.5  # "succeeds frequently": success rate at least this
 NEARLY_ALWAYS = 0.9  # "nearly always": rate at least this
@@ -211,7 +212,7 @@ HYPOTHESES = {
     "H6": "Within an MPC episode, experiment 3's agent closes up when told the perception "
           "is correct and falls back when told f1 is invisible.",
 }
-TEST_CASES = ("a", "b", "c", "d", "e", "mpc")
+TEST_CASES = (*CASE_CODES, MPC)  # the paper's cases and its MPC
 SUCCESS, FAILED = ("success",), ("collision", "timeout")
 
 

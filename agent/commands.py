@@ -8,6 +8,7 @@ import logging
 import sys
 from pathlib import Path
 
+from sumo_scenario.cases import CASES
 from sumo_scenario.errors import UserError
 
 DEFAULT_STUDY = Path("configs/study.yaml")
@@ -177,13 +178,8 @@ def _run_dir(text: str) -> Path:
     return require_study(Path(text))
 
 
-#: ``watch --case``: the protocol's cases and what each shows.
-WATCH_CASES = {"a": "f1 hidden", "b": "every vehicle behind hidden",
-               "c": "every vehicle ahead hidden", "d": "every ego-lane vehicle hidden",
-               "e": "correct perception", "g": "a ghost car", "p": "positions displaced",
-               "x": "cells dropped", "mpc": "a-e switched at random",
-               "blind": "every vehicle but the ego hidden",
-               "s4": "scenario 4: the informed agent on e, told zeros"}
+#: ``watch --case``: every case a test episode can run, and what each shows.
+WATCH_CASES = {row.letter: row.label for row in CASES}
 
 
 class DefaultsShown(argparse.HelpFormatter):

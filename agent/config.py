@@ -17,6 +17,7 @@ from typing import Any, Literal, get_args
 import yaml
 from pydantic import Field, StrictBool, model_validator
 
+from sumo_scenario import cases as case_table
 from sumo_scenario.config import EnvConfig, StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError
 from sumo_scenario.scenario_files import BrakingProfile, load_scenario
@@ -214,6 +215,8 @@ class ExperimentConfig(StrictModel):
         return deep_merge({**self.env, "scenario": self.scenario}, overrides)
 
 
+#: A case the test protocol runs (``sumo_scenario.cases.TESTED``).
+TestCase = Literal[case_table.TESTED]  # type: ignore[valid-type]
 #: The classical drivers the protocol can test beside the agents (``agent/drivers.py``).
 ReferenceDriver = Literal["idm_true", "idm_mask"]
 
@@ -224,8 +227,7 @@ class TestConfig(StrictModel):
     #: Paired test episodes per model and case.
     episodes: int = Field(60, ge=1, le=100_000)
     #: ``blind``: the control case, every vehicle but the ego removed from the mask.
-    cases: tuple[Literal["a", "b", "c", "d", "e", "mpc", "blind"], ...] = Field((
-        "a", "b", "c", "d", "e", "mpc", "blind"), min_length=1)
+    cases: tuple[TestCase, ...] = Field(case_table.TESTED, min_length=1)
     #: Also test the scenario-3 agent on correct perception with zero information.
     scenario4: StrictBool = True
     #: Episode seed of the first test episode (then +1 per episode).
@@ -237,8 +239,7 @@ class TestConfig(StrictModel):
     information_controls: StrictBool = True
     #: Cases on which every agent is also tested acting the other way than its
     #: ``evaluation`` (deterministic and sampled side by side: ``test/both_ways``).
-    both_ways: tuple[Literal["a", "b", "c", "d", "e", "mpc", "blind"], ...] = (
-        "e", "mpc", "blind")
+    both_ways: tuple[TestCase, ...] = ("e", "mpc", "blind")
     #: Classical drivers tested beside the agents: IDM on the true state, IDM on the mask.
     reference_drivers: tuple[ReferenceDriver, ...] = get_args(ReferenceDriver)
 

@@ -12,13 +12,9 @@ import numpy as np
 import pandas as pd
 
 from agent.tables import atomic_write
-from sumo_scenario.perturbation import CASE_CODES
+from sumo_scenario.cases import COLOURS, MPC_CASES, ordered
+from sumo_scenario.cases import label as case_label
 
-CASE_ORDER = ("a", "b", "c", "d", "e", "g", "p", "x", "mpc", "s4", "blind")
-CASE_LABELS = {**CASE_CODES, "g": "ghost", "p": "position error", "x": "cell dropout",
-               "mpc": "MPC", "s4": "VEVV, info 0", "blind": "blind"}
-CASE_COLOURS = {"a": "#e41a1c", "b": "#ff7f00", "c": "#984ea3", "d": "#377eb8", "e": "#4daf4a"}
-SWEEP_COLOURS = {**CASE_COLOURS, "mpc": "black", "s4": "grey", "blind": "#a65628"}
 METRICS = (("travelled", "travelled distance [m]"), ("steps", "time steps"),
            ("brake_frequency", "brake frequency"), ("mean_gap", "distance to front vehicle [m]"))
 
@@ -58,20 +54,20 @@ def front_distance(traces: pd.DataFrame, case: str, path: Path) -> Path:
     for name, rows in traces[(traces["case"] == case) & (traces["episode"] == 0)].groupby(
             "experiment", sort=True):
         ax.plot(rows["step"], rows["gap"], label=name)
-    ax.set(title=f"distance to the front vehicle, one test episode, case {CASE_LABELS[case]}",
+    ax.set(title=f"distance to the front vehicle, one test episode, case {case_label(case)}",
            xlabel="time step", ylabel="bumper gap [m]")
     ax.grid(alpha=0.3)
     if ax.lines:
         ax.legend()
     else:
-        ax.text(0.5, 0.5, f"no kept trace of case {CASE_LABELS[case]}", ha="center",
+        ax.text(0.5, 0.5, f"no kept trace of case {case_label(case)}", ha="center",
                 transform=ax.transAxes)
     return save(fig, path)
 
 
 def boxplots(episodes: pd.DataFrame, path: Path) -> Path:
     """The grid: four metrics (rows) by case (columns), one box per experiment."""
-    cases = [c for c in CASE_ORDER if c in set(episodes["case"])]
+    cases = ordered(set(episodes["case"]))
     names = sorted(episodes["experiment"].unique())
     fig, axes = plt.subplots(len(METRICS), len(cases), figsize=(2.3 * len(cases), 9),
                              squeeze=False, sharex="col", sharey="row")
@@ -85,7 +81,7 @@ def boxplots(episodes: pd.DataFrame, path: Path) -> Path:
                 ax.boxplot([d for _, d in shown], tick_labels=[n for n, _ in shown])
             ax.tick_params(axis="x", labelsize=7, rotation=50)
             if row == 0:
-                ax.set_title(CASE_LABELS[case], fontsize=9)
+                ax.set_title(case_label(case), fontsize=9)
             if col == 0:
                 ax.set_ylabel(label, fontsize=8)
             ax.grid(alpha=0.3)
@@ -102,16 +98,16 @@ def mpc_episode(traces: pd.DataFrame, experiment: str, path: Path) -> Path:
         change = np.flatnonzero(np.r_[True, cases[1:] != cases[:-1]])
         for start, end in zip(change, np.r_[change[1:], len(cases)], strict=True):
             c = cases[start]
-            ax.axvspan(steps[start], steps[end - 1] + 1, color=CASE_COLOURS.get(c, "grey"),
+            ax.axvspan(steps[start], steps[end - 1] + 1, color=COLOURS.get(c, "grey"),
                        alpha=0.18, lw=0)
         ax.plot(steps, rows["gap"], color="black", label="bumper gap [m]")
         twin = ax.twinx()
         twin.plot(steps, rows["speed"], color="tab:blue", alpha=0.7, label="speed [m/s]")
         twin.set_ylabel("speed [m/s]", color="tab:blue")
-    handles = [plt.Rectangle((0, 0), 1, 1, color=CASE_COLOURS[c], alpha=0.3)
-               for c in CASE_COLOURS]
-    ax.legend(handles, [CASE_LABELS[c] for c in CASE_COLOURS], fontsize=7, ncol=5,
-              loc="upper left")
+    shown = ordered(set(rows["active_case"])) if not rows.empty else list(MPC_CASES)
+    handles = [plt.Rectangle((0, 0), 1, 1, color=COLOURS.get(c, "grey"), alpha=0.3)
+               for c in shown]
+    ax.legend(handles, [case_label(c) for c in shown], fontsize=7, ncol=5, loc="upper left")
     ax.set(title=f"{experiment}: one MPC test episode (shading: the case in force)",
            xlabel="time step", ylabel="bumper gap [m]")
     return save(fig, path)
@@ -119,7 +115,7 @@ def mpc_episode(traces: pd.DataFrame, experiment: str, path: Path) -> Path:
 
 def outcome_rates(episodes: pd.DataFrame, path: Path) -> Path:
     """Stacked outcome shares per experiment and case."""
-    cases = [c for c in CASE_ORDER if c in set(episodes["case"])]
+    cases = ordered(set(episodes["case"]))
     names = sorted(episodes["experiment"].unique())
     outcomes = ("success", "collision", "timeout", "stuck")
     colours = ("#4daf4a", "#e41a1c", "#ff7f00", "#999999")
@@ -132,7 +128,7 @@ def outcome_rates(episodes: pd.DataFrame, path: Path) -> Path:
         for outcome, colour in zip(outcomes, colours, strict=True):
             share = np.array([(sub[sub["case"] == c]["outcome"] == outcome).mean()
                               for c in present])
-            ax.bar([CASE_LABELS[c] for c in present], share, bottom=bottom, color=colour,
+            ax.bar([case_label(c) for c in present], share, bottom=bottom, color=colour,
                    label=outcome)
             bottom += share
         ax.set(title=name, ylabel="share of test episodes", ylim=(0, 1))
@@ -147,13 +143,13 @@ def by_point(table: pd.DataFrame, column: str, path: Path) -> Path:
     values = table.assign(value=(table["outcome"] == "success") if column == "outcome"
                           else table[column])
     means = values.groupby(["case", "point", "experiment"])["value"].mean().unstack("case")
-    cases = [c for c in CASE_ORDER if c in means.columns]
+    cases = ordered(means.columns)
     fig, ax = plt.subplots(figsize=(max(6, 1.2 * len(means)), 3.8))
     width = 0.8 / max(1, len(cases))
     x = np.arange(len(means))
     for i, case in enumerate(cases):
-        ax.bar(x + i * width, means[case].to_numpy(), width, label=CASE_LABELS[case],
-               color=CASE_COLOURS.get(case, "#555555"))
+        ax.bar(x + i * width, means[case].to_numpy(), width, label=case_label(case),
+               color=COLOURS.get(case, "#555555"))
     ax.set_xticks(x + 0.4 - width / 2, [f"{p}\n{e}" for p, e in means.index], fontsize=6)
     ax.set_ylabel("success rate" if column == "outcome" else column)
     ax.legend(fontsize=7, ncol=len(cases))
@@ -171,7 +167,7 @@ def seed_points(table: pd.DataFrame, path: Path) -> Path:
     per_seed = data.groupby(["experiment", "case", "value:seed"])[
         [c for c, _ in panels]].mean().reset_index()
     names = sorted(per_seed["experiment"].unique())
-    cases = [c for c in CASE_ORDER if c in set(per_seed["case"])]
+    cases = ordered(set(per_seed["case"]))
     fig, axes = plt.subplots(len(panels), 1, figsize=(max(6, 0.7 * len(cases) * len(names)),
                                                       2.6 * len(panels)), sharex=True)
     rng = np.random.default_rng(0)
@@ -193,7 +189,7 @@ def seed_points(table: pd.DataFrame, path: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0].set_ylim(-0.05, 1.05)
     axes[0].legend(fontsize=7, ncol=len(names))
-    axes[-1].set_xticks(range(len(cases)), [CASE_LABELS[c] for c in cases], fontsize=7)
+    axes[-1].set_xticks(range(len(cases)), [case_label(c) for c in cases], fontsize=7)
     return save(fig, path)
 
 
@@ -209,9 +205,9 @@ def against_value(table: pd.DataFrame, key: str, path: Path) -> Path:
     fig, axes = plt.subplots(1, len(panels), figsize=(15, 3.6))
     for (name, case), rows in data.groupby(["experiment", "case"]):
         means = rows.groupby("value")[[c for c, _ in panels]].mean()
-        style = {"color": SWEEP_COLOURS.get(case, "black"), "marker": "o", "ms": 3,
+        style = {"color": COLOURS.get(case, "black"), "marker": "o", "ms": 3,
                  "ls": "--" if case == "s4" else "-",
-                 "label": f"{name} {CASE_LABELS.get(case, case)}"}
+                 "label": f"{name} {case_label(case)}"}
         for ax, (column_name, _) in zip(axes, panels, strict=True):
             ax.plot(means.index, means[column_name], **style)
     for ax, (_, label) in zip(axes, panels, strict=True):

@@ -7,9 +7,11 @@ from typing import Any
 
 import numpy as np
 
+from sumo_scenario.cases import MPC_CASES
+
 #: Per-step fields kept from ``info`` (plus ``active_case``, the perturbation case in
 #: force, and the reward).
-CASES = ("a", "b", "c", "d", "e")
+CASES = MPC_CASES  # the cases whose mean gap an MPC episode reports (``gap_in_X``)
 TRACE_FIELDS = ("step", "time", "throttle", "brake", "speed", "gap", "centre_distance",
                 "front_in_reach", "travelled")
 #: [s] the start-up the reach count leaves out (the calibration criterion's "after the

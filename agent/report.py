@@ -13,11 +13,12 @@ import pandas as pd
 
 from agent import as_trained, claims, figures, hypotheses
 from agent.config import deviations
-from agent.figures import CASE_LABELS, CASE_ORDER
 from agent.gallery import gallery_section
 from agent.run_folder import load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
 from agent.training import FINAL, Paths
+from sumo_scenario.cases import label as case_label
+from sumo_scenario.cases import ordered
 
 log = logging.getLogger("pudrive")
 OUTCOMES = ("success", "collision", "timeout", "stuck")
@@ -57,10 +58,10 @@ def outcome_table(episodes: pd.DataFrame) -> str:
              "|---|---|---|" + "---|" * len(OUTCOMES)]
     for name in sorted(episodes["experiment"].unique()):
         sub = episodes[episodes["experiment"] == name]
-        for case in [c for c in CASE_ORDER if c in set(sub["case"])]:
+        for case in ordered(set(sub["case"])):
             rows = sub[sub["case"] == case]
             shares = [f"{(rows['outcome'] == o).mean():.0%}" for o in OUTCOMES]
-            lines.append(f"| {name} | {CASE_LABELS[case]} | {len(rows)} | "
+            lines.append(f"| {name} | {case_label(case)} | {len(rows)} | "
                          + " | ".join(shares) + " |")
     return "\n".join(lines)
 
@@ -72,7 +73,7 @@ def metric_table(episodes: pd.DataFrame) -> str:
              "|---|---|" + "---|" * len(columns)]
     grouped = episodes.groupby(["experiment", "case"])[list(columns)].mean()
     for (name, case), row in grouped.iterrows():
-        lines.append(f"| {name} | {CASE_LABELS[case]} | "
+        lines.append(f"| {name} | {case_label(case)} | "
                      + " | ".join(f"{row[c]:.2f}" for c in columns) + " |")
     return "\n".join(lines)
 
@@ -89,7 +90,7 @@ def collision_table(episodes: pd.DataFrame) -> str | None:
     lines = ["| experiment | case | collisions | with (vehicle: count) |", "|---|---|---|---|"]
     for (name, case), rows in counts.groupby(level=[0, 1]):
         partners = ", ".join(f"{vid or 'unknown'}: {n}" for (_, _, vid), n in rows.items())
-        lines.append(f"| {name} | {CASE_LABELS[case]} | {rows.sum()} | {partners} |")
+        lines.append(f"| {name} | {case_label(case)} | {rows.sum()} | {partners} |")
     return "\n".join(lines)
 
 
@@ -200,7 +201,7 @@ def write_report(root: Path) -> Path:
         "",
         f"Test protocol: {study.test.episodes} paired episodes (seeds {study.test.seed}–"
         f"{study.test.seed + study.test.episodes - 1}) per model and case "
-        f"({', '.join(CASE_LABELS[c] for c in study.test.cases)})"
+        f"({', '.join(case_label(c) for c in study.test.cases)})"
         + ("; scenario 4 (correct perception, zero information) for the informed agent."
            if study.test.scenario4 else ".")
         + (" Reference drivers on the same episodes: "

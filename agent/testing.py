@@ -26,12 +26,12 @@ from agent.envs import START_METHOD
 from agent.evaluation import EVALUATIONS
 from agent.lifetime import WorkerInit
 from agent.tables import read_table, write_table, write_text
+from sumo_scenario.cases import SCENARIO4
 from sumo_scenario.config import SCENARIOS
 from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
 CHUNK = 10  # episodes per job
-SCENARIO4 = "s4"  # correct perception, zeros as information (scenario 4)
 DRIVER = "driver:"  # a job's model that is a reference driver, not a file
 #: The information controls an informed agent is tested with on MPC (besides the truth).
 CONTROLS = ("zeros", "random")

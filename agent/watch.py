@@ -19,6 +19,7 @@ from tqdm import tqdm
 from agent.config import ExperimentConfig, ReferenceDriver, StudyConfig
 from agent.tables import atomic_write
 from agent.testing import DRIVER, driver_env_config, load_policy, test_env_config
+from sumo_scenario.cases import BY_LETTER, MPC, SCENARIO4, label
 from sumo_scenario.config import SCENARIOS
 from sumo_scenario.errors import UserError
 
@@ -40,14 +41,16 @@ class Episode:
     @property
     def title(self) -> str:
         which = f"test episode {self.number}" if self.number is not None else "episode"
-        case = CASE_TITLES.get(self.case, f"case {self.case}")
+        case = case_title(self.case)
         return f"{self.name}   {case}   {which} (seed {self.seed})"
 
 
-#: How a video's title names the case in force (the rest: "case X").
-CASE_TITLES = {"mpc": "MPC (cases a-e switched at random, schedule in the strip chart)",
-               "s4": "scenario 4 (correct perception, told zeros)",
-               "blind": "blind control (every vehicle but the ego hidden)"}
+def case_title(case: str) -> str:
+    """How a video's title names its case: ``case mpc (MPC): cases a-e switched at
+    random, schedule in the strip chart``."""
+    row = BY_LETTER.get(case)
+    text = f"case {label(case)}" + (f": {row.label}" if row else "")
+    return text + (", schedule in the strip chart" if case == MPC else "")
 
 
 def real_time_fps(config: dict[str, Any], every: int) -> float:
@@ -81,11 +84,11 @@ def choose(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
     evaluation = "deterministic"
     if name in DRIVERS:
         model, config = f"{DRIVER}{name}", driver_env_config(experiments, case)
-        if case == "s4":
+        if case == SCENARIO4:
             raise UserError("scenario 4 tests the informed agent, not a driver", root, "case")
     elif name in by_name:
         exp = by_name[name]
-        if case == "s4" and not SCENARIOS[exp.scenario][1]:
+        if case == SCENARIO4 and not SCENARIOS[exp.scenario][1]:
             raise UserError(f"scenario 4 tests an informed agent; {name} is not one", root,
                             "case")
         model, config = str(root / name / "model.zip"), test_env_config(exp, case)

@@ -19,15 +19,16 @@ from pydantic import (
     model_validator,
 )
 
+from sumo_scenario import cases as case_table
 from sumo_scenario.errors import UserError
 from sumo_scenario.paths import DEFAULT_SUMOCFG
 
-#: a–e: the paper's removal cases; g: ghost vehicle, p: position error, x: cell dropout.
-Case = Literal["a", "b", "c", "d", "e", "g", "p", "x"]
-#: ``blind``: the control case, every vehicle but the ego removed (not drawn by the MPC).
-Perception = Literal["a", "b", "c", "d", "e", "g", "p", "x", "blind", "mpc"]
-EXTRA_CASES = ("g", "p", "x")
-BLIND = "blind"
+#: The fixed cases (``sumo_scenario.cases``): a–e the paper's, then the failures.
+Case = Literal[case_table.FIXED]  # type: ignore[valid-type]
+#: What the env perceives: a fixed case, the MPC, or the blind control.
+Perception = Literal[case_table.PERCEPTIONS]  # type: ignore[valid-type]
+EXTRA_CASES = case_table.FAILURES
+BLIND = case_table.BLIND
 
 #: Paper scenarios 1–4: (perception, uncertainty information given to the agent).
 SCENARIOS: dict[int, tuple[Perception, bool]] = {
@@ -121,7 +122,7 @@ class LimitsConfig(StrictModel):
 class MpcConfig(StrictModel):
     """The mixed perturbation case: cases and interval lengths drawn uniformly."""
 
-    cases: tuple[Case, ...] = Field(("a", "b", "c", "d", "e"), min_length=1)
+    cases: tuple[Case, ...] = Field(case_table.MPC_CASES, min_length=1)
     intervals: tuple[int, ...] = Field((50, 100, 150, 200, 400), min_length=1)  # [steps]
 
     @model_validator(mode="after")
@@ -307,7 +308,7 @@ class EnvConfig(StrictModel):
     @property
     def informed_cases(self) -> tuple[str, ...]:
         """The cases with an entry in the uncertainty component, in order."""
-        return ("a", "b", "c", "d", *self.failures.extra_cases)
+        return (*case_table.ONE_HOT_ORDER, *self.failures.extra_cases)
 
     @model_validator(mode="before")
     @classmethod

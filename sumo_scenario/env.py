@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from sumo_scenario.bev import BevRasterizer, StaticMap
+from sumo_scenario.cases import hide_flags
 from sumo_scenario.config import BLIND, EXTRA_CASES, BevConfig, EnvConfig, validate
 from sumo_scenario.controller import ScenarioController
 from sumo_scenario.dynamics import (
@@ -32,7 +33,7 @@ from sumo_scenario.errors import UserError
 from sumo_scenario.estimator import UncertaintyEstimator
 from sumo_scenario.failures import PerceptionFailures
 from sumo_scenario.kernel import SumoKernel, VehicleStates
-from sumo_scenario.perturbation import CASE_INDEX, MpcSchedule
+from sumo_scenario.perturbation import MpcSchedule
 from sumo_scenario.raster import vehicle_pose, vehicle_rectangles
 from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
 from sumo_scenario.scenario_files import load_scenario
@@ -430,7 +431,7 @@ class UncertainPerceptionEnv(gym.Env):
         ep.states = states
         ep.hidden = np.empty(len(states.ids), dtype=bool)
         ep.perceived, ep.gap, ep.centre_distance = self.bev.render_perceived(
-            CASE_INDEX.get(case, 0), states.table, states.length, states.width, ep.ego,
+            hide_flags(case), states.table, states.length, states.width, ep.ego,
             ep.hidden, self._obs)
         obs, cells = self._obs, self._cells
         if case in EXTRA_CASES:

@@ -14,33 +14,27 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from sumo_scenario.config import BLIND, Case, MpcConfig
+from sumo_scenario.cases import CASE_CODES, HIDES, ONE_HOT_ORDER, hide_flags
+from sumo_scenario.config import Case, MpcConfig
 
-#: Case letter → the paper's code (V visible, X invisible, E ego; order b, E, f1, f2).
-CASE_CODES: dict[str, str] = {"a": "VEXV", "b": "XEVV", "c": "VEXX", "d": "XEXX", "e": "VEVV"}
-#: Cases with an entry in the uncertainty one-hot, in order; "e" is all zeros.
-ONE_HOT_ORDER: tuple[str, ...] = ("a", "b", "c", "d")
+__all__ = ["CASE_CODES", "ONE_HOT_ORDER", "hide", "invisible", "one_hot"]
+_F1, _BEHIND, _AHEAD, _ALL = (HIDES[k] for k in ("f1", "behind", "ahead", "all"))
 
 
 def one_hot(case: str) -> np.ndarray:
-    """The uncertainty information of ``case`` (4 values, float32)."""
+    """The uncertainty information of ``case`` (one value per case of ``ONE_HOT_ORDER``,
+    float32; all zeros for a case without an entry)."""
     vec = np.zeros(len(ONE_HOT_ORDER), dtype=np.float32)
     if case in ONE_HOT_ORDER:
         vec[ONE_HOT_ORDER.index(case)] = 1.0
     return vec
 
 
-#: The cases :func:`hide` removes vehicles in, by index; any other case (the failures
-#: g, p and x, which act on the mask instead) removes none.
-HIDING_CASES: tuple[str, ...] = ("e", "a", "b", "c", "d", BLIND)
-CASE_INDEX: dict[str, int] = {case: i for i, case in enumerate(HIDING_CASES)}
-_A, _B, _C, _D, _BLIND = (CASE_INDEX[case] for case in ("a", "b", "c", "d", BLIND))
-
-
 def invisible(case: str, in_ego_lane: np.ndarray, offset: np.ndarray,
               ego_index: int) -> np.ndarray:
-    """Which vehicles ``case`` removes from the mask: a–d only ego-lane vehicles,
-    ``blind`` every vehicle but the ego, in any lane.
+    """Which vehicles ``case`` removes from the mask (its row's ``hides`` in
+    ``sumo_scenario.cases``: ego-lane vehicles for a–d, every vehicle but the ego in any
+    lane for ``blind``).
 
     :param in_ego_lane: per vehicle, whether it is in the ego's lane
     :param offset: per vehicle, lane position minus the ego's [m] (> 0 ahead)
@@ -48,15 +42,16 @@ def invisible(case: str, in_ego_lane: np.ndarray, offset: np.ndarray,
     :return: boolean array, True where the vehicle is not drawn
     """
     hidden = np.empty(len(offset), dtype=bool)
-    hide(CASE_INDEX.get(case, 0), in_ego_lane, offset, ego_index, hidden)
+    hide(hide_flags(case), in_ego_lane, offset, ego_index, hidden)
     return hidden
 
 
 @numba.njit(cache=True, nogil=True)
-def hide(case: int, in_ego_lane: np.ndarray, lane_pos: np.ndarray, ego: int,
+def hide(flags: int, in_ego_lane: np.ndarray, lane_pos: np.ndarray, ego: int,
          hidden: np.ndarray) -> int:
-    """Write into ``hidden`` which vehicles the case of index ``case`` (in
-    ``HIDING_CASES``) removes, and return ``f1`` (:func:`nearest_ahead`).
+    """Write into ``hidden`` which vehicles a case hiding ``flags`` (bits of
+    ``sumo_scenario.cases.HIDES``, :func:`~sumo_scenario.cases.hide_flags`) removes, and
+    return ``f1`` (:func:`nearest_ahead`).
 
     :param in_ego_lane: per vehicle, whether (non-zero) it is in the ego's lane
     :param lane_pos: per vehicle, its position along its lane [m] (or already its offset
@@ -67,18 +62,12 @@ def hide(case: int, in_ego_lane: np.ndarray, lane_pos: np.ndarray, ego: int,
     here = lane_pos[ego]
     for i in range(len(lane_pos)):
         other = in_ego_lane[i] != 0 and i != ego
-        if case == _BLIND:
-            hidden[i] = i != ego
-        elif case == _A:  # f1
-            hidden[i] = i == f1
-        elif case == _B:  # behind
-            hidden[i] = other and lane_pos[i] - here <= 0
-        elif case == _C:  # ahead
-            hidden[i] = other and lane_pos[i] - here > 0
-        elif case == _D:  # every other in the lane
-            hidden[i] = other
-        else:
-            hidden[i] = False
+        ahead = lane_pos[i] - here > 0
+        hidden[i] = i != ego and (
+            (flags & _ALL) != 0
+            or ((flags & _F1) != 0 and i == f1)
+            or ((flags & _BEHIND) != 0 and other and not ahead)
+            or ((flags & _AHEAD) != 0 and other and ahead))
     return f1
 
 

@@ -23,15 +23,13 @@ from pathlib import Path
 import numpy as np
 
 from sumo_scenario.bev import ROAD, ROAD_LINE, SIDEWALK, UNLABELED, VEHICLE
+from sumo_scenario.cases import COLOURS
 
 FRAME_SIZE = (1024, 576)  # [px] width, height: H.264-friendly (multiples of 16)
 DPI = 80
 AHEAD, BEHIND = 60.0, 20.0  # [m] of road shown around the ego
 ROLE_COLOURS = {"ego": "#1f77b4", "leader": "#d62728", "follower": "#2ca02c",
                 "background": "#7f7f7f"}
-CASE_COLOURS = {"a": "#e41a1c", "b": "#ff7f00", "c": "#984ea3", "d": "#377eb8",
-                "e": "#4daf4a", "blind": "#a65628", "g": "#f781bf", "p": "#999999",
-                "x": "#ffff33"}
 SURFACE = {"road": "#8c8c8c", "sidewalk": "#c8b99a"}
 GROUND = "#e8efe0"
 
@@ -120,7 +118,7 @@ class FrameRenderer:
             ax = fig.add_subplot(grid[:, 1 + col])
             ax.imshow(mask, cmap=_mask_colours(), norm=_mask_norm(), aspect="auto",
                       interpolation="nearest")
-            ax.set_title(label, fontsize=9, color=CASE_COLOURS.get(s.case, "black")
+            ax.set_title(label, fontsize=9, color=COLOURS.get(s.case, "black")
                          if col else "black")
             ax.set_xticks([])
             ax.set_yticks([0, 10, 20, 24], ["40 m", "20 m", "0 m", "−8 m"], fontsize=7)
@@ -184,7 +182,7 @@ class FrameRenderer:
         t = s.time
         horizon = max(float(t[-1]) if len(t) else 0.0, 10.0)
         for start, end, case in _runs(t, s.cases):
-            ax.axvspan(start, end, color=CASE_COLOURS.get(case, "#dddddd"), alpha=0.18, lw=0)
+            ax.axvspan(start, end, color=COLOURS.get(case, "#dddddd"), alpha=0.18, lw=0)
         ax.plot(t, s.gap, color="black", lw=1.2, label="gap [m]")
         ax.plot(t, 3.6 * s.speed, color="#1f77b4", lw=1.2, label="speed [km/h]")
         ax.set_xlim(0, horizon)

@@ -194,9 +194,9 @@ def test_collision_table_counts_partners_per_experiment_and_case():
         "collision_with": ["b", "f1", "", "b", "f1", ""],
     })
     lines = collision_table(episodes).splitlines()
-    assert lines[2:] == ["| exp1 | VEXV | 1 | f1: 1 |",
-                         "| exp3 | XEVV | 2 | b: 1, f1: 1 |",
-                         "| exp3 | VEVV | 1 | b: 1 |"]
+    assert lines[2:] == ["| exp1 | a (VEXV) | 1 | f1: 1 |",
+                         "| exp3 | b (XEVV) | 2 | b: 1, f1: 1 |",
+                         "| exp3 | e (VEVV) | 1 | b: 1 |"]
     assert collision_table(episodes[episodes["outcome"] != "collision"]) is None
     assert collision_table(episodes.drop(columns="collision_with")) is None
 
