@@ -19,8 +19,9 @@ from typing import Any
 
 import pandas as pd
 
+from agent.run_folder import ExperimentFolder, StudyFolder
 from agent.tables import read_json, read_table, with_suffix
-from agent.training import FINAL, Paths
+from agent.training import FINAL
 
 #: Training episodes before the chosen checkpoint whose success is compared.
 WINDOW = 100
@@ -49,7 +50,7 @@ def as_trained_rows(root: Path, experiments, episodes: pd.DataFrame) -> list[dic
     own training scenario, the training success before its checkpoint, and the gap."""
     rows = []
     for exp in experiments:
-        paths = Paths(root / exp.name)
+        paths = ExperimentFolder(root / exp.name)
         table = with_suffix(paths.train_episodes, ".parquet")
         if not (paths.selection.is_file() and table.is_file()):
             continue
@@ -115,7 +116,7 @@ def both_ways_section(both: pd.DataFrame) -> list[str]:
 
 def report_section(root: Path, experiments, episodes: pd.DataFrame) -> list[str]:
     """The report's "Tested as trained" section (empty when the run has neither table)."""
-    both_path = root / "test" / "both_ways.parquet"
+    both_path = StudyFolder(root).both_ways.with_suffix(".parquet")
     trained = as_trained_section(root, experiments, episodes)
     if not trained and not both_path.is_file():
         return []
@@ -128,6 +129,6 @@ def report_section(root: Path, experiments, episodes: pd.DataFrame) -> list[str]
     if both_path.is_file():
         lines += ["Every agent acting deterministically (its mean action) and sampled "
                   "(drawn from its own distribution, as it trained) on the same paired "
-                  "episodes:", "", *both_ways_section(read_table(root / "test" / "both_ways")),
+                  "episodes:", "", *both_ways_section(read_table(StudyFolder(root).both_ways)),
                   ""]
     return lines

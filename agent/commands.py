@@ -38,9 +38,9 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 def cmd_train(args: argparse.Namespace) -> int:
     from agent.config import load_experiment
-    from agent.run_folder import claimed, study_of
+    from agent.run_folder import ExperimentFolder, claimed, study_of
     from agent.tables import folder_lock
-    from agent.training import Paths, train
+    from agent.training import train
 
     _setup_logging()
     config = load_experiment(args.config, _sets(args))
@@ -50,7 +50,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         with claimed(out, "experiment", out, None):
             model = train(config, out)
     else:  # an experiment of a study run folder: under the study's lock, its own config
-        if not Paths(out).config.is_file():
+        if not ExperimentFolder(out).config.is_file():
             raise UserError(f"inside the study run folder {study}, which holds no such "
                             "experiment; train into a folder of its own", out)
         with folder_lock(study):
@@ -60,22 +60,21 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_test(args: argparse.Namespace) -> int:
-    from agent.run_folder import load_resolved
+    from agent.run_folder import ExperimentFolder, StudyFolder, load_resolved
     from agent.tables import folder_lock
     from agent.testing import plan, run_test
-    from agent.training import Paths
     from agent.turns import usable_cores
 
     _setup_logging()
     root = _run_dir(args.run_dir)
     study, experiments = load_resolved(root)
-    models = {e.name: Paths(root / e.name).model for e in experiments}
+    models = {e.name: ExperimentFolder(root / e.name).model for e in experiments}
     missing = [n for n, p in models.items() if not p.is_file()]
     if missing:
         raise UserError(f"no trained model for {', '.join(missing)}; run `pudrive study` first",
                         root)
     with folder_lock(root):
-        episodes = run_test(plan(study.test, experiments, models), root / "test",
+        episodes = run_test(plan(study.test, experiments, models), StudyFolder(root).test,
                             study.test_workers or usable_cores())
     print(f"tested {len(episodes)} episodes: {root / 'test' / 'episodes.parquet'}")
     return 0
@@ -83,10 +82,11 @@ def cmd_test(args: argparse.Namespace) -> int:
 
 def cmd_report(args: argparse.Namespace) -> int:
     from agent.report import write_report
+    from agent.run_folder import StudyFolder
     from agent.tables import folder_lock
 
     root = _run_dir(args.run_dir)
-    if not (root / "test" / "episodes.parquet").is_file():
+    if not StudyFolder(root).episodes.with_suffix(".parquet").is_file():
         raise UserError("no test table (test/episodes.parquet); run `pudrive test` first", root)
     with folder_lock(root):
         report = write_report(root)

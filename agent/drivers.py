@@ -13,11 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sumo_scenario.config import BevConfig, DynamicsConfig
-from sumo_scenario.dynamics import encode_action, pedals_for_acceleration
-
-VEHICLE = 42  # the mask's vehicle grey value
-DT = 0.05  # [s], the env's step (for the closing speed from successive gaps)
+from sumo_scenario.bev import VEHICLE
+from sumo_scenario.config import EnvConfig
+from sumo_scenario.dynamics import pedals_for_acceleration
+from sumo_scenario.spaces import ACTIONS, ObservationLayout
 
 
 @dataclass(frozen=True)
@@ -44,25 +43,29 @@ def idm_acceleration(speed: float, gap: float, closing: float, p: IdmParameters)
 
 
 class IdmDriver:
-    """IDM as a policy ``(obs, info) -> action``.
+    """IDM as a policy ``(obs, info) -> action`` in the env of ``config``: its mask, its
+    observation layout, its longitudinal model, its step length and its action type.
 
-    :param action: the env's action mode (``EnvConfig.action``)
     :param source: ``"true"`` reads the true bumper gap from ``info``; ``"mask"`` estimates
         it from the vehicle cells it sees ahead of the ego in the ego-lane column of the
         (perhaps perturbed) mask, and so brakes for nothing it cannot see
+    :param config: the env's config (default: the default env's)
+    :param ego_length: [m]
     """
 
-    def __init__(self, source: str, parameters: IdmParameters = IdmParameters(),
-                 dynamics: DynamicsConfig | None = None, bev: BevConfig | None = None,
-                 ego_length: float = 4.8, action: str = "signed"):
+    def __init__(self, source: str, config: EnvConfig | None = None,
+                 parameters: IdmParameters = IdmParameters(), ego_length: float = 4.8):
         if source not in ("true", "mask"):
             raise ValueError(f"source must be 'true' or 'mask', got {source!r}")
+        config = config or EnvConfig()
         self.source = source
         self.p = parameters
-        self.dynamics = dynamics or DynamicsConfig()
-        self.bev = bev or BevConfig()
+        self.dynamics = config.dynamics
+        self.bev = config.bev
+        self.layout = ObservationLayout.of(config)
+        self.step_length = config.sumo.step_length  # [s]: the closing speed from two gaps
+        self.action = ACTIONS[config.action]
         self.ego_half = ego_length / 2
-        self.action = action  # the env's action mode: "signed" or "pedals"
         self._previous_gap = math.inf
 
     def reset(self, seed: int | None = None) -> None:
@@ -70,15 +73,15 @@ class IdmDriver:
         self._previous_gap = math.inf
 
     def __call__(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        speed = float(obs[self.bev.rows * self.bev.cols + 2]) / 3.6
+        speed = float(obs[self.layout.at(self.layout.SPEED_KMH)]) / 3.6
         gap = self._true_gap(info) if self.source == "true" else self.mask_gap(obs)
         closing = 0.0
         if math.isfinite(gap) and math.isfinite(self._previous_gap):
-            closing = (self._previous_gap - gap) / DT
+            closing = (self._previous_gap - gap) / self.step_length
         self._previous_gap = gap
         throttle, brake = pedals_for_acceleration(
             idm_acceleration(speed, gap, closing, self.p), speed, self.dynamics)
-        return encode_action(throttle - brake, self.action)
+        return self.action.encode(throttle - brake)
 
     @staticmethod
     def _true_gap(info: dict) -> float:
@@ -88,7 +91,7 @@ class IdmDriver:
     def mask_gap(self, obs: np.ndarray) -> float:
         """The gap [m] to the nearest vehicle cell ahead of the ego in its column."""
         b = self.bev
-        column = obs[: b.rows * b.cols].reshape(b.rows, b.cols)[:, self._ego_column()]
+        column = self.layout.mask(obs)[:, self._ego_column()]
         centres = b.ahead - b.cell_size * (np.arange(b.rows) + 0.5)  # [m] ahead of the ego
         ahead = np.flatnonzero((column == VEHICLE) & (centres > self.ego_half))
         if not ahead.size:

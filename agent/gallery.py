@@ -12,6 +12,7 @@ from pathlib import Path
 import pandas as pd
 
 from agent.config import ExperimentConfig, StudyConfig
+from agent.run_folder import StudyFolder
 
 HIDDEN_F1 = ("a", "c", "d")  # the cases that remove f1
 
@@ -40,7 +41,7 @@ def collision_frame(root: Path, study: StudyConfig, experiments: list[Experiment
     episode = choose(root, study, experiments, name, case, number, None)
     env = gym.make(sumo_scenario.ENV_ID, config=episode.config, render_mode="rgb_array")
     try:
-        policy = load_policy(episode.model, env.unwrapped.config.action, episode.evaluation)
+        policy = load_policy(episode.model, env.unwrapped.config, episode.evaluation)
         metrics = run_episode(env, policy, episode.seed).metrics
         picture = env.unwrapped.frame(f"{episode.title}   {metrics['outcome']} at step "
                                       f"{metrics['steps']}")
@@ -62,12 +63,12 @@ def gallery_section(root: Path, study: StudyConfig, experiments: list[Experiment
         if row is None:
             lines += [f"- {exp.name}: no collision on a case with f1 hidden.", ""]
             continue
-        if not (root / exp.name / "model.zip").is_file():
+        if not StudyFolder(root).experiment(exp.name).model.is_file():
             lines += [f"- {exp.name}: first collision in test episode {int(row['episode'])} "
                       f"of case {row['case']} (no model here to draw it; video: {command}).",
                       ""]
             continue
-        path = root / "figures" / f"collision_{exp.name}.png"
+        path = StudyFolder(root).figures / f"collision_{exp.name}.png"
         step = collision_frame(root, study, experiments, exp.name, row["case"],
                                int(row["episode"]), path)
         lines += [f"**{exp.name}**, case {row['case']}, test episode {int(row['episode'])}: "

@@ -16,13 +16,9 @@ from stable_baselines3.common.vec_env import VecEnv
 from agent.beta import BetaPolicy
 from agent.config import ExperimentConfig, ExplorationConfig
 from agent.ppo import DeferredValuePPO, FixedStdPolicy
+from sumo_scenario.spaces import MASK_HIGH, ObservationLayout
 
-#: The bound of a mask cell in the observation space (a class value in 0–255).
-MASK_HIGH = 255.0
 SPEED_SCALE = 50.0  # [km/h], about the ego's top speed
-#: The observation: the mask's cells, then throttle, brake, speed [km/h], speed/22,
-#: heading, lateral, the uncertainty information, then any past masks (env ``history``).
-SPEED_OFFSET = 2  # the speed in km/h, after the current mask's cells
 
 
 def configure_torch() -> None:
@@ -33,9 +29,10 @@ def configure_torch() -> None:
 
 
 class ScaledObservation(BaseFeaturesExtractor):
-    """Scales the raw observation inside the policy: every mask cell (the current mask's
-    and the past ones', the entries bounded by 255) by 1/255 and the speed in km/h by
-    1/50; everything else is already about [0, 1]. The env's space stays raw."""
+    """Scales the raw observation (``sumo_scenario.spaces.ObservationLayout``) inside the
+    policy: every mask cell (the current mask's and the past ones', the entries bounded
+    by ``MASK_HIGH``) by 1/255 and the speed in km/h by 1/50; everything else is already
+    about [0, 1]. The env's space stays raw."""
 
     def __init__(self, observation_space: gym.spaces.Box, enabled: bool = True):
         size = int(np.prod(observation_space.shape))
@@ -45,7 +42,7 @@ class ScaledObservation(BaseFeaturesExtractor):
             is_mask = np.asarray(observation_space.high).reshape(-1) == MASK_HIGH
             cells = int(np.argmin(is_mask))  # the current mask: the leading cells
             scale[is_mask] = 1.0 / 255.0
-            scale[cells + SPEED_OFFSET] = 1.0 / SPEED_SCALE
+            scale[cells + ObservationLayout.SPEED_KMH] = 1.0 / SPEED_SCALE
         self.register_buffer("scale", torch.as_tensor(scale))
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:

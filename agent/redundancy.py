@@ -147,7 +147,7 @@ def job_result(job, every: int, train_share: float, seed: int) -> list[dict[str,
     configure_torch()
     env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)
     try:
-        policy = load_policy(job.model, env.unwrapped.config.action, job.evaluation)
+        policy = load_policy(job.model, env.unwrapped.config, job.evaluation)
         samples = record(env, policy, list(job.seeds), every)
     finally:
         env.close()

@@ -14,9 +14,9 @@ import pandas as pd
 from agent import as_trained, claims, figures, hypotheses
 from agent.config import deviations
 from agent.gallery import gallery_section
-from agent.run_folder import load_resolved
+from agent.run_folder import ExperimentFolder, StudyFolder, load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
-from agent.training import FINAL, Paths
+from agent.training import FINAL
 from sumo_scenario.cases import label as case_label
 from sumo_scenario.cases import ordered
 
@@ -29,10 +29,10 @@ DRIVER_TEXT = {"idm_true": "`idm_true` (IDM on the true gap)",
 def make_figures(root: Path, names: list[str], scenario_of: dict[str, int],
                  episodes: pd.DataFrame, traces: pd.DataFrame | None) -> dict[str, Path]:
     """Draw every figure the tables allow; returns name → path."""
-    out = root / "figures"
+    out = StudyFolder(root).figures
     train, validation = {}, {}
     for name in names:
-        paths = Paths(root / name)
+        paths = ExperimentFolder(root / name)
         train[name] = _table_or_empty(paths.train_episodes)
         validation[name] = _table_or_empty(paths.validation)
     made = {"reward_progression": figures.reward_progression(train, validation,
@@ -177,8 +177,8 @@ def write_report(root: Path) -> Path:
     study, experiments = load_resolved(root)
     names = [e.name for e in experiments]
     scenario_of = {e.name: e.scenario for e in experiments}
-    episodes = read_table(root / "test" / "episodes")
-    traces_path = root / "test" / "traces.parquet"
+    episodes = read_table(StudyFolder(root).episodes)
+    traces_path = StudyFolder(root).traces.with_suffix(".parquet")
     traces = pd.read_parquet(traces_path) if traces_path.is_file() else None
     made = make_figures(root, names, scenario_of, episodes, traces)
     verdicts = hypotheses.evaluate(episodes, scenario_of)
@@ -238,7 +238,7 @@ def write_report(root: Path) -> Path:
     parts += [f"| {v.id} | {v.claim} | **{v.verdict}** | {v.evidence} |" for v in verdicts]
     note = reach_note(episodes, experiments)
     parts += ["", *([note, ""] if note else []), _thresholds(), ""]
-    path = root / "report.md"
+    path = StudyFolder(root).report
     write_text(path, "\n".join(parts))
     return path
 
@@ -263,7 +263,7 @@ def _information_section(root: Path, episodes: pd.DataFrame, experiments) -> lis
     from agent import information
     from sumo_scenario.config import EnvConfig
 
-    stem = root / "test" / "information_controls"
+    stem = StudyFolder(root).information_controls
     controls = read_table(stem) if with_suffix(stem, ".parquet").is_file() else None
     step = EnvConfig.model_validate(experiments[0].env_config_dict()).sumo.step_length
     return information.section(episodes, controls, experiments, step)
@@ -273,7 +273,7 @@ def _redundancy_section(root: Path) -> list[str]:
     """How much the mask already gives away of the information (when it was measured)."""
     from agent.redundancy import summary_lines
 
-    stem = root / "redundancy" / "redundancy"
+    stem = StudyFolder(root).redundancy_table
     if not with_suffix(stem, ".parquet").is_file():
         return []
     return ["## How redundant is the information?", "", *summary_lines(read_table(stem))]
@@ -291,7 +291,7 @@ def _run_table(root: Path, experiments) -> str:
     lines = ["| experiment | scenario | seed | steps | envs | chosen checkpoint | "
              "training episodes |", "|---|---|---|---|---|---|---|"]
     for e in experiments:
-        paths = Paths(root / e.name)
+        paths = ExperimentFolder(root / e.name)
         chosen, count = "–", "–"
         if paths.selection.is_file():
             episode = read_json(paths.selection)["chosen_episode"]

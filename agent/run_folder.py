@@ -1,4 +1,6 @@
-"""Run folders: which folders are pudrive's, of which config, and the saved config.
+"""Run folders: their layout (:class:`StudyFolder`, :class:`ExperimentFolder`: every
+stage and command finds a run's files there), which folders are pudrive's, of which
+config, and the saved config.
 
 The one rule for "this folder is a pudrive run folder of this config", used by every
 command that writes or reads one (study, train, test, report, watch, export, sweep):
@@ -26,6 +28,7 @@ from typing import Any
 import yaml
 
 from agent.config import ExperimentConfig, StudyConfig, flatten
+from agent.selection import Candidate
 from agent.tables import folder_lock, write_text
 from sumo_scenario.errors import UserError
 
@@ -35,6 +38,78 @@ KINDS = ("study", "experiment", "sweep", "export")
 HARMLESS = {".lock"}
 #: Study keys that say how to run, not what: they may change between resumes.
 EXECUTION_KEYS = ("output", "workers", "cores", "test_workers")
+
+
+class ExperimentFolder:
+    """The files of one experiment's run folder."""
+
+    def __init__(self, root: Path):
+        self.root = root
+        self.config = root / "config.yaml"
+        self.tensorboard = root / "tensorboard"
+        self.checkpoints = root / "checkpoints"
+        #: The bookkeeping of the last checkpoint; it names its model file.
+        self.state = self.checkpoints / "state.json"
+        self.top = root / "top"
+        self.train_episodes = root / "train_episodes"
+        self.validation = root / "validation"
+        self.model = root / "model.zip"
+        self.selection = root / "selection.json"
+
+    def candidate(self, name: str) -> str:
+        """How a kept policy's file ``name`` is recorded: relative to the experiment
+        folder, so that a run folder moved, exported or returned by a Ray node still
+        finds its candidates."""
+        return (self.top / name).relative_to(self.root).as_posix()
+
+    def candidate_file(self, candidate: Candidate) -> Path:
+        """The file of ``candidate`` (one saved by an earlier version names it absolutely)."""
+        return self.root / candidate.path
+
+    def checkpoint(self, generation: int) -> Path:
+        """The resumable model of checkpoint number ``generation``."""
+        return self.checkpoints / f"model-{generation:05d}.zip"
+
+    def resume_file(self, generation: int) -> Path:
+        """What else checkpoint ``generation`` needs to continue exactly: the random
+        number generators' states and the training envs' current episodes."""
+        return self.checkpoints / f"resume-{generation:05d}.pkl"
+
+    @property
+    def done(self) -> bool:
+        return self.model.is_file() and self.selection.is_file()
+
+
+class StudyFolder:
+    """The files of a study run folder: every stage and command finds them here."""
+
+    def __init__(self, root: Path):
+        self.root = root
+        self.config = root / "config.yaml"
+        self.command = root / "command.txt"
+        self.versions = root / "versions.json"
+        self.timings = root / "timings.json"
+        self.report = root / "report.md"
+        self.figures = root / "figures"
+        #: The test stage's folder (its cached parts) and its tables (stems: ``.parquet``
+        #: and ``.csv``).
+        self.test = root / "test"
+        self.episodes = self.test / "episodes"
+        self.traces = self.test / "traces"
+        self.both_ways = self.test / "both_ways"
+        self.information_controls = self.test / "information_controls"
+        #: The redundancy diagnostic's folder and table.
+        self.redundancy = root / "redundancy"
+        self.redundancy_table = self.redundancy / "redundancy"
+
+    def experiment(self, name: str) -> ExperimentFolder:
+        """The folder of experiment ``name``."""
+        return ExperimentFolder(self.root / name)
+
+    @property
+    def finished(self) -> bool:
+        """Whether the study ran to its report."""
+        return self.report.is_file() and self.episodes.with_suffix(".parquet").is_file()
 
 
 def kind_of(root: Path) -> str | None:
@@ -210,4 +285,4 @@ def load_resolved(root: Path) -> tuple[StudyConfig, list[ExperimentConfig]]:
 
 def save_config(root: Path, resolved: dict[str, Any]) -> None:
     """Write a study run folder's ``config.yaml``."""
-    write_text(root / "config.yaml", yaml.safe_dump(resolved, sort_keys=False))
+    write_text(StudyFolder(root).config, yaml.safe_dump(resolved, sort_keys=False))

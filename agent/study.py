@@ -21,10 +21,16 @@ from agent import redundancy
 from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.envs import START_METHOD
 from agent.lifetime import WorkerInit
-from agent.run_folder import check_same_study, claimed, resolved_study, save_config
+from agent.run_folder import (
+    StudyFolder,
+    check_same_study,
+    claimed,
+    resolved_study,
+    save_config,
+)
 from agent.tables import write_json, write_text
 from agent.testing import plan, run_test
-from agent.training import Paths, check_same_config, train
+from agent.training import check_same_config, train
 from agent.turns import Turns, install, usable_cores
 
 log = logging.getLogger("pudrive")
@@ -46,17 +52,19 @@ def versions() -> dict[str, str]:
 def save_run_info(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
                   argv: list[str]) -> None:
     """Resolved config, command line and library versions, beside the results."""
+    folder = StudyFolder(root)
     save_config(root, resolved_study(study, experiments))
-    write_text(root / "command.txt", shlex.join(argv) + "\n")
-    write_json(root / "versions.json", versions())
+    write_text(folder.command, shlex.join(argv) + "\n")
+    write_json(folder.versions, versions())
 
 
 def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Path) -> dict:
     """Train the experiments not yet done, side by side in their own processes."""
-    models = {e.name: Paths(root / e.name).model for e in experiments}
-    todo = [(i, e) for i, e in enumerate(experiments) if not Paths(root / e.name).done]
+    folder = StudyFolder(root)
+    models = {e.name: folder.experiment(e.name).model for e in experiments}
+    todo = [(i, e) for i, e in enumerate(experiments) if not folder.experiment(e.name).done]
     for e in experiments:
-        if Paths(root / e.name).done:
+        if folder.experiment(e.name).done:
             log.info("%s: already trained, skipping", e.name)
     if not todo:
         return models
@@ -97,29 +105,31 @@ def check_resumable(root: Path, study: StudyConfig, experiments: list[Experiment
     checked before any stage skips or writes anything."""
     check_same_study(root, resolved_study(study, experiments))
     for exp in experiments:
-        check_same_config(Paths(root / exp.name).config, exp.model_dump(mode="json"))
+        check_same_config(StudyFolder(root).experiment(exp.name).config,
+                          exp.model_dump(mode="json"))
 
 
 def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: Path,
                 argv: list[str]) -> Path:
     from agent.report import write_report
 
+    folder = StudyFolder(root)
     save_run_info(root, study, experiments, argv)
     timings = {}
     started = time.perf_counter()
     models = train_all(study, experiments, root)
     timings["train_s"] = round(time.perf_counter() - started, 1)
     started = time.perf_counter()
-    episodes = run_test(plan(study.test, experiments, models), root / "test",
+    episodes = run_test(plan(study.test, experiments, models), folder.test,
                         study.test_workers or usable_cores())
     timings["test_s"] = round(time.perf_counter() - started, 1)
     if study.redundancy.episodes:
         started = time.perf_counter()
-        redundancy.run(study.redundancy, experiments, models, root / "redundancy",
+        redundancy.run(study.redundancy, experiments, models, folder.redundancy,
                        study.test_workers or usable_cores())
         timings["redundancy_s"] = round(time.perf_counter() - started, 1)
     report = write_report(root)
-    write_json(root / "timings.json", timings)
+    write_json(folder.timings, timings)
     print(summary(root, episodes, report))
     return report
 

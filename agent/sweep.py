@@ -30,7 +30,7 @@ from agent.config import deep_merge
 from agent.envs import START_METHOD
 from agent.lifetime import WorkerInit
 from agent.ray_executor import RayConfig
-from agent.run_folder import claimed
+from agent.run_folder import StudyFolder, claimed
 from agent.tables import read_json, read_table, write_json, write_table, write_text
 from agent.turns import usable_cores
 from sumo_scenario.config import StrictModel, read_yaml, validate
@@ -137,7 +137,7 @@ def run_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
     from agent.study import run_study
 
     output = Path(sets["output"])
-    if (output / "report.md").is_file() and (output / "test" / "episodes.parquet").is_file():
+    if StudyFolder(output).finished:
         return {"point": name, "status": "done", "error": None, "skipped": True}
     try:
         run_study(Path(base), sets, ["pudrive", "sweep-point", name])
@@ -151,7 +151,7 @@ def run_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
 def _finished(sets: dict[str, Any], name: str) -> dict[str, Any]:
     """A point's status without running it."""
     output = Path(sets["output"])
-    done = (output / "report.md").is_file() and (output / "test" / "episodes.parquet").is_file()
+    done = StudyFolder(output).finished
     return {"point": name, "status": "done" if done else "not run", "error": None,
             "skipped": True}
 
@@ -257,7 +257,7 @@ def gather(root: Path, jobs: list, results: list[dict[str, Any]]) -> pd.DataFram
     for (_, sets, name, point), result in zip(jobs, results, strict=True):
         if result["status"] != "done":
             continue
-        frame = read_table(Path(sets["output"]) / "test" / "episodes")
+        frame = read_table(StudyFolder(Path(sets["output"])).episodes)
         frame.insert(0, "point", name)
         for key, value in point.items():
             frame.insert(1, f"value:{key}", _text(value))
@@ -291,7 +291,7 @@ def gather_as_trained(jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame
     frames = []
     for output, name, point in _finished_points(jobs, results):
         _, experiments = load_resolved(output)
-        rows = as_trained_rows(output, experiments, read_table(output / "test" / "episodes"))
+        rows = as_trained_rows(output, experiments, read_table(StudyFolder(output).episodes))
         if rows:
             frames.append(_with_values(pd.DataFrame(rows), name, point))
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
@@ -303,8 +303,8 @@ def gather_both_ways(jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
 
     frames = []
     for output, name, point in _finished_points(jobs, results):
-        if (output / "test" / "both_ways.parquet").is_file():
-            summary = both_ways_summary(read_table(output / "test" / "both_ways"))
+        if StudyFolder(output).both_ways.with_suffix(".parquet").is_file():
+            summary = both_ways_summary(read_table(StudyFolder(output).both_ways))
             frames.append(_with_values(summary, name, point))
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 

@@ -27,7 +27,7 @@ from agent.evaluation import EVALUATIONS
 from agent.lifetime import WorkerInit
 from agent.tables import read_table, write_table, write_text
 from sumo_scenario.cases import SCENARIO4
-from sumo_scenario.config import SCENARIOS
+from sumo_scenario.config import SCENARIOS, EnvConfig
 from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
@@ -112,13 +112,13 @@ def _chunks(name: str, model: str, case: str, config: dict[str, Any], seeds: lis
                     traces, evaluation, protocol) for start in range(0, len(seeds), CHUNK)]
 
 
-def load_policy(model: str, action: str = "signed", evaluation: str = "deterministic"):
+def load_policy(model: str, config: EnvConfig, evaluation: str = "deterministic"):
     """A trained model's policy acting as ``evaluation`` says (deterministic or sampled),
-    or a reference driver (``driver:NAME``) acting in the env's ``action`` mode."""
+    or a reference driver (``driver:NAME``) built for the env of ``config``."""
     if model.startswith(DRIVER):
         from agent.drivers import IdmDriver
 
-        return IdmDriver(model.removeprefix(DRIVER).removeprefix("idm_"), action=action)
+        return IdmDriver(model.removeprefix(DRIVER).removeprefix("idm_"), config)
     from agent.evaluation import model_policy
     from agent.learners import learner_of_model
 
@@ -141,7 +141,7 @@ def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
 
     configure_torch()
     env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)
-    policy = load_policy(job.model, env.unwrapped.config.action, job.evaluation)
+    policy = load_policy(job.model, env.unwrapped.config, job.evaluation)
     rows, traces = [], []
     try:
         for offset, seed in enumerate(job.seeds):

@@ -30,6 +30,7 @@ from agent.envs import LOST, START_METHOD, training_env
 from agent.evaluation import Validator
 from agent.learners import Learner, learner_of
 from agent.policy import ExplorationSchedule, configure_torch
+from agent.run_folder import ExperimentFolder
 from agent.selection import Candidate, choose, merge, update_top
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
 from agent.turns import TakeTurns, installed
@@ -37,47 +38,6 @@ from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
 FINAL = 0  # the "episode" of the final policy among the selection's candidates
-
-
-class Paths:
-    """The files of one experiment's run folder."""
-
-    def __init__(self, root: Path):
-        self.root = root
-        self.config = root / "config.yaml"
-        self.tensorboard = root / "tensorboard"
-        self.checkpoints = root / "checkpoints"
-        #: The bookkeeping of the last checkpoint; it names its model file.
-        self.state = self.checkpoints / "state.json"
-        self.top = root / "top"
-        self.train_episodes = root / "train_episodes"
-        self.validation = root / "validation"
-        self.model = root / "model.zip"
-        self.selection = root / "selection.json"
-        self.root = root
-
-    def candidate(self, name: str) -> str:
-        """How a kept policy's file ``name`` is recorded: relative to the experiment
-        folder, so that a run folder moved, exported or returned by a Ray node still
-        finds its candidates."""
-        return (self.top / name).relative_to(self.root).as_posix()
-
-    def candidate_file(self, candidate: Candidate) -> Path:
-        """The file of ``candidate`` (one saved by an earlier version names it absolutely)."""
-        return self.root / candidate.path
-
-    def checkpoint(self, generation: int) -> Path:
-        """The resumable model of checkpoint number ``generation``."""
-        return self.checkpoints / f"model-{generation:05d}.zip"
-
-    def resume_file(self, generation: int) -> Path:
-        """What else checkpoint ``generation`` needs to continue exactly: the random
-        number generators' states and the training envs' current episodes."""
-        return self.checkpoints / f"resume-{generation:05d}.pkl"
-
-    @property
-    def done(self) -> bool:
-        return self.model.is_file() and self.selection.is_file()
 
 
 class TrainingMonitor(BaseCallback):
@@ -90,7 +50,7 @@ class TrainingMonitor(BaseCallback):
     resumed training continues step for step as the interrupted one would have.
     """
 
-    def __init__(self, config: ExperimentConfig, paths: Paths, validator: Validator,
+    def __init__(self, config: ExperimentConfig, paths: ExperimentFolder, validator: Validator,
                  state: dict[str, Any] | None, position: int = 0,
                  schedule: ExplorationSchedule | None = None,
                  running: dict[str, Any] | None = None):
@@ -280,7 +240,7 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
     import yaml
 
     configure_torch()
-    paths = Paths(root)
+    paths = ExperimentFolder(root)
     resolved = config.model_dump(mode="json")
     check_same_config(paths.config, resolved)
     if paths.done:
@@ -349,7 +309,7 @@ def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
                         "another output folder or delete this one", path, key)
 
 
-def _model(config: ExperimentConfig, paths: Paths, venv
+def _model(config: ExperimentConfig, paths: ExperimentFolder, venv
            ) -> tuple[BaseAlgorithm, dict | None]:
     """A resumed model and its bookkeeping, or a fresh model and None."""
     if paths.state.is_file():
@@ -364,7 +324,7 @@ def _model(config: ExperimentConfig, paths: Paths, venv
     return learner_of(config).make(config, venv, str(paths.tensorboard)), None
 
 
-def _load_resume_snapshot(paths: Paths, state: dict | None) -> dict[str, Any] | None:
+def _load_resume_snapshot(paths: ExperimentFolder, state: dict | None) -> dict[str, Any] | None:
     """The checkpoint's :meth:`TrainingMonitor.resume_snapshot`, or None (a fresh training,
     or a folder from before resume states: it resumes with a fresh episode)."""
     if state is None or "resume" not in state:
@@ -394,7 +354,7 @@ def _continue_where_stopped(learner: Learner, model: BaseAlgorithm, venv,
     random.setstate(resume["random"])
 
 
-def _select(config: ExperimentConfig, paths: Paths, model: BaseAlgorithm,
+def _select(config: ExperimentConfig, paths: ExperimentFolder, model: BaseAlgorithm,
             monitor: TrainingMonitor,
             validator: Validator) -> None:
     """Validate each candidate (the top-k checkpoints by training return, the best

@@ -17,6 +17,7 @@ import numpy as np
 from tqdm import tqdm
 
 from agent.config import ExperimentConfig, ReferenceDriver, StudyConfig
+from agent.run_folder import StudyFolder
 from agent.tables import atomic_write
 from agent.testing import DRIVER, driver_env_config, load_policy, test_env_config
 from sumo_scenario.cases import BY_LETTER, MPC, SCENARIO4, label
@@ -91,7 +92,8 @@ def choose(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
         if case == SCENARIO4 and not SCENARIOS[exp.scenario][1]:
             raise UserError(f"scenario 4 tests an informed agent; {name} is not one", root,
                             "case")
-        model, config = str(root / name / "model.zip"), test_env_config(exp, case)
+        model = str(StudyFolder(root).experiment(name).model)
+        config = test_env_config(exp, case)
         evaluation = exp.evaluation
         if not Path(model).is_file():
             raise UserError(f"no trained model for {name}; run the study first", root)
@@ -126,7 +128,7 @@ def record(episode: Episode, output: Path, every: int = 4, fps: float | None = N
         config = {**config, "sumo": {**config.get("sumo", {}), "backend": "traci", "gui": True}}
     env = gym.make(sumo_scenario.ENV_ID, config=config,
                    render_mode=None if gui else "rgb_array")
-    policy = load_policy(episode.model, env.unwrapped.config.action, episode.evaluation)
+    policy = load_policy(episode.model, env.unwrapped.config, episode.evaluation)
     try:
         if gui:
             result = run_episode(env, policy, episode.seed)

@@ -22,6 +22,7 @@ from pydantic import (
 from sumo_scenario import cases as case_table
 from sumo_scenario.errors import UserError
 from sumo_scenario.paths import DEFAULT_SUMOCFG
+from sumo_scenario.spaces import ACTIONS
 
 #: The fixed cases (``sumo_scenario.cases``): a–e the paper's, then the failures.
 Case = Literal[case_table.FIXED]  # type: ignore[valid-type]
@@ -261,10 +262,11 @@ class EnvConfig(StrictModel):
     #: ``agent``: the action drives the ego; ``sumo``: SUMO's car-following model drives
     #: it and the action is ignored (a reference driver that shows the scene is drivable).
     ego_driver: Literal["agent", "sumo"] = "agent"
-    #: ``signed``: one value in [−1, 1], throttle ≥ 0, brake < 0 (the paper's text);
-    #: ``pedals``: two values in [−1, 1], throttle and brake, each mapped to [0, 1], the
-    #: larger applied (the paper's code). Both then pass the same inertia model.
-    action: Literal["signed", "pedals"] = "signed"
+    #: The action type (``sumo_scenario.spaces.ACTIONS``): ``signed``, one value in
+    #: [−1, 1], throttle ≥ 0, brake < 0 (the paper's text); ``pedals``, two values in
+    #: [−1, 1], throttle and brake, each mapped to [0, 1], the larger applied (the
+    #: paper's code). Both then pass the same inertia model.
+    action: Literal[tuple(ACTIONS)] = "signed"  # type: ignore[valid-type]
     #: Past masks appended to the observation, as steps back from the current one
     #: (Roach's ``[16, 11, 6, 1]``; empty: the current mask only, the paper's). They come
     #: after the uncertainty information, oldest first; a step before the episode's

@@ -22,11 +22,9 @@ from sumo_scenario.cases import hide_flags
 from sumo_scenario.config import BLIND, EXTRA_CASES, BevConfig, EnvConfig, validate
 from sumo_scenario.controller import ScenarioController
 from sumo_scenario.dynamics import (
-    action_size,
     apply_inertia,
     next_speed,
     pedals_for_acceleration,
-    signed_action,
     split_action,
 )
 from sumo_scenario.errors import UserError
@@ -37,8 +35,7 @@ from sumo_scenario.perturbation import MpcSchedule
 from sumo_scenario.raster import vehicle_pose, vehicle_rectangles
 from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
 from sumo_scenario.scenario_files import load_scenario
-
-NON_VISUAL = 6
+from sumo_scenario.spaces import ACTIONS, ObservationLayout
 
 
 @functools.lru_cache(maxsize=4)
@@ -113,10 +110,11 @@ class UncertainPerceptionEnv(gym.Env):
             {v.id: dataclasses.replace(v.braking, **overrides)
              for v in self.scenario.leaders if v.braking is not None})
         self.ego_id = self.scenario.ego.id
-        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(action_size(cfg.action),),
-                                           dtype=np.float32)
-        self.observation_space = self._observation_space()
-        self._cells = cfg.bev.rows * cfg.bev.cols
+        self._action = ACTIONS[cfg.action]
+        self.action_space = self._action.space()
+        self.layout = ObservationLayout.of(cfg)
+        self.observation_space = self.layout.space(cfg)
+        self._cells = self.layout.cells
         self.estimator = UncertaintyEstimator(cfg.uncertainty, cfg.informed_cases,
                                               cfg.mpc.cases)
         self.failures = PerceptionFailures(cfg.failures)
@@ -131,22 +129,6 @@ class UncertainPerceptionEnv(gym.Env):
         self._history: list[tuple[float, float, float, float, float, str]] = []
 
     # -- spaces -----------------------------------------------------------------------
-
-    def _observation_space(self) -> gym.spaces.Box:
-        cfg = self.config
-        cells = cfg.bev.rows * cfg.bev.cols
-        kmh = cfg.dynamics.v_max * 3.6
-        low = [0.0] * cells + [0.0] * NON_VISUAL
-        high = [255.0] * cells + [1.0, 1.0, kmh, kmh / cfg.observation.speed_scale,
-                                  180.0 / cfg.observation.heading_scale,
-                                  10.0 / cfg.observation.lateral_scale]
-        if cfg.uncertainty_info:
-            low += [0.0] * len(cfg.informed_cases)
-            high += [1.0] * len(cfg.informed_cases)
-        low += [0.0] * cells * len(cfg.history)
-        high += [255.0] * cells * len(cfg.history)
-        return gym.spaces.Box(np.array(low, np.float32), np.array(high, np.float32),
-                              dtype=np.float32)
 
     # -- Gymnasium API ----------------------------------------------------------------
 
@@ -193,7 +175,7 @@ class UncertainPerceptionEnv(gym.Env):
         dt = cfg.sumo.step_length
         speeds = []
         if cfg.ego_driver == "agent":
-            ep.applied = apply_inertia(signed_action(action, cfg.action), ep.applied,
+            ep.applied = apply_inertia(self._action.to_signed(action), ep.applied,
                                        cfg.dynamics.inertia)
             ep.pedals = split_action(ep.applied)
             speeds.append((self.ego_id, next_speed(ep.speed, *ep.pedals, dt, cfg.dynamics)))
@@ -437,12 +419,13 @@ class UncertainPerceptionEnv(gym.Env):
         if case in EXTRA_CASES:
             ep.perceived = self._failed_mask(states, case)
             obs[:cells] = ep.perceived.reshape(-1)
+        layout = self.layout
         throttle, brake = ep.pedals
         kmh = ep.speed * 3.6
-        obs[cells] = throttle
-        obs[cells + 1] = brake
-        obs[cells + 2] = kmh
-        obs[cells + 3] = kmh / cfg.observation.speed_scale
+        obs[layout.at(layout.THROTTLE)] = throttle
+        obs[layout.at(layout.BRAKE)] = brake
+        obs[layout.at(layout.SPEED_KMH)] = kmh
+        obs[layout.at(layout.SPEED_SCALED)] = kmh / cfg.observation.speed_scale
         if cfg.uncertainty_info:
             # scenario 4 and the blind control tell the agent its perception is correct
             told = cfg.uncertainty.told
@@ -453,9 +436,7 @@ class UncertainPerceptionEnv(gym.Env):
                 ep.reported = ep.told[ep.schedule.interval_at(ep.t)]
             else:
                 ep.reported = self.estimator.report(case)
-            informed = len(cfg.informed_cases)
-            obs[cells + NON_VISUAL:cells + NON_VISUAL + informed] = self.estimator.vector(
-                ep.reported)
+            obs[layout.information] = self.estimator.vector(ep.reported)
         if self._history_steps:
             self._add_history(ep.t, obs)
         return obs.copy()
@@ -468,7 +449,7 @@ class UncertainPerceptionEnv(gym.Env):
         mask = obs[:cells]
         if t == 0:
             past[:] = mask
-        start = len(obs) - cells * len(self._history_steps)
+        start = self.layout.past.start
         for i, back in enumerate(self._history_steps):
             obs[start + i * cells:start + (i + 1) * cells] = past[(t - back) % len(past)]
         past[t % len(past)] = mask

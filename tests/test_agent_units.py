@@ -311,9 +311,10 @@ def test_blind_control_table_and_the_does_as_well_blind_statement():
 
 
 def test_a_missing_or_corrupted_resume_state_is_one_clear_error(tmp_path):
-    from agent.training import Paths, _load_resume_snapshot
+    from agent.run_folder import ExperimentFolder
+    from agent.training import _load_resume_snapshot
 
-    paths = Paths(tmp_path)
+    paths = ExperimentFolder(tmp_path)
     paths.checkpoints.mkdir()
     state = {"model": "model-00001.zip", "resume": "resume-00001.pkl"}
     with pytest.raises(UserError, match=r"resume-00001\.pkl, which is missing"):

@@ -11,6 +11,7 @@ import pytest
 
 from agent.drivers import IdmDriver, IdmParameters, idm_acceleration
 from agent.evaluation import run_episode
+from sumo_scenario.config import EnvConfig
 
 
 def test_idm_acceleration_values():
@@ -62,7 +63,7 @@ def test_pedal_actions_drive_the_same_episode_as_signed_ones(make_env):
     for mode in ("signed", "pedals"):
         env = make_env({"perception": "e", "action": mode, "leaders": {"cruise_speed": 2.1}})
         assert env.action_space.shape == ((1,) if mode == "signed" else (2,))
-        episode = run_episode(env, IdmDriver("true", action=mode), seed=301)
+        episode = run_episode(env, IdmDriver("true", EnvConfig(action=mode)), seed=301)
         runs[mode] = episode.trace.column("speed"), episode.metrics
         env.close()
     np.testing.assert_array_equal(runs["signed"][0], runs["pedals"][0])

@@ -6,15 +6,9 @@ import numpy as np
 import pytest
 
 from sumo_scenario.config import DynamicsConfig, LimitsConfig, RewardConfig
-from sumo_scenario.dynamics import (
-    action_size,
-    apply_inertia,
-    encode_action,
-    next_speed,
-    signed_action,
-    split_action,
-)
+from sumo_scenario.dynamics import apply_inertia, next_speed, split_action
 from sumo_scenario.reward import outcome, progress_reward, reward_terms
+from sumo_scenario.spaces import ACTIONS
 
 
 @pytest.mark.parametrize(("action", "previous", "expected"), [
@@ -43,15 +37,15 @@ def test_split_action():
     ([-3.0, -3.0], "pedals", 0.0),      # both clipped to 0
 ])
 def test_signed_action(action, mode, expected):
-    assert signed_action(np.array(action), mode) == pytest.approx(expected)
+    assert ACTIONS[mode].to_signed(np.array(action)) == pytest.approx(expected)
 
 
 @pytest.mark.parametrize("signed", [0.0, 0.35, 1.0, -0.25, -1.0])
 @pytest.mark.parametrize("mode", ["signed", "pedals"])
 def test_encode_action_round_trips(signed, mode):
-    encoded = encode_action(signed, mode)
-    assert encoded.shape == (action_size(mode),)
-    assert signed_action(encoded, mode) == pytest.approx(signed)
+    encoded = ACTIONS[mode].encode(signed)
+    assert encoded.shape == (ACTIONS[mode].size,)
+    assert ACTIONS[mode].to_signed(encoded) == pytest.approx(signed)
 
 
 def test_longitudinal_model():

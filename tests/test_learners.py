@@ -19,6 +19,7 @@ from agent.learners.recurrent import RecurrentPpoLearner
 from agent.policy import configure_torch
 from agent.testing import load_policy
 from agent.training import save_model
+from sumo_scenario.config import EnvConfig
 from tests.test_cli_study import _kill_when, pudrive, read_state, tiny_study
 
 RECURRENT = ("  algorithm: recurrent_ppo\n"
@@ -72,7 +73,7 @@ def test_a_recurrent_policy_carries_its_memory_within_an_episode_and_forgets_it_
         obs, info = env.reset(seed=3)
         later, _, *_ = env.step(np.array([1.0], dtype=np.float32))
         for evaluation in ("deterministic", "sampled"):
-            act = load_policy(str(models["recurrent_ppo"]), "signed", evaluation)
+            act = load_policy(str(models["recurrent_ppo"]), EnvConfig(), evaluation)
             act.reset(7)
             first = act(obs, info)
             again = [act(later, info) for _ in range(5)]
