@@ -14,6 +14,10 @@ are shorter than later); the real env in a worker process even when it is the
 only one (the price of a process boundary per step, against sharing the trainer's
 caches), and the actor's forward pass at batch 1 (what every rollout step runs) in torch
 and, for scale, the same arithmetic in numpy: torch's fixed cost per call at this size.
+Every env's throughput is also given against the in-process ceiling (the bare loop with
+the real env's episodes), and the update's arithmetic rate [GFLOP/s] beside that of a
+one-thread matrix product of the update's size measured in the same run: how close to
+this CPU's limit training runs.
 
 Usage: python -m benchmarks.train_throughput [--config configs/exp3.yaml] [--steps N]
        [--repeats R] [--study FOLDER] [--json PATH]
@@ -215,6 +219,35 @@ def actor_forward_us(model, repeats: int = 2000) -> dict[str, float]:
     return {name: statistics.median(t) * 1e6 for name, t in times.items()}
 
 
+def update_flops_per_step(model, n_epochs: int) -> float:
+    """Floating-point operations of the PPO update per collected env step: each step's
+    sample goes through the actor's and the critic's layers ``n_epochs`` times, forward
+    (2 per weight) and backward (about twice the forward), i.e. ``6 × weights ×
+    n_epochs`` (biases, activations and the optimizer left out)."""
+    import torch
+
+    policy = model.policy
+    nets = [*policy.mlp_extractor.policy_net, policy.action_net,
+            *policy.mlp_extractor.value_net, policy.value_net]
+    weights = sum(m.weight.numel() for m in nets if isinstance(m, torch.nn.Linear))
+    return 6.0 * weights * n_epochs
+
+
+def matmul_gflops(batch: int, width: int = 500, repeats: int = 200) -> float:
+    """Median GFLOP/s of one-thread float32 matrix products in torch at the update's
+    size (``batch`` × ``width`` by ``width`` × ``width``): this CPU's practical peak for
+    the update's arithmetic, measured in the same run."""
+    import torch
+
+    a, b = torch.rand(batch, width), torch.rand(width, width)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        torch.mm(a, b)
+        times.append(time.perf_counter() - start)
+    return 2.0 * batch * width * width / statistics.median(times) / 1e9
+
+
 #: The past masks of the history row: Roach's offsets (steps back).
 HISTORY = (16, 11, 6, 1)
 
@@ -281,8 +314,15 @@ def main() -> None:
     same_update = [env for env in runs if env not in ("history", "beta")]  # same network
     figures["one_update_us"], figures["over_null_one_update"] = over_null_with_one_update(
         {env: figures[env] for env in same_update})
+    ceiling = figures["bare_episodes"]["steps_per_s"]  # in-process, these episodes
+    figures["over_ceiling"] = {env: figures[env]["steps_per_s"] / ceiling
+                               for env in ("real", "worker", "history", "beta")}
     venv = vectorize([null], config.seed)
-    figures["actor_forward_us"] = actor_forward_us(make_model(config, venv, None))
+    model = make_model(config, venv, None)
+    figures["actor_forward_us"] = actor_forward_us(model)
+    flops = update_flops_per_step(model, config.ppo.n_epochs)
+    figures["update_gflops"] = flops / figures["one_update_us"] / 1e3
+    figures["matmul_gflops"] = matmul_gflops(config.ppo.batch_size)
     venv.close()
     print(f"config {args.config}: {config.n_envs} envs, rollout {config.ppo.n_steps}, "
           f"batch {config.ppo.batch_size}, {config.ppo.n_epochs} epochs; "
@@ -314,6 +354,14 @@ def main() -> None:
     one = figures["over_null_one_update"]
     rows.append((f"ratios / null, one update time for all ({figures['one_update_us']:.0f} us, "
                  "the median)", ", ".join(f"{env} {ratio:.2f}" for env, ratio in one.items())))
+    rows.append(("ratios / the ceiling (the bare loop with these episodes, in-process)",
+                 ", ".join(f"{env} {ratio:.2f}" for env, ratio in
+                           figures["over_ceiling"].items())))
+    rows.append(("update arithmetic (6 x weights x epochs per step) against a torch matrix "
+                 f"product of batch {config.ppo.batch_size} x 500 x 500, one thread",
+                 f"{figures['update_gflops']:.2f} GFLOP/s against "
+                 f"{figures['matmul_gflops']:.2f} GFLOP/s "
+                 f"({figures['update_gflops'] / figures['matmul_gflops']:.0%})"))
     forward = figures["actor_forward_us"]
     rows.append(("actor forward at batch 1", f"torch {forward['torch']:.1f} us, same layers "
                  f"in numpy {forward['numpy']:.1f} us"))

@@ -57,6 +57,10 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
         assert figures[env]["steps_per_s"] > 0
         assert figures[env]["rollout_us"] > 0 and figures[env]["update_us"] > 0
     assert figures["null"]["steps_per_episode"] == 800  # the null env's episodes
+    assert figures["over_ceiling"]["real"] == (figures["real"]["steps_per_s"]
+                                               / figures["bare_episodes"]["steps_per_s"])
+    assert figures["update_gflops"] > 0 and figures["matmul_gflops"] > 0
+    assert "ratios / the ceiling" in stdout and "GFLOP/s against" in stdout
     assert figures["bare_episodes_over_null"] == (figures["bare_episodes"]["steps_per_s"]
                                                   / figures["null"]["steps_per_s"])
     assert min(data["figures"]["actor_forward_us"].values()) > 0
