@@ -133,7 +133,10 @@ def outcome_rates(episodes: pd.DataFrame, path: Path) -> Path:
             bottom += share
         ax.set(title=name, ylabel="share of test episodes", ylim=(0, 1))
         ax.tick_params(axis="x", labelsize=7, rotation=45)
-    axes[0][-1].legend(fontsize=8, loc="upper right")
+        plt.setp(ax.get_xticklabels(), ha="right", rotation_mode="anchor")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=8, ncol=len(outcomes), loc="lower center",
+               bbox_to_anchor=(0.5, 1.0), frameon=False)  # above the panels, off the bars
     return save(fig, path)
 
 
@@ -168,8 +171,10 @@ def seed_points(table: pd.DataFrame, path: Path) -> Path:
         [c for c, _ in panels]].mean().reset_index()
     names = sorted(per_seed["experiment"].unique())
     cases = ordered(set(per_seed["case"]))
-    fig, axes = plt.subplots(len(panels), 1, figsize=(max(6, 0.7 * len(cases) * len(names)),
-                                                      2.6 * len(panels)), sharex=True)
+    #: at most 10 inches wide: readable at the docs' width whatever the cases and seeds
+    fig, axes = plt.subplots(len(panels), 1, figsize=(min(10, max(6, 0.7 * len(cases)
+                                                                  * len(names))),
+                                                      2.2 * len(panels)), sharex=True)
     rng = np.random.default_rng(0)
     width = 0.8 / max(1, len(names))
     for ax, (column, label) in zip(axes, panels, strict=True):
@@ -188,8 +193,10 @@ def seed_points(table: pd.DataFrame, path: Path) -> Path:
         ax.set_ylabel(label, fontsize=8)
         ax.grid(alpha=0.3)
     axes[0].set_ylim(-0.05, 1.05)
-    axes[0].legend(fontsize=7, ncol=len(names))
-    axes[-1].set_xticks(range(len(cases)), [case_label(c) for c in cases], fontsize=7)
+    axes[0].legend(fontsize=8, ncol=len(names), loc="lower center",
+                   bbox_to_anchor=(0.5, 1.0), frameon=False)
+    axes[-1].set_xticks(range(len(cases)), [case_label(c) for c in cases], fontsize=8,
+                        rotation=30, ha="right")
     return save(fig, path)
 
 
@@ -240,6 +247,9 @@ def criterion(seeds: pd.DataFrame, settings: pd.DataFrame, keys: list[str],
                 mine = mine[mine[k] == row[k]]
             ax.plot(np.full(len(mine), i), mine[column], "o", color="black", ms=4)
         ax.axhline(limits[column], ls="--", color="#e41a1c", lw=1)
+        ax.annotate(f"threshold {limits[column]:g}", xy=(1, limits[column]),
+                    xycoords=("axes fraction", "data"), ha="right", va="bottom",
+                    fontsize=7, color="#e41a1c")
         ax.set_xticks(x, names, fontsize=6)
         ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3, axis="y")
