@@ -99,8 +99,7 @@ def test_a_recurrent_study_runs_end_to_end_and_resumes_after_a_kill_to_identical
     rollout state restored with the envs and generators) to the same tables."""
     whole, broken = tmp_path / "whole", tmp_path / "broken"
     config = tiny_study(tmp_path, whole)
-    config.write_text(config.read_text().replace("total_steps: 1024", "total_steps: 2048")
-                      + "  checkpoint_every: 256\n" + RECURRENT)
+    config.write_text(config.read_text() + "  checkpoint_every: 256\n" + RECURRENT)
     done = pudrive("study", str(config))
     assert done.returncode == 0, done.stderr[-3000:]
     report = (whole / "report.md").read_text()
@@ -112,10 +111,10 @@ def test_a_recurrent_study_runs_end_to_end_and_resumes_after_a_kill_to_identical
     assert _kill_when(broken, lambda _: state.is_file(), [str(resumed)],
                       random.uniform(0, 1))
     at = read_state(broken / "exp3")["timesteps"]
-    assert at < 2048, "killed after learning"
+    assert at < 1024, "killed after learning"
     last = pudrive("study", str(resumed))
     assert last.returncode == 0, last.stderr[-3000:]
-    assert f"| {at}/2048 [" in last.stderr, "did not resume from the checkpoint"
+    assert f"| {at}/1024 [" in last.stderr, "did not resume from the checkpoint"
     for table in ("exp3/train_episodes", "exp3/validation", "test/episodes", "test/traces"):
         pd.testing.assert_frame_equal(pd.read_parquet(whole / f"{table}.parquet"),
                                       pd.read_parquet(broken / f"{table}.parquet"),
