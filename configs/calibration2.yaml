@@ -5,7 +5,7 @@
 # calibration criterion below on e; (b) tested as trained, the chosen model's test
 # success on e within 15 points of the 100 training episodes before its checkpoint
 # (agent/as_trained.py). Never H2-H6; the blind control is reported, not part of it.
-# The recurrent learner is not in this stage (see docs/calibration.md).
+# The recurrent learner's points are the last two.
 # Run: pudrive sweep configs/calibration2.yaml
 output: runs/calibration2
 base: study-calibration.yaml
@@ -28,6 +28,10 @@ points:
   - {env.action: signed, policy: beta_learned, env.history: [16, 11, 6, 1], seed: 1, total_steps: 1000000}
   - {env.action: signed, policy: beta_learned, env.history: [], seed: 2, total_steps: 1000000}
   - {env.action: signed, policy: beta_learned, env.history: [16, 11, 6, 1], seed: 2, total_steps: 1000000}
+  # the recurrent learner (built after the points above; a deviation from the paper's
+  # single-frame MLP): its memory instead of the past masks
+  - {algorithm: recurrent_ppo, env.action: signed, env.history: [], seed: 1, total_steps: 1000000}
+  - {algorithm: recurrent_ppo, env.action: pedals, env.history: [], seed: 1, total_steps: 1000000}
 executor: local
 workers: 2
 retries: 0
