@@ -7,9 +7,12 @@ stderr with exit status 2; no traceback.
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from sumo_scenario.errors import UserError
 
@@ -68,17 +71,36 @@ def _add_study_commands(sub: argparse._SubParsersAction) -> None:
     commands.add_to(sub)
 
 
+INTERRUPTED = "pudrive: interrupted; run the same command again to resume"
+#: The commands that run worker pools: Ctrl-C ends them at once (:func:`_interrupted`).
+POOLED = ("study", "train", "test", "sweep")
+
+
+def _interrupted(signum: int, frame: Any) -> None:
+    """Ctrl-C or SIGINT to this process alone: end at once. Unwinding would first wait
+    for the running trainings in the worker pools; the workers end with this process
+    instead (``agent.lifetime``), and every file is written atomically, so a rerun
+    resumes."""
+    print(INTERRUPTED, file=sys.stderr, flush=True)
+    os._exit(130)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     func: Callable[[argparse.Namespace], int] = args.func
+    previous = signal.getsignal(signal.SIGINT)
+    if args.command in POOLED:
+        signal.signal(signal.SIGINT, _interrupted)
     try:
         return func(args)
     except UserError as exc:
         print(f"pudrive: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("pudrive: interrupted; run the same command again to resume", file=sys.stderr)
+    except KeyboardInterrupt:  # the other commands: their cleanup has run
+        print(INTERRUPTED, file=sys.stderr)
         return 130
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 if __name__ == "__main__":

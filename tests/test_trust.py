@@ -3,6 +3,7 @@ with their study, and bad input is one line. Through the real CLI, on tiny budge
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import signal
@@ -13,7 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from test_cli_study import CONFIGS, ROOT, one_line, pudrive, tiny_study
+from test_cli_study import CONFIGS, ROOT, one_line, pudrive, read_state, tiny_study
 
 
 @pytest.fixture(scope="module")
@@ -105,9 +106,9 @@ def _session(pid: int) -> list[int]:
     return found
 
 
-def _start(config: Path) -> subprocess.Popen:
+def _start(config: Path, stderr=subprocess.DEVNULL) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "agent.cli", "study", str(config)],
-                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=stderr, text=True,
                             start_new_session=True)
 
 
@@ -142,6 +143,28 @@ def test_killing_the_main_process_alone_leaves_no_worker(tmp_path):
         pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "whole" / f"{table}.parquet"),
                                       pd.read_parquet(tmp_path / "broken" / f"{table}.parquet"),
                                       check_exact=True, obj=table)
+
+
+def test_ctrl_c_to_the_main_process_alone_ends_the_study_at_once(tmp_path):
+    """SIGINT to the main process only (not its group): it does not wait for the running
+    training to finish; it says it was interrupted and exits 130 at once, and no process
+    of its session is left."""
+    config = tiny_study(tmp_path, tmp_path / "run")
+    config.write_text(config.read_text().replace("total_steps: 1024", "total_steps: 65536")
+                      + "  checkpoint_every: 256\n")
+    proc = _start(config, stderr=subprocess.PIPE)
+    state = tmp_path / "run" / "exp3" / "checkpoints" / "state.json"
+    _wait_for(lambda: state.is_file() or proc.poll() is not None)
+    assert proc.poll() is None, "the study ended before it could be interrupted"
+    os.kill(proc.pid, signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=10)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130 and "interrupted; run the same command again" in err, err
+    _wait_for(lambda: not _session(proc.pid), seconds=10)
+    assert read_state(tmp_path / "run" / "exp3")["timesteps"] < 65536
 
 
 def test_train_into_a_running_studys_experiment_is_refused(tmp_path):
