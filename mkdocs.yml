@@ -37,5 +37,8 @@ markdown_extensions:
   - admonition
   - toc:
       permalink: true
+hooks:
+  - docs/hooks.py
 exclude_docs: |
   make_mask_figure.py
+  hooks.py
