@@ -99,10 +99,13 @@ MPC = "mpc"
 SCENARIO4 = "s4"
 
 
+#: Each case's bits of :data:`HIDES` (looked up at every env step).
+_FLAGS: dict[str, int] = {r.letter: sum(HIDES[h] for h in r.hides) for r in CASES}
+
+
 def hide_flags(case: str) -> int:
     """The bits of :data:`HIDES` that ``case`` hides (0: none; an unknown name too)."""
-    row = BY_LETTER.get(case)
-    return sum(HIDES[h] for h in row.hides) if row else 0
+    return _FLAGS.get(case, 0)
 
 
 def label(case: str) -> str:

@@ -115,6 +115,7 @@ class UncertainPerceptionEnv(gym.Env):
         self.layout = ObservationLayout.of(cfg)
         self.observation_space = self.layout.space(cfg)
         self._cells = self.layout.cells
+        self._information = self.layout.information
         self.estimator = UncertaintyEstimator(cfg.uncertainty, cfg.informed_cases,
                                               cfg.mpc.cases)
         self.failures = PerceptionFailures(cfg.failures)
@@ -422,10 +423,10 @@ class UncertainPerceptionEnv(gym.Env):
         layout = self.layout
         throttle, brake = ep.pedals
         kmh = ep.speed * 3.6
-        obs[layout.at(layout.THROTTLE)] = throttle
-        obs[layout.at(layout.BRAKE)] = brake
-        obs[layout.at(layout.SPEED_KMH)] = kmh
-        obs[layout.at(layout.SPEED_SCALED)] = kmh / cfg.observation.speed_scale
+        obs[cells + layout.THROTTLE] = throttle
+        obs[cells + layout.BRAKE] = brake
+        obs[cells + layout.SPEED_KMH] = kmh
+        obs[cells + layout.SPEED_SCALED] = kmh / cfg.observation.speed_scale
         if cfg.uncertainty_info:
             # scenario 4 and the blind control tell the agent its perception is correct
             told = cfg.uncertainty.told
@@ -436,7 +437,7 @@ class UncertainPerceptionEnv(gym.Env):
                 ep.reported = ep.told[ep.schedule.interval_at(ep.t)]
             else:
                 ep.reported = self.estimator.report(case)
-            obs[layout.information] = self.estimator.vector(ep.reported)
+            obs[self._information] = self.estimator.vector(ep.reported)
         if self._history_steps:
             self._add_history(ep.t, obs)
         return obs.copy()

@@ -124,8 +124,8 @@ def draw_perceived(case: int, table: np.ndarray, length: np.ndarray, width: np.n
                    origin_x: float, origin_y: float, resolution: float,
                    samples_per_cell: int, hidden: np.ndarray, out: np.ndarray,
                    observation: np.ndarray) -> tuple[float, float]:
-    """The mask the agent sees around vehicle ``ego``: the vehicles that the case of index
-    ``case`` hides (:func:`perturbation.hide`) left out, the others drawn, straight from
+    """The mask the agent sees around vehicle ``ego``: the vehicles that a case hiding
+    the flags ``case`` (:func:`perturbation.hide`) hides left out, the others drawn, straight from
     :class:`kernel.VehicleStates`' table, with the frame of :func:`sample_frame` and the
     rectangles of :func:`vehicle_rectangles`. Returns the bumper gap and the centre
     distance [m] to f1 (:func:`perturbation.front_distances`; NaN if there is none).
@@ -134,6 +134,9 @@ def draw_perceived(case: int, table: np.ndarray, length: np.ndarray, width: np.n
     :param out: (cells,) uint8, overwritten with the mask
     :param observation: float32, its first cells overwritten with the mask's values
     """
+    # numba's on-disk cache of this function holds ``hide`` compiled in and is keyed by
+    # this file alone: a change to ``hide`` must come with a change here (flags since
+    # the case table, not case indices)
     f1 = hide(case, table[:, ON_LANE], table[:, LANE_POS], ego, hidden)
     centre, heading = vehicle_pose(complex(table[ego, X], table[ego, Y]), table[ego, ANGLE],
                                    length[ego])

@@ -72,9 +72,6 @@ class Learner(ABC):
 
     def save(self, model: BaseAlgorithm, handle: Any) -> None:
         """Write ``model`` to an open binary file, naming its learner."""
-        if self.name == "ppo":
-            model.save(handle)  # as before learners had names: the same bytes
-            return
         setattr(model, MODEL_TAG, self.name)
         model.save(handle, include=[MODEL_TAG])
 

@@ -38,5 +38,10 @@ class PpoLearner(Learner):
         return deterministic_policy(policy) if evaluation == "deterministic" else (
             SampledPolicy(policy))
 
+    def save(self, model: BaseAlgorithm, handle) -> None:
+        """A model file without a learner's name is PPO's (the same bytes as before
+        learners had names)."""
+        model.save(handle)
+
     def owns(self, policy: Any) -> bool:
         return isinstance(policy, ActorCriticPolicy) and not hasattr(policy, "lstm_actor")

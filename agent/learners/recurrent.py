@@ -54,9 +54,6 @@ class RecurrentPpoLearner(Learner):
     def owns(self, policy: Any) -> bool:
         return isinstance(policy, RecurrentActorCriticPolicy)
 
-    def uses_schedule(self, config) -> bool:
-        return True
-
     def rollout_state(self, model) -> dict[str, Any]:
         return {"lstm_states": model._last_lstm_states}
 
