@@ -177,13 +177,13 @@ class ExperimentConfig(StrictModel):
     validation: ValidationConfig = ValidationConfig()
     #: How validation and test episodes act: ``deterministic``, the policy's mean (the
     #: paper: σ set to zero); ``sampled``, the mean plus Gaussian noise at the std the
-    #: checkpoint trained with (``agent.evaluation.SampledPolicy``).
+    #: checkpoint trained with (``agent.learners.acting.SampledPolicy``).
     evaluation: Evaluation = "deterministic"
     #: The action distribution: ``gaussian``, the paper's, a fixed std on the exploration
     #: schedule; ``beta``, a Beta on the signed axis whose concentration follows the same
     #: schedule (its std at the axis' centre is the schedule's); ``beta_learned``, a Beta
     #: whose α and β the actor outputs (trained). Both Betas need ``env.action: signed``
-    #: and act deterministically with their mean (``agent.beta``).
+    #: and act deterministically with their mean (``agent.learners.beta``).
     policy: ActionDistribution = "gaussian"
     #: The learner: ``ppo``, the paper's (feed-forward policy); ``recurrent_ppo``,
     #: sb3-contrib's RecurrentPPO (an LSTM before the layers, Gaussian policy only).
@@ -217,7 +217,7 @@ class ExperimentConfig(StrictModel):
 
 #: A case the test protocol runs (``sumo_scenario.cases.TESTED``).
 TestCase = Literal[case_table.TESTED]  # type: ignore[valid-type]
-#: The classical drivers the protocol can test beside the agents (``agent/drivers.py``).
+#: The classical drivers the protocol can test beside the agents (``agent/evaluate/drivers.py``).
 ReferenceDriver = Literal["idm_true", "idm_mask"]
 
 
@@ -245,7 +245,7 @@ class TestConfig(StrictModel):
 
 
 class RedundancyConfig(StrictModel):
-    """The redundancy diagnostic (``agent.redundancy``): how well the uninformed
+    """The redundancy diagnostic (``agent.evaluate.redundancy``): how well the uninformed
     observation predicts the case, on MPC episodes of the study's scenario."""
 
     #: MPC episodes per driver (``idm_true`` and each agent); 0 skips the diagnostic.

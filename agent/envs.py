@@ -3,7 +3,7 @@
 libsumo holds one simulation per process. A single training env runs in the trainer's
 own process (no inter-process round trip per step); several run in ``SubprocVecEnv``
 workers. Validation and test episodes run in worker processes of their own
-(:mod:`agent.evaluation`).
+(:mod:`agent.evaluate.episodes`).
 """
 
 from __future__ import annotations

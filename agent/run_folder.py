@@ -28,7 +28,6 @@ from typing import Any
 import yaml
 
 from agent.config import ExperimentConfig, StudyConfig, flatten
-from agent.selection import Candidate
 from agent.tables import folder_lock, write_text
 from sumo_scenario.errors import UserError
 
@@ -62,9 +61,10 @@ class ExperimentFolder:
         finds its candidates."""
         return (self.top / name).relative_to(self.root).as_posix()
 
-    def candidate_file(self, candidate: Candidate) -> Path:
-        """The file of ``candidate`` (one saved by an earlier version names it absolutely)."""
-        return self.root / candidate.path
+    def candidate_file(self, recorded: str) -> Path:
+        """The file of a candidate recorded as ``recorded`` (:meth:`candidate`; one saved
+        by an earlier version names it absolutely)."""
+        return self.root / recorded
 
     def checkpoint(self, generation: int) -> Path:
         """The resumable model of checkpoint number ``generation``."""
@@ -229,6 +229,29 @@ def _comparable_study(data: dict[str, Any]) -> dict[str, Any]:
             exp = ExperimentConfig.model_validate(exp).model_dump(mode="json")
         experiments[name] = {k: v for k, v in exp.items() if k != "reasons"}
     return {"study": study, "experiments": experiments}
+
+
+def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
+    """Refuse to resume or reuse a run folder whose training had another config (a key
+    the saved config lacks, added to the models since, counts at its default; the
+    ``reasons`` of deviations are prose and do not count)."""
+    if not path.is_file():
+        return
+    try:
+        saved = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError:
+        raise UserError("unreadable saved config; delete the run folder", path) from None
+    with contextlib.suppress(ValueError, TypeError):  # keys added since: their defaults
+        saved = ExperimentConfig.model_validate(saved).model_dump(mode="json")
+    saved = {k: v for k, v in (saved or {}).items() if k != "reasons"}  # prose, not results
+    resolved = {k: v for k, v in resolved.items() if k != "reasons"}
+    if saved != resolved:
+        flat_saved, flat_now = flatten(saved or {}), flatten(resolved)
+        key = next((k for k in sorted(set(flat_saved) | set(flat_now))
+                    if flat_saved.get(k) != flat_now.get(k)), "?")
+        raise UserError(f"this folder holds a training with another config ({key}: "
+                        f"{flat_saved.get(key)!r} there, {flat_now.get(key)!r} now); use "
+                        "another output folder or delete this one", path, key)
 
 
 def check_same_study(root: Path, resolved: dict[str, Any]) -> None:

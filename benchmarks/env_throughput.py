@@ -156,7 +156,7 @@ def actor(config_path: str = "configs/exp1.yaml"):
 
     from agent.config import load_experiment
     from agent.envs import EnvFactory, vectorize
-    from agent.policy import configure_torch, make_model
+    from agent.learners.policies import configure_torch, make_model
 
     configure_torch()
     config = load_experiment(config_path)

@@ -14,7 +14,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from agent.turns import usable_cores
+from agent.train.turns import usable_cores
 
 PACKAGES = ("numpy", "numba", "libsumo", "gymnasium", "torch", "stable_baselines3")
 

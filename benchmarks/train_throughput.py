@@ -37,7 +37,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from agent.config import load_experiment
 from agent.envs import START_METHOD, EnvFactory, vectorize
-from agent.policy import configure_torch, make_model
+from agent.learners.policies import configure_torch, make_model
 from agent.tables import read_table
 from benchmarks.bare_sumo import BareSumoLoop
 from benchmarks.machine import describe, print_header, print_table, write_json

@@ -17,7 +17,7 @@ grid:
 executor: local
 workers: 2
 retries: 0
-criterion:          # agent/calibration.py; issue 9's thresholds
+criterion:          # agent/analyse/calibration.py; issue 9's thresholds
   experiment: exp1
   case: e
   reference: idm_true

@@ -4,7 +4,7 @@
 # study-calibration.yaml), deterministic and sampled. Criterion 2 per seed: (a) the
 # calibration criterion below on e; (b) tested as trained, the chosen model's test
 # success on e within 15 points of the 100 training episodes before its checkpoint
-# (agent/as_trained.py). Never H2-H6; the blind control is reported, not part of it.
+# (agent/analyse/as_trained.py). Never H2-H6; the blind control is reported, not part of it.
 # The recurrent learner's points are the last two.
 # Run: pudrive sweep configs/calibration2.yaml
 output: runs/calibration2

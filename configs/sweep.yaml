@@ -1,6 +1,6 @@
 # A sweep: each point is a full train-and-test study run of `base`, with the point's
 # values as --set overrides (experiment keys apply to every experiment of the study).
-# Keys: agent/sweep.py (SweepConfig). Run: pudrive sweep configs/sweep.yaml
+# Keys: agent/run/sweep.py (SweepConfig). Run: pudrive sweep configs/sweep.yaml
 #   [--executor ray --address HOST:PORT]
 output: runs/sweep
 base: smoke.yaml                # relative to this file

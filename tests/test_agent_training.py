@@ -10,7 +10,7 @@ import torch
 
 from agent.config import ExperimentConfig
 from agent.envs import EnvFactory
-from agent.policy import ExplorationSchedule, configure_torch, make_model
+from agent.learners.policies import ExplorationSchedule, configure_torch, make_model
 
 
 @pytest.fixture

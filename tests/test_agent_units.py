@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from agent.config import ExperimentConfig, ExplorationConfig, deviations, parse_sets
-from agent.metrics import Trace, episode_metrics
-from agent.policy import exploration_std
-from agent.selection import Candidate, choose, merge, update_top
+from agent.evaluate.metrics import Trace, episode_metrics
+from agent.learners.policies import exploration_std
+from agent.train.selection import Candidate, choose, merge, update_top
 from sumo_scenario.errors import UserError
 
 
@@ -146,7 +146,7 @@ def test_test_chunks_act_as_their_experiment_says_and_are_keyed_by_it():
     import dataclasses
 
     from agent.config import TestConfig
-    from agent.testing import DRIVER, job_key, plan
+    from agent.evaluate.testing import DRIVER, job_key, plan
 
     experiments = [ExperimentConfig(name="one", scenario=1),
                    ExperimentConfig(name="two", scenario=2, evaluation="sampled")]
@@ -165,7 +165,7 @@ def test_test_chunks_act_as_their_experiment_says_and_are_keyed_by_it():
 
 
 def test_scenario_deviations_come_from_the_effective_env_and_are_listed_once():
-    from agent.report import _deviation_table
+    from agent.analyse.report import _deviation_table
 
     exps = [ExperimentConfig(name=n, scenario=s, env={"action": "pedals",
                                                       "leaders": {"cruise_speed": 2.1}},
@@ -185,7 +185,7 @@ def test_scenario_deviations_come_from_the_effective_env_and_are_listed_once():
 def test_collision_table_counts_partners_per_experiment_and_case():
     import pandas as pd
 
-    from agent.report import collision_table
+    from agent.analyse.report import collision_table
 
     episodes = pd.DataFrame({
         "experiment": ["exp3"] * 4 + ["exp1"] * 2,
@@ -204,7 +204,7 @@ def test_collision_table_counts_partners_per_experiment_and_case():
 def test_reach_note_names_agents_that_hang_back_beyond_the_mask():
     import pandas as pd
 
-    from agent.report import reach_note
+    from agent.analyse.report import reach_note
 
     exp1, exp2 = (ExperimentConfig(name=n, scenario=s) for n, s in (("exp1", 1), ("exp2", 2)))
     episodes = pd.DataFrame({
@@ -225,7 +225,7 @@ def test_reach_note_names_agents_that_hang_back_beyond_the_mask():
 def test_against_value_draws_the_swept_value(tmp_path):
     import pandas as pd
 
-    from agent.figures import against_value
+    from agent.analyse.figures import against_value
 
     table = pd.DataFrame({"value:env.uncertainty.miss_rate": ["0.0", "0.5", "0.0", "0.5"],
                           "experiment": "exp3", "case": ["a", "a", "s4", "s4"],
@@ -263,7 +263,7 @@ def test_experiment_files_share_one_base(tmp_path):
 def test_a_run_folder_is_reused_only_for_the_same_config(tmp_path):
     import yaml
 
-    from agent.training import check_same_config
+    from agent.run_folder import check_same_config
     from sumo_scenario.errors import UserError
 
     config = ExperimentConfig(name="x", scenario=1).model_dump(mode="json")
@@ -288,7 +288,7 @@ def test_a_run_folder_is_reused_only_for_the_same_config(tmp_path):
 def test_blind_control_table_and_the_does_as_well_blind_statement():
     import pandas as pd
 
-    from agent.report import perception_rows, perception_section
+    from agent.analyse.report import perception_rows, perception_section
 
     def rows(name, case, outcomes):
         return [{"experiment": name, "case": case, "outcome": o} for o in outcomes]
@@ -312,7 +312,7 @@ def test_blind_control_table_and_the_does_as_well_blind_statement():
 
 def test_a_missing_or_corrupted_resume_state_is_one_clear_error(tmp_path):
     from agent.run_folder import ExperimentFolder
-    from agent.training import _load_resume_snapshot
+    from agent.train.training import _load_resume_snapshot
 
     paths = ExperimentFolder(tmp_path)
     paths.checkpoints.mkdir()

@@ -9,7 +9,7 @@ import pytest
 import torch
 from scipy import stats
 
-from agent.beta import (
+from agent.learners.beta import (
     SignedBetaDistribution,
     centre_std,
     concentration_for_std,
@@ -64,7 +64,7 @@ def test_concentration_gives_the_schedules_std_at_the_centre(std: float) -> None
 def test_beta_policy_acts_with_its_mean_and_samples_within_bounds() -> None:
     import gymnasium as gym
 
-    from agent.beta import BetaPolicy
+    from agent.learners.beta import BetaPolicy
 
     obs_space = gym.spaces.Box(0.0, 1.0, shape=(5,), dtype=np.float32)
     act_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from agent.calibration import CriterionConfig, evaluate, per_seed, summary_lines
+from agent.analyse.calibration import CriterionConfig, evaluate, per_seed, summary_lines
 
 
 def episodes(setting: str, seed: int, successes: int, in_reach: int, speed: float,
@@ -75,7 +75,7 @@ def _trained(point: str, gaps: dict[str, float]) -> list[dict]:
 
 
 def test_criterion2_needs_every_condition_on_every_seed():
-    from agent.calibration import criterion2, criterion2_lines, criterion2_settings
+    from agent.analyse.calibration import criterion2, criterion2_lines, criterion2_settings
 
     rows = []
     for seed in (1, 2):
@@ -116,8 +116,8 @@ def test_criterion2_needs_every_condition_on_every_seed():
 
 
 def test_training_success_is_that_of_the_episodes_before_the_checkpoint():
-    from agent.as_trained import training_success
-    from agent.training import FINAL
+    from agent.analyse.as_trained import training_success
+    from agent.train.training import FINAL
 
     table = pd.DataFrame({"episode": range(1, 301),
                           "outcome": ["success" if e <= 150 else "collision"

@@ -46,7 +46,7 @@ ENV_CHECK = textwrap.dedent("""
 FIGURE_CHECK = textwrap.dedent("""
     import json, sys
     import pandas as pd
-    import agent.figures as figures
+    import agent.analyse.figures as figures
 
     labels = []
     def keep(fig, path):

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from pydantic import BaseModel
 
-from agent.reference import SECTIONS, config_reference
+from agent.cli.config_page import SECTIONS, config_reference
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
@@ -15,7 +15,7 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 def test_configuration_page_is_generated_from_the_models():
     page = (DOCS / "configuration.md").read_text(encoding="utf-8")
     assert page == config_reference(), (
-        "docs/configuration.md is out of date: python -m agent.reference > "
+        "docs/configuration.md is out of date: python -m agent.cli.config_page > "
         "docs/configuration.md")
 
 
@@ -47,11 +47,11 @@ def test_the_site_builds_strictly(tmp_path):
 
 
 def test_cli_page_is_generated_from_the_parser():
-    from agent.cli_reference import cli_reference
+    from agent.cli.cli_page import cli_reference
 
     page = (DOCS / "cli.md").read_text(encoding="utf-8")
     assert page == cli_reference(), (
-        "docs/cli.md is out of date: python -m agent.cli_reference > docs/cli.md")
+        "docs/cli.md is out of date: python -m agent.cli.cli_page > docs/cli.md")
     for command in ("study", "train", "test", "report", "watch", "export", "sweep",
                     "scenario check"):
         assert f"## pudrive {command}\n" in page

@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from agent.drivers import IdmDriver, IdmParameters, idm_acceleration
-from agent.evaluation import run_episode
+from agent.evaluate.drivers import IdmDriver, IdmParameters, idm_acceleration
+from agent.evaluate.episodes import run_episode
 from sumo_scenario.config import EnvConfig
 
 

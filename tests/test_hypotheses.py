@@ -8,9 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from agent.claims import CLAIMS, Band, Claim, Rate
-from agent.hypotheses import NOT_SUPPORTED, NOT_TESTED, SUPPORTED, evaluate
-from agent.seed_stats import evaluate_seeds, hypothesis_verdicts
+from agent.analyse.claims import CLAIMS, Band, Claim, Rate
+from agent.analyse.hypotheses import NOT_SUPPORTED, NOT_TESTED, SUPPORTED, evaluate
+from agent.analyse.seed_stats import evaluate_seeds, hypothesis_verdicts
 
 N = 10  # episodes per experiment and case
 SCENARIO_OF = {"exp1": 1, "exp2": 2, "exp3": 3}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from agent.information import over_seeds, seeds_section, value_rows
+from agent.analyse.information import over_seeds, seeds_section, value_rows
 
 
 def _episodes(seed: int = 1, e3_success: int = 8, e2_success: int = 4, n: int = 10) -> list:

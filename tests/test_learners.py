@@ -13,12 +13,12 @@ import pytest
 import sumo_scenario
 from agent.config import ExperimentConfig
 from agent.envs import EnvFactory
+from agent.evaluate.testing import load_policy
 from agent.learners import learner, learner_of, learner_of_model, learner_of_policy
+from agent.learners.policies import configure_torch
 from agent.learners.ppo import PpoLearner
 from agent.learners.recurrent import RecurrentPpoLearner
-from agent.policy import configure_torch
-from agent.testing import load_policy
-from agent.training import save_model
+from agent.train.training import save_model
 from sumo_scenario.config import EnvConfig
 from tests.test_cli_study import _kill_when, pudrive, read_state, tiny_study
 

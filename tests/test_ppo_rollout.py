@@ -8,8 +8,8 @@ import torch
 
 from agent.config import ExperimentConfig
 from agent.envs import EnvFactory, training_env, vectorize
-from agent.policy import configure_torch, make_model, set_std
-from agent.ppo import gaussian_log_prob
+from agent.learners.gaussian import gaussian_log_prob
+from agent.learners.policies import configure_torch, make_model, set_std
 
 
 @pytest.fixture
@@ -119,7 +119,7 @@ def test_the_test_protocols_policy_acts_as_sb3s_deterministic_predict(rollout):
 
     from stable_baselines3.common.policies import ActorCriticPolicy
 
-    from agent.evaluation import deterministic_policy
+    from agent.learners.acting import deterministic_policy
 
     model, buffer = rollout
     observations = buffer.observations.reshape(128, -1)[:32]
@@ -143,7 +143,8 @@ def test_a_sampled_policy_adds_the_checkpoints_own_noise_seeded_by_the_episode(r
     episode seed draws the same noise, another seed other noise."""
     import copy
 
-    from agent.evaluation import SampledPolicy, deterministic_policy, evaluation_policy
+    from agent.learners import evaluation_policy
+    from agent.learners.acting import SampledPolicy, deterministic_policy
 
     model, buffer = rollout
     observations = buffer.observations.reshape(128, -1)
@@ -177,7 +178,7 @@ def set_std_of(policy, std: float) -> None:
 def test_validation_in_its_worker_acts_as_the_experiment_says():
     """The validator's episodes: sampled ones are reproducible and not the deterministic
     ones (the sampled policy's noise reaches the worker)."""
-    from agent.evaluation import Validator
+    from agent.evaluate.episodes import Validator
 
     config = ExperimentConfig(name="v", scenario=1, seed=3, total_steps=128,
                               env={"limits": {"t_max": 60, "t_bound": 30}})
@@ -251,7 +252,7 @@ def _sb3_rollout(model, env, callback, buffer, n_rollout_steps) -> bool:
     ``FixedStdPolicy.forward``, one step at a time), then the critic's values."""
     from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
-    from agent.ppo import fill_values
+    from agent.learners.gaussian import fill_values
 
     complete = OnPolicyAlgorithm.collect_rollouts(model, env, callback, buffer, n_rollout_steps)
     fill_values(model.policy, buffer)
@@ -267,7 +268,7 @@ def test_the_lean_rollout_loop_trains_exactly_as_sb3s_loop():
     trained parameters equal, bit for bit, those of SB3's loop."""
     import types
 
-    from agent.policy import ExplorationSchedule
+    from agent.learners.policies import ExplorationSchedule
 
     config = ExperimentConfig(name="lean", scenario=3, seed=7, total_steps=384,
                               env={"action": "pedals"},
@@ -291,7 +292,7 @@ def test_the_lean_rollout_loop_trains_exactly_as_sb3s_loop():
         })
         venv.close()
     lean, sb3 = results
-    from agent.policy import exploration_std
+    from agent.learners.policies import exploration_std
 
     stds = {exploration_std(config.exploration, t) for t in range(256, 384)}
     assert len(stds) == 2  # the std changed within the last rollout

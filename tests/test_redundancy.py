@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from agent.redundancy import Samples, classify, split, summary_lines, uninformed
+from agent.evaluate.redundancy import Samples, classify, split, summary_lines, uninformed
 
 CASES = np.array(list("abcde"))
 

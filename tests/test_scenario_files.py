@@ -7,11 +7,12 @@ import sys
 
 import pytest
 
+from sumo_scenario.checks import check_files
 from sumo_scenario.config import SumoConfig
 from sumo_scenario.errors import UserError
 from sumo_scenario.netbuild import build_net, net_body
 from sumo_scenario.paths import DATA_DIR, DEFAULT_SUMOCFG
-from sumo_scenario.scenario_files import check_files, load_scenario
+from sumo_scenario.scenario_files import load_scenario
 from tests.conftest import NET, env_config, vehicle, write_routes
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from agent.claims import Band
-from agent.seed_stats import (
+from agent.analyse.claims import Band
+from agent.analyse.seed_stats import (
     INCONCLUSIVE,
     NOT_SUPPORTED,
     SUPPORTED,
@@ -76,7 +76,7 @@ def pytest_approx(value, tol):
 def test_bootstrap_ci_is_scipys_bca_with_degenerate_cases_handled():
     from scipy import stats
 
-    from agent.seed_stats import BOOTSTRAP, bootstrap_ci
+    from agent.analyse.seed_stats import BOOTSTRAP, bootstrap_ci
 
     values = np.array([0.1, 0.5, 0.3, 0.2, 0.9])
     expected = stats.bootstrap((values,), np.mean, n_resamples=BOOTSTRAP, method="BCa",

@@ -17,7 +17,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from agent.sweep import SweepConfig, _trainings, expand, local_share, nest, point_name
+from agent.run.sweep import SweepConfig, _trainings, expand, local_share, nest, point_name
 from tests.test_cli_study import CONFIGS, pudrive
 
 
@@ -207,7 +207,7 @@ def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lo
     assert "p000__seed-1" in report
     assert "## The paper's findings over seeds" in report and "| H1 |" in report
     assert (local / "figures" / "seed_points.png").is_file()
-    from agent.export import export_run
+    from agent.run.export import export_run
 
     exported = tmp_path / "exported"
     export_run(local, exported)
@@ -234,7 +234,7 @@ def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path):
 
 
 def test_the_value_of_perception_over_seeds_from_a_constructed_table(tmp_path):
-    from agent.sweep import _perception_over_seeds
+    from agent.run.sweep import _perception_over_seeds
 
     rows = []
     for seed, (on_e, on_blind) in {"1": (4, 0), "2": (3, 1), "3": (4, 4)}.items():

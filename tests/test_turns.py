@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from agent.turns import TakeTurns, Turns
+from agent.train.turns import TakeTurns, Turns
 
 FORK = mp.get_context("fork")
 

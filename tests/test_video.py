@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from agent.config import load_study
-from agent.study import save_run_info
-from agent.testing import DRIVER, driver_env_config, run_job
-from agent.testing import TestJob as Job
+from agent.evaluate.testing import DRIVER, driver_env_config, run_job
+from agent.evaluate.testing import TestJob as Job
+from agent.run.study import save_run_info
 from sumo_scenario.render import FRAME_SIZE, ROLE_COLOURS
 from tests.test_cli_study import CONFIGS, pudrive
 
@@ -37,8 +37,8 @@ def decoded(path: Path) -> tuple[tuple[int, int], int]:
 
 
 def test_video_shows_the_test_tables_episode(run_folder, tmp_path):
+    from agent.evaluate.watch import choose, record
     from agent.run_folder import load_resolved
-    from agent.watch import choose, record
 
     study, experiments = load_resolved(run_folder)
     episode = choose(run_folder, study, experiments, "idm_mask", "a", 1, None)

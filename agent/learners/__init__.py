@@ -16,12 +16,13 @@ from abc import ABC, abstractmethod
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from agent.learners.acting import EVALUATIONS, Policy
+
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
     from stable_baselines3.common.vec_env import VecEnv
 
     from agent.config import ExperimentConfig
-    from agent.evaluation import Policy
 
 #: ``algorithm`` → the module and class of its learner (imported when first used).
 LEARNERS = {
@@ -30,6 +31,21 @@ LEARNERS = {
 }
 #: The attribute a model file names its learner by (absent: ``ppo``, the first).
 MODEL_TAG = "pudrive_learner"
+#: Where the classes that model files name by module lived before ``agent/`` had
+#: folders, and where they live now: a model saved then still loads.
+FORMER_MODULES = {
+    "agent.ppo": "agent.learners.gaussian",
+    "agent.policy": "agent.learners.policies",
+    "agent.beta": "agent.learners.beta",
+}
+
+
+def accept_former_modules() -> None:
+    """Let the unpickling of a model file find classes under their former modules."""
+    import sys
+
+    for former, now in FORMER_MODULES.items():
+        sys.modules.setdefault(former, importlib.import_module(now))
 
 
 class Learner(ABC):
@@ -109,3 +125,16 @@ def learner_of_policy(policy: Any) -> Learner:
         if found.owns(policy):
             return found
     raise TypeError(f"no learner acts with a {type(policy).__name__}")
+
+
+def model_policy(model, evaluation: str = "deterministic") -> Policy:
+    """The policy of an SB3 model as validation and test episodes run it."""
+    return evaluation_policy(model.policy, evaluation)
+
+
+def evaluation_policy(policy, evaluation: str) -> Policy:
+    """A trained policy (a model's ``policy``) acting ``deterministic`` or ``sampled``, as
+    its learner does it."""
+    if evaluation not in EVALUATIONS:
+        raise ValueError(f"evaluation must be one of {EVALUATIONS}, got {evaluation!r}")
+    return learner_of_policy(policy).acting(policy, evaluation)

@@ -1,6 +1,6 @@
 """The paper's learner: Stable-Baselines3's PPO with this project's policies (the fixed-std
-Gaussian of :mod:`agent.ppo`, the Betas of :mod:`agent.beta`), built by
-:mod:`agent.policy`."""
+Gaussian of :mod:`agent.learners.gaussian`, the Betas of :mod:`agent.learners.beta`), built by
+:mod:`agent.learners.policies`."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ class PpoLearner(Learner):
     name = "ppo"
 
     def make(self, config, env, tensorboard):
-        from agent.policy import make_model
+        from agent.learners.policies import make_model
 
         return make_model(config, env, tensorboard)
 
@@ -25,15 +25,17 @@ class PpoLearner(Learner):
              ) -> BaseAlgorithm:
         from stable_baselines3 import PPO
 
-        from agent.policy import freeze_std, model_class
+        from agent.learners import accept_former_modules
+        from agent.learners.policies import freeze_std, model_class
 
+        accept_former_modules()
         algorithm = PPO if config is None else model_class(config)
         model = algorithm.load(path, env=env, device="cpu", tensorboard_log=tensorboard)
         freeze_std(model)
         return model
 
     def acting(self, policy: Any, evaluation: str):
-        from agent.evaluation import SampledPolicy, deterministic_policy
+        from agent.learners.acting import SampledPolicy, deterministic_policy
 
         return deterministic_policy(policy) if evaluation == "deterministic" else (
             SampledPolicy(policy))

@@ -19,7 +19,7 @@ from agent.learners import Learner
 
 class FixedStdRecurrentPolicy(RecurrentActorCriticPolicy):
     """sb3-contrib's LSTM actor-critic with the exploration std set from outside
-    (``log_std``, kept out of training by :func:`agent.policy.freeze_std`)."""
+    (``log_std``, kept out of training by :func:`agent.learners.policies.freeze_std`)."""
 
     def set_exploration_std(self, std: float) -> None:
         with torch.no_grad():
@@ -30,7 +30,7 @@ class RecurrentPpoLearner(Learner):
     name = "recurrent_ppo"
 
     def make(self, config, env, tensorboard):
-        from agent.policy import exploration_std, freeze_std, policy_kwargs, ppo_kwargs
+        from agent.learners.policies import exploration_std, freeze_std, policy_kwargs, ppo_kwargs
 
         kwargs = policy_kwargs(config)
         kwargs["log_std_init"] = math.log(exploration_std(config.exploration, 0))
@@ -42,8 +42,10 @@ class RecurrentPpoLearner(Learner):
         return model
 
     def load(self, path: Path | str, config=None, env=None, tensorboard=None):
-        from agent.policy import freeze_std
+        from agent.learners import accept_former_modules
+        from agent.learners.policies import freeze_std
 
+        accept_former_modules()
         model = RecurrentPPO.load(path, env=env, device="cpu", tensorboard_log=tensorboard)
         freeze_std(model)
         return model
@@ -65,10 +67,10 @@ class RecurrentActing:
     """A recurrent policy acting through an episode: its LSTM state starts at zero at
     :meth:`reset` and carries from step to step. ``deterministic`` takes the mean
     action; ``sampled`` adds Gaussian noise at the fixed std, drawn from a generator
-    seeded by the episode's seed (as :class:`agent.evaluation.SampledPolicy`)."""
+    seeded by the episode's seed (as :class:`agent.learners.acting.SampledPolicy`)."""
 
     def __init__(self, policy: RecurrentActorCriticPolicy, evaluation: str) -> None:
-        from agent.evaluation import EVALUATIONS
+        from agent.learners.acting import EVALUATIONS
 
         if evaluation not in EVALUATIONS:
             raise ValueError(f"evaluation must be one of {EVALUATIONS}, got {evaluation!r}")
@@ -81,7 +83,7 @@ class RecurrentActing:
 
     def reset(self, seed: int) -> None:
         """Start the episode with ``seed``: a zero LSTM state and its own draws."""
-        from agent.evaluation import NOISE_STREAM
+        from agent.learners.acting import NOISE_STREAM
 
         shape = self._policy.lstm_hidden_state_shape
         self._states = (torch.zeros(shape), torch.zeros(shape))

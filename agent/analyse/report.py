@@ -11,12 +11,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from agent import as_trained, claims, figures, hypotheses
+from agent.analyse import as_trained, claims, figures, hypotheses
+from agent.analyse.gallery import gallery_section
 from agent.config import deviations
-from agent.gallery import gallery_section
 from agent.run_folder import ExperimentFolder, StudyFolder, load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
-from agent.training import FINAL
+from agent.train.training import FINAL
 from sumo_scenario.cases import label as case_label
 from sumo_scenario.cases import ordered
 
@@ -260,7 +260,7 @@ def smoke_banner(experiments) -> list[str]:
 
 def _information_section(root: Path, episodes: pd.DataFrame, experiments) -> list[str]:
     """E3 − E2 on MPC, and the information controls (when tested)."""
-    from agent import information
+    from agent.analyse import information
     from sumo_scenario.config import EnvConfig
 
     stem = StudyFolder(root).information_controls
@@ -271,7 +271,7 @@ def _information_section(root: Path, episodes: pd.DataFrame, experiments) -> lis
 
 def _redundancy_section(root: Path) -> list[str]:
     """How much the mask already gives away of the information (when it was measured)."""
-    from agent.redundancy import summary_lines
+    from agent.evaluate.redundancy import summary_lines
 
     stem = StudyFolder(root).redundancy_table
     if not with_suffix(stem, ".parquet").is_file():

@@ -1,9 +1,9 @@
 """The paper's findings (specification §9) judged on one study's test table.
 
-A hypothesis is *supported* when every one of its claims (:mod:`agent.claims`) holds on
+A hypothesis is *supported* when every one of its claims (:mod:`agent.analyse.claims`) holds on
 this run, *not supported* when one fails, and *not tested* when the table lacks a cell a
 claim reads. One seed per experiment: a verdict is about this run, not a test across
-seeds (that is :mod:`agent.seed_stats`).
+seeds (that is :mod:`agent.analyse.seed_stats`).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from agent.claims import (
+from agent.analyse.claims import (
     HYPOTHESES,
     NOT_SUPPORTED,
     NOT_TESTED,

@@ -4,7 +4,7 @@ Every subcommand with its usage and help as ``pudrive COMMAND --help`` prints th
 the page cannot drift from the code (a test compares the committed page with this
 output). Regenerate with::
 
-    python -m agent.cli_reference > docs/cli.md
+    python -m agent.cli.cli_page > docs/cli.md
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ def cli_reference() -> str:
     try:
         parser = build_parser()
         parts = ["# Command line", "",
-                 "Generated from the parser (`python -m agent.cli_reference > docs/cli.md`); "
+                 "Generated from the parser (`python -m agent.cli.cli_page > docs/cli.md`); "
                  "`pudrive COMMAND --help` prints the same. The commands in the order of "
                  "the work: run the study (or one stage of it), look at a run, compare "
                  "many runs. A user error (bad config, bad files, a folder that is not a "

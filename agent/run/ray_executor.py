@@ -103,7 +103,7 @@ def remote_point(resolved: dict[str, Any], name: str, partial: bytes | None
     """A Ray task: run the point's study in a scratch folder of this node and return
     its run folder packed (``folder``). Raises on failure, so that Ray retries it."""
     import agent
-    from agent.study import run_resolved
+    from agent.run.study import run_resolved
 
     scratch = Path(tempfile.mkdtemp(prefix=SCRATCH_PREFIX))
     try:

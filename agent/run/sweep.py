@@ -3,7 +3,7 @@
 Two executors, one code path: ``local`` (a process pool of points sharing the machine's
 cores, see :func:`local_share`) and ``ray`` (each point a Ray task needing one CPU on any
 node of a cluster, shipped as data and returned as a run folder, with Ray's scheduling
-and retries: :mod:`agent.ray_executor`). Finished
+and retries: :mod:`agent.run.ray_executor`). Finished
 points are skipped on a rerun; a failed point is retried and, if it fails again, reported
 with its error while the others complete. Results are gathered into one table and one
 comparison report.
@@ -25,14 +25,14 @@ from typing import Any, Literal
 import pandas as pd
 from pydantic import Field
 
-from agent.calibration import CriterionConfig
+from agent.analyse.calibration import CriterionConfig
 from agent.config import deep_merge
 from agent.envs import START_METHOD
 from agent.lifetime import WorkerInit
-from agent.ray_executor import RayConfig
+from agent.run.ray_executor import RayConfig
 from agent.run_folder import StudyFolder, claimed
 from agent.tables import read_json, read_table, write_json, write_table, write_text
-from agent.turns import usable_cores
+from agent.train.turns import usable_cores
 from sumo_scenario.config import StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError, one_line
 
@@ -60,7 +60,7 @@ class SweepConfig(StrictModel):
     workers: int = Field(0, ge=0)
     #: How many times a failed point is tried again.
     retries: int = Field(1, ge=0)
-    #: The calibration criterion, evaluated in the report (``agent.calibration``).
+    #: The calibration criterion, evaluated in the report (``agent.analyse.calibration``).
     criterion: CriterionConfig | None = None
 
 
@@ -134,7 +134,7 @@ def nest(point: dict[str, Any]) -> dict[str, Any]:
 
 def run_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
     """Run one point's study (skipped when its report exists); never raises."""
-    from agent.study import run_study
+    from agent.run.study import run_study
 
     output = Path(sets["output"])
     if StudyFolder(output).finished:
@@ -241,8 +241,8 @@ def _run_local(jobs: list, config: SweepConfig, workers: int) -> list[dict[str, 
 
 
 def _run_ray(jobs: list, config: SweepConfig, root: Path) -> list[dict[str, Any]]:
-    """The points not finished yet as Ray tasks (``agent.ray_executor``)."""
-    from agent.ray_executor import run_on_ray
+    """The points not finished yet as Ray tasks (``agent.run.ray_executor``)."""
+    from agent.run.ray_executor import run_on_ray
 
     results = {name: _finished(sets, name) for _, sets, name, _ in jobs}
     todo = [job for job in jobs if results[job[2]]["status"] != "done"]
@@ -284,8 +284,8 @@ def _with_values(frame: pd.DataFrame, name: str, point: dict[str, Any]) -> pd.Da
 
 
 def gather_as_trained(jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
-    """Each finished point's tested-as-trained rows (``agent.as_trained``)."""
-    from agent.as_trained import as_trained_rows
+    """Each finished point's tested-as-trained rows (``agent.analyse.as_trained``)."""
+    from agent.analyse.as_trained import as_trained_rows
     from agent.run_folder import load_resolved
 
     frames = []
@@ -299,7 +299,7 @@ def gather_as_trained(jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame
 
 def gather_both_ways(jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
     """Each finished point's deterministic and sampled summary (``test/both_ways``)."""
-    from agent.as_trained import both_ways_summary
+    from agent.analyse.as_trained import both_ways_summary
 
     frames = []
     for output, name, point in _finished_points(jobs, results):
@@ -342,7 +342,7 @@ def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]],
                        criterion: CriterionConfig | None = None) -> Path:
     """``report.md`` comparing the points, with figures (and the calibration criterion
     when the sweep has one)."""
-    from agent import figures
+    from agent.analyse import figures
 
     table = gather(root, jobs, results)
     lines = ["# Sweep report", "", "| point | values | status | attempts | error |",
@@ -377,7 +377,7 @@ def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]],
 def _criterion2_section(root: Path, table: pd.DataFrame, c: CriterionConfig, jobs: list,
                         results: list[dict[str, Any]]) -> list[str]:
     """Criterion 2 per seed: the criterion's conditions and tested as trained."""
-    from agent import calibration
+    from agent.analyse import calibration
 
     seeds = calibration.per_seed(table, c)
     if seeds.empty:
@@ -393,7 +393,7 @@ def _criterion2_section(root: Path, table: pd.DataFrame, c: CriterionConfig, job
 
 def _criterion_section(root: Path, table: pd.DataFrame, c: CriterionConfig) -> list[str]:
     """The calibration criterion per setting, its table and figure."""
-    from agent import calibration, figures
+    from agent.analyse import calibration, figures
 
     result = calibration.evaluate(table, c)
     if result.empty:
@@ -413,9 +413,9 @@ def _criterion_section(root: Path, table: pd.DataFrame, c: CriterionConfig) -> l
 def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
                   results: list[dict[str, Any]]) -> list[str]:
     """Statistics over seeds, when the sweep varies the seed and nothing else."""
-    from agent import figures
+    from agent.analyse import figures
+    from agent.analyse.seed_stats import evaluate_seeds, hypothesis_verdicts, verdict_table
     from agent.run_folder import load_resolved
-    from agent.seed_stats import evaluate_seeds, hypothesis_verdicts, verdict_table
 
     varied = {k for *_, point in jobs for k in point}
     if varied != {"seed"} or table["value:seed"].nunique() < 2:
@@ -442,7 +442,7 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
 
 def _information_over_seeds(root: Path, table: pd.DataFrame, experiments) -> list[str]:
     """E3 − E2 on MPC per seed and over seeds, when the study has both."""
-    from agent import information
+    from agent.analyse import information
 
     informed = next((e.name for e in experiments if e.scenario == 3), None)
     uninformed = next((e.name for e in experiments if e.scenario == 2), None)
@@ -458,8 +458,8 @@ def _perception_over_seeds(root: Path, table: pd.DataFrame) -> list[str]:
     per seed, and the value of perception (their difference) with its CI."""
     import numpy as np
 
-    from agent.report import perception_rows
-    from agent.seed_stats import bootstrap_ci
+    from agent.analyse.report import perception_rows
+    from agent.analyse.seed_stats import bootstrap_ci
 
     rows = [{"seed": seed, **row} for seed, sub in table.groupby("value:seed", sort=True)
             for row in perception_rows(sub)]
@@ -484,7 +484,7 @@ def _perception_over_seeds(root: Path, table: pd.DataFrame) -> list[str]:
 
 def _value_section(root: Path, table: pd.DataFrame, jobs: list) -> list[str]:
     """Metrics against the swept value, when one numeric key (not the seed) is varied."""
-    from agent import figures
+    from agent.analyse import figures
 
     varied = sorted({k for *_, point in jobs for k in point})
     if len(varied) != 1 or varied[0] == "seed":

@@ -29,8 +29,8 @@ def _per_episode(episodes: pd.DataFrame) -> pd.DataFrame:
 
 
 def _ci(values: np.ndarray) -> tuple[float, float]:
-    """BCa 95 % CI of the mean (``agent.seed_stats.bootstrap_ci``)."""
-    from agent.seed_stats import bootstrap_ci
+    """BCa 95 % CI of the mean (``agent.analyse.seed_stats.bootstrap_ci``)."""
+    from agent.analyse.seed_stats import bootstrap_ci
 
     return bootstrap_ci(values, np.random.default_rng(SEED))
 
@@ -135,7 +135,7 @@ def over_seeds(table: pd.DataFrame, informed: str, uninformed: str) -> pd.DataFr
 def seeds_section(per_seed: pd.DataFrame, informed: str, uninformed: str) -> list[str]:
     """Markdown: the value of information with the seed as the unit (BCa CIs over
     seeds)."""
-    from agent.seed_stats import bootstrap_ci, seed_test_p
+    from agent.analyse.seed_stats import bootstrap_ci, seed_test_p
 
     lines = ["## The value of information over seeds", "",
              f"{informed} − {uninformed} on the MPC test episodes, per seed (each seed a "

@@ -141,8 +141,8 @@ def job_result(job, every: int, train_share: float, seed: int) -> list[dict[str,
     import gymnasium as gym
 
     import sumo_scenario
-    from agent.policy import configure_torch
-    from agent.testing import load_policy
+    from agent.evaluate.testing import load_policy
+    from agent.learners.policies import configure_torch
 
     configure_torch()
     env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)
@@ -157,7 +157,7 @@ def job_result(job, every: int, train_share: float, seed: int) -> list[dict[str,
 def plan(config, experiments, models: dict[str, Any]) -> list:
     """The diagnostic's jobs: ``idm_true`` and each experiment's model on MPC episodes
     (``TestJob``s: their key is what produced them)."""
-    from agent.testing import DRIVER, TestJob, driver_env_config, test_env_config
+    from agent.evaluate.testing import DRIVER, TestJob, driver_env_config, test_env_config
 
     seeds = tuple(config.seed + i for i in range(config.episodes))
     jobs = [TestJob("idm_true", f"{DRIVER}idm_true", "mpc",
@@ -177,9 +177,9 @@ def run(config, experiments, models: dict[str, Any], folder, workers: int) -> pd
     from pathlib import Path
 
     from agent.envs import START_METHOD
+    from agent.evaluate.testing import DRIVER, file_digest, job_key
     from agent.lifetime import WorkerInit
     from agent.tables import read_table, write_table, write_text
-    from agent.testing import DRIVER, file_digest, job_key
 
     folder = Path(folder)
     jobs = plan(config, experiments, models)

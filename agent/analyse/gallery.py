@@ -34,9 +34,9 @@ def collision_frame(root: Path, study: StudyConfig, experiments: list[Experiment
     from PIL import Image
 
     import sumo_scenario
-    from agent.evaluation import run_episode
-    from agent.testing import load_policy
-    from agent.watch import choose
+    from agent.evaluate.episodes import run_episode
+    from agent.evaluate.testing import load_policy
+    from agent.evaluate.watch import choose
 
     episode = choose(root, study, experiments, name, case, number, None)
     env = gym.make(sumo_scenario.ENV_ID, config=episode.config, render_mode="rgb_array")

@@ -5,7 +5,7 @@ the findings. A setting (a sweep point's values other than the training seed) pa
 when, over all its seeds' test episodes of the criterion's experiment on correct
 perception: the success rate is at least ``min_success``; the true front vehicle is
 inside the mask's reach in at least ``min_reach`` of the steps after the start-up
-(``agent.metrics.REACH_AFTER``); and the mean speed is at least ``min_speed_ratio`` of
+(``agent.evaluate.metrics.REACH_AFTER``); and the mean speed is at least ``min_speed_ratio`` of
 the reference driver's on the same episodes.
 """
 
@@ -139,7 +139,7 @@ def criterion2(seeds: pd.DataFrame, trained: pd.DataFrame, c: CriterionConfig
     """Criterion 2 per sweep point (one training seed of one setting).
 
     :param seeds: :func:`per_seed`'s rows (success, reach, speed_ratio per point)
-    :param trained: ``agent.as_trained.as_trained_rows`` per point and experiment, with a
+    :param trained: ``agent.analyse.as_trained.as_trained_rows`` per point and experiment, with a
         ``point`` column and ``passes`` (within ``MAX_GAP`` of training)
     :return: per point, each condition's flag, the experiments that failed (b), and
         ``passes`` (all four)
@@ -174,7 +174,7 @@ def criterion2_settings(points: pd.DataFrame) -> pd.DataFrame:
 def criterion2_lines(points: pd.DataFrame, trained: pd.DataFrame, c: CriterionConfig
                      ) -> list[str]:
     """Markdown: criterion 2 per point (each condition per seed) and per setting."""
-    from agent.as_trained import MAX_GAP, WINDOW
+    from agent.analyse.as_trained import MAX_GAP, WINDOW
 
     keys = setting_columns(points)
     shown = varying(points, keys) or keys

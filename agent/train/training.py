@@ -8,7 +8,6 @@ and, when done, the chosen ``model.zip`` with ``selection.json``.
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import math
 import pickle
@@ -25,15 +24,15 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from tqdm import tqdm
 
-from agent.config import ExperimentConfig, flatten
+from agent.config import ExperimentConfig
 from agent.envs import LOST, START_METHOD, training_env
-from agent.evaluation import Validator
+from agent.evaluate.episodes import Validator
 from agent.learners import Learner, learner_of
-from agent.policy import ExplorationSchedule, configure_torch
-from agent.run_folder import ExperimentFolder
-from agent.selection import Candidate, choose, merge, update_top
+from agent.learners.policies import ExplorationSchedule, configure_torch
+from agent.run_folder import ExperimentFolder, check_same_config
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
-from agent.turns import TakeTurns, installed
+from agent.train.selection import Candidate, choose, merge, update_top
+from agent.train.turns import TakeTurns, installed
 from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
@@ -151,7 +150,7 @@ class TrainingMonitor(BaseCallback):
         if dropped is candidate:
             return
         state = {k: v.clone() for k, v in self.model.policy.state_dict().items()}
-        atomic_write(self.paths.candidate_file(candidate), lambda tmp: torch.save(state, tmp))
+        atomic_write(self.paths.candidate_file(candidate.path), lambda tmp: torch.save(state, tmp))
 
     def _validate(self, episode: int) -> None:
         result = self.validator.validate(self.model.policy, validation_seeds(self.config),
@@ -284,31 +283,6 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
     return paths.model
 
 
-def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
-    """Refuse to resume or reuse a run folder whose training had another config (a key
-    the saved config lacks, added to the models since, counts at its default; the
-    ``reasons`` of deviations are prose and do not count)."""
-    import yaml
-
-    if not path.is_file():
-        return
-    try:
-        saved = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError:
-        raise UserError("unreadable saved config; delete the run folder", path) from None
-    with contextlib.suppress(ValueError, TypeError):  # keys added since: their defaults
-        saved = ExperimentConfig.model_validate(saved).model_dump(mode="json")
-    saved = {k: v for k, v in (saved or {}).items() if k != "reasons"}  # prose, not results
-    resolved = {k: v for k, v in resolved.items() if k != "reasons"}
-    if saved != resolved:
-        flat_saved, flat_now = flatten(saved or {}), flatten(resolved)
-        key = next((k for k in sorted(set(flat_saved) | set(flat_now))
-                    if flat_saved.get(k) != flat_now.get(k)), "?")
-        raise UserError(f"this folder holds a training with another config ({key}: "
-                        f"{flat_saved.get(key)!r} there, {flat_now.get(key)!r} now); use "
-                        "another output folder or delete this one", path, key)
-
-
 def _model(config: ExperimentConfig, paths: ExperimentFolder, venv
            ) -> tuple[BaseAlgorithm, dict | None]:
     """A resumed model and its bookkeeping, or a fresh model and None."""
@@ -367,14 +341,14 @@ def _select(config: ExperimentConfig, paths: ExperimentFolder, model: BaseAlgori
     validated: dict[int, float] = {}
     results = {}
     for candidate in candidates:
-        weights = (torch.load(paths.candidate_file(candidate), weights_only=True)
+        weights = (torch.load(paths.candidate_file(candidate.path), weights_only=True)
                    if candidate.path else final)
         model.policy.load_state_dict(weights)
         results[candidate.episode] = validator.validate(model.policy, validation_seeds(config),
                                                         config.evaluation)
         validated[candidate.episode] = results[candidate.episode]["mean_return"]
     best = choose(validated, candidates)
-    model.policy.load_state_dict(torch.load(paths.candidate_file(best), weights_only=True)
+    model.policy.load_state_dict(torch.load(paths.candidate_file(best.path), weights_only=True)
                                  if best.path else final)
     save_model(learner_of(config), model, paths.model)
     write_json(paths.selection, {

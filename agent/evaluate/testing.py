@@ -23,7 +23,7 @@ from tqdm import tqdm
 
 from agent.config import ExperimentConfig, TestConfig, deep_merge
 from agent.envs import START_METHOD
-from agent.evaluation import EVALUATIONS
+from agent.learners.acting import EVALUATIONS
 from agent.lifetime import WorkerInit
 from agent.tables import read_table, write_table, write_text
 from sumo_scenario.cases import SCENARIO4
@@ -116,11 +116,10 @@ def load_policy(model: str, config: EnvConfig, evaluation: str = "deterministic"
     """A trained model's policy acting as ``evaluation`` says (deterministic or sampled),
     or a reference driver (``driver:NAME``) built for the env of ``config``."""
     if model.startswith(DRIVER):
-        from agent.drivers import IdmDriver
+        from agent.evaluate.drivers import IdmDriver
 
         return IdmDriver(model.removeprefix(DRIVER).removeprefix("idm_"), config)
-    from agent.evaluation import model_policy
-    from agent.learners import learner_of_model
+    from agent.learners import learner_of_model, model_policy
 
     try:
         loaded = learner_of_model(model).load(model)
@@ -136,8 +135,8 @@ def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     import gymnasium as gym
 
     import sumo_scenario
-    from agent.evaluation import run_episode
-    from agent.policy import configure_torch
+    from agent.evaluate.episodes import run_episode
+    from agent.learners.policies import configure_torch
 
     configure_torch()
     env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)

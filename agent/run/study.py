@@ -17,21 +17,22 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from agent import redundancy
 from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.envs import START_METHOD
+from agent.evaluate import redundancy
+from agent.evaluate.testing import plan, run_test
 from agent.lifetime import WorkerInit
 from agent.run_folder import (
     StudyFolder,
+    check_same_config,
     check_same_study,
     claimed,
     resolved_study,
     save_config,
 )
 from agent.tables import write_json, write_text
-from agent.testing import plan, run_test
-from agent.training import check_same_config, train
-from agent.turns import Turns, install, usable_cores
+from agent.train.training import train
+from agent.train.turns import Turns, install, usable_cores
 
 log = logging.getLogger("pudrive")
 PACKAGES = ("pudrive", "eclipse-sumo", "libsumo", "sumolib", "gymnasium", "stable-baselines3",
@@ -111,7 +112,7 @@ def check_resumable(root: Path, study: StudyConfig, experiments: list[Experiment
 
 def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: Path,
                 argv: list[str]) -> Path:
-    from agent.report import write_report
+    from agent.analyse.report import write_report
 
     folder = StudyFolder(root)
     save_run_info(root, study, experiments, argv)

@@ -25,7 +25,7 @@ def _scenario_build(args: argparse.Namespace) -> int:
 
 
 def _scenario_check(args: argparse.Namespace) -> int:
-    from sumo_scenario.scenario_files import check_files
+    from sumo_scenario.checks import check_files
 
     net = Path(args.net) if args.net else None
     for line in check_files([Path(f) for f in args.files], net):
@@ -65,7 +65,7 @@ def _version() -> str:
 def _add_study_commands(sub: argparse._SubParsersAction) -> None:
     """The study's subcommands, if the agent side provides them."""
     try:
-        from agent import commands
+        from agent.cli import commands
     except ImportError:
         return
     commands.add_to(sub)

@@ -26,7 +26,7 @@ def _sets(args: argparse.Namespace) -> dict:
 
 
 def cmd_study(args: argparse.Namespace) -> int:
-    from agent.study import run_study
+    from agent.run.study import run_study
 
     _setup_logging()
     sets = _sets(args)
@@ -40,7 +40,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     from agent.config import load_experiment
     from agent.run_folder import ExperimentFolder, claimed, study_of
     from agent.tables import folder_lock
-    from agent.training import train
+    from agent.train.training import train
 
     _setup_logging()
     config = load_experiment(args.config, _sets(args))
@@ -60,10 +60,10 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_test(args: argparse.Namespace) -> int:
+    from agent.evaluate.testing import plan, run_test
     from agent.run_folder import ExperimentFolder, StudyFolder, load_resolved
     from agent.tables import folder_lock
-    from agent.testing import plan, run_test
-    from agent.turns import usable_cores
+    from agent.train.turns import usable_cores
 
     _setup_logging()
     root = _run_dir(args.run_dir)
@@ -81,7 +81,7 @@ def cmd_test(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from agent.report import write_report
+    from agent.analyse.report import write_report
     from agent.run_folder import StudyFolder
     from agent.tables import folder_lock
 
@@ -95,7 +95,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from agent.sweep import failed_points, run_sweep
+    from agent.run.sweep import failed_points, run_sweep
 
     _setup_logging()
     report = run_sweep(Path(args.config), _sets(args), args.executor, args.address,
@@ -111,8 +111,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_watch(args: argparse.Namespace) -> int:
+    from agent.evaluate.watch import choose, default_output, has_display, real_time_fps, record
     from agent.run_folder import load_resolved
-    from agent.watch import choose, default_output, has_display, real_time_fps, record
 
     root = _run_dir(args.run_dir)
     study, experiments = load_resolved(root)
@@ -144,7 +144,7 @@ def cmd_watch(args: argparse.Namespace) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from agent.export import export_run
+    from agent.run.export import export_run
 
     written = export_run(Path(args.run_dir), Path(args.dest))
     print(f"exported {len(written)} files to {args.dest}")

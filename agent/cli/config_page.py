@@ -4,7 +4,7 @@ Every key of every config model, with its type, default, bounds and the comment 
 documents it in the source, so the page cannot drift from the code (a test compares the
 committed page with this output). Regenerate with::
 
-    python -m agent.reference > docs/configuration.md
+    python -m agent.cli.config_page > docs/configuration.md
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Any, get_args, get_origin
 
 from pydantic import BaseModel
 
-from agent.calibration import CriterionConfig
+from agent.analyse.calibration import CriterionConfig
 from agent.config import (
     ExperimentConfig,
     ExplorationConfig,
@@ -28,8 +28,8 @@ from agent.config import (
     TestConfig,
     ValidationConfig,
 )
-from agent.ray_executor import RayConfig
-from agent.sweep import SweepConfig
+from agent.run.ray_executor import RayConfig
+from agent.run.sweep import SweepConfig
 from sumo_scenario.config import (
     BevConfig,
     DynamicsConfig,
@@ -156,7 +156,7 @@ def section(title: str, model: type[BaseModel], prefix: str) -> list[str]:
 def config_reference() -> str:
     """The whole page, as Markdown."""
     lines = ["# Configuration reference", "",
-             "Generated from the config models by `python -m agent.reference` (a test keeps "
+             "Generated from the config models by `python -m agent.cli.config_page` (a test keeps "
              "this page equal to the models). Keys are dotted as `--set` takes them; a key "
              "under `env.` goes in an experiment's `env:` mapping (or `--set env.…` for "
              "every experiment of a study).", ""]

@@ -4,8 +4,8 @@ Each hypothesis H1–H6 is a sentence and a set of claims; each claim reads one 
 from a test table and says where it must lie: in a band (a rate "about 70 %") or on one
 side of zero (a difference "brakes more"). Experiments are named by their training
 scenario: E1 (scenario 1, correct perception), E2 (2, perturbed, uninformed), E3 (3,
-perturbed, informed). Two evaluators read these claims: :mod:`agent.hypotheses` on one
-run, :mod:`agent.seed_stats` with the seed as the unit.
+perturbed, informed). Two evaluators read these claims: :mod:`agent.analyse.hypotheses` on one
+run, :mod:`agent.analyse.seed_stats` with the seed as the unit.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import Protocol
 import numpy as np
 import pandas as pd
 
-from agent.metrics import nanmean
+from agent.evaluate.metrics import nanmean
 from sumo_scenario.cases import CASE_CODES, MPC
 
 FREQUENT = 0.5  # "succeeds frequently": success rate at least this

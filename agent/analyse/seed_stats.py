@@ -1,6 +1,6 @@
 """Statistics over seeds: the seed is the unit, paired test episodes sharpen comparisons.
 
-For a multi-seed study (a sweep over ``seed``), each claim of H1–H6 (:mod:`agent.claims`)
+For a multi-seed study (a sweep over ``seed``), each claim of H1–H6 (:mod:`agent.analyse.claims`)
 is read on every seed's test table: a value that should lie in a band (the bootstrap 95 %
 CI of its mean over seeds must lie inside), or a difference — between experiments or
 cases on paired episodes (same test seed, same MPC schedule), or between two columns
@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from agent.claims import (
+from agent.analyse.claims import (
     CLAIMS,
     INCONCLUSIVE,
     NOT_SUPPORTED,

@@ -13,9 +13,9 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import VecEnv
 
-from agent.beta import BetaPolicy
 from agent.config import ExperimentConfig, ExplorationConfig
-from agent.ppo import DeferredValuePPO, FixedStdPolicy
+from agent.learners.beta import BetaPolicy
+from agent.learners.gaussian import DeferredValuePPO, FixedStdPolicy
 from sumo_scenario.spaces import MASK_HIGH, ObservationLayout
 
 SPEED_SCALE = 50.0  # [km/h], about the ego's top speed
@@ -127,7 +127,7 @@ def ppo_kwargs(config: ExperimentConfig) -> dict[str, Any]:
 
 def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -> PPO:
     """A fresh PPO with the config's hyperparameters and policy: the paper's Gaussian
-    with a fixed, untrained std, or a Beta on the signed axis (:mod:`agent.beta`)."""
+    with a fixed, untrained std, or a Beta on the signed axis (:mod:`agent.learners.beta`)."""
     initial_std = exploration_std(config.exploration, 0)
     kwargs = policy_kwargs(config)
     if config.policy == "gaussian":

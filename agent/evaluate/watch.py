@@ -17,9 +17,9 @@ import numpy as np
 from tqdm import tqdm
 
 from agent.config import ExperimentConfig, ReferenceDriver, StudyConfig
+from agent.evaluate.testing import DRIVER, driver_env_config, load_policy, test_env_config
 from agent.run_folder import StudyFolder
 from agent.tables import atomic_write
-from agent.testing import DRIVER, driver_env_config, load_policy, test_env_config
 from sumo_scenario.cases import BY_LETTER, MPC, SCENARIO4, label
 from sumo_scenario.config import SCENARIOS
 from sumo_scenario.errors import UserError
@@ -119,8 +119,8 @@ def record(episode: Episode, output: Path, every: int = 4, fps: float | None = N
     import gymnasium as gym
 
     import sumo_scenario
-    from agent.evaluation import run_episode
-    from agent.policy import configure_torch
+    from agent.evaluate.episodes import run_episode
+    from agent.learners.policies import configure_torch
 
     configure_torch()
     config = episode.config

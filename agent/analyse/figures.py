@@ -163,7 +163,7 @@ def seed_points(table: pd.DataFrame, path: Path) -> Path:
     """Per seed (points) the success rate and the mean of each boxplot metric, with the
     mean over seeds and its bootstrap 95 % band, by case and experiment: a single run
     would hide the spread between seeds."""
-    from agent.seed_stats import bootstrap_ci
+    from agent.analyse.seed_stats import bootstrap_ci
 
     data = table.assign(success=(table["outcome"] == "success").astype(float))
     panels = (("success", "success rate"), *METRICS)
@@ -230,7 +230,7 @@ def criterion(seeds: pd.DataFrame, settings: pd.DataFrame, keys: list[str],
     """The calibration criterion's three quantities per setting: each training seed a
     point, the value over all seeds a bar (green where the setting passes), the
     threshold a dashed line."""
-    from agent.calibration import label, varying
+    from agent.analyse.calibration import label, varying
 
     shown = varying(settings, keys)
     panels = (("success", "success rate on e"), ("reach", "share of steps in reach"),

@@ -1,0 +1,2 @@
+"""Stage 3, analysis: from a run folder's tables to the paper's findings, statistics over
+seeds, the criteria, figures and ``report.md`` (:mod:`agent.analyse.report`)."""
