@@ -101,7 +101,3 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     finally:
         signal.signal(signal.SIGINT, previous)
-
-
-if __name__ == "__main__":
-    sys.exit(main())
