@@ -35,6 +35,8 @@ MARKER = ".pudrive"
 KINDS = ("study", "experiment", "sweep", "export")
 #: Files a folder may hold before pudrive claims it (its own lock of an earlier try).
 HARMLESS = {".lock"}
+#: The test folder's subfolder of gallery snapshots.
+GALLERY = "gallery"
 #: Study keys that say how to run, not what: they may change between resumes.
 EXECUTION_KEYS = ("output", "workers", "cores", "test_workers")
 
@@ -98,6 +100,8 @@ class StudyFolder:
         self.traces = self.test / "traces"
         self.both_ways = self.test / "both_ways"
         self.information_controls = self.test / "information_controls"
+        #: The test's snapshots of each agent's gallery episode (:func:`gallery_frame`).
+        self.gallery = self.test / GALLERY
         #: The redundancy diagnostic's folder and table.
         self.redundancy = root / "redundancy"
         self.redundancy_table = self.redundancy / "redundancy"
@@ -106,10 +110,20 @@ class StudyFolder:
         """The folder of experiment ``name``."""
         return ExperimentFolder(self.root / name)
 
+    def gallery_frame(self, name: str) -> Path:
+        """The test stage's snapshot of experiment ``name``'s gallery episode."""
+        return gallery_frame(self.test, name)
+
     @property
     def finished(self) -> bool:
         """Whether the study ran to its report."""
         return self.report.is_file() and self.episodes.with_suffix(".parquet").is_file()
+
+
+def gallery_frame(test: Path, name: str) -> Path:
+    """In the test folder ``test``: the last step of experiment ``name``'s first collision
+    with f1 hidden, as the test stage saved it (``sumo_scenario.render.save_snapshot``)."""
+    return test / GALLERY / f"{name}.npz"
 
 
 def kind_of(root: Path) -> str | None:

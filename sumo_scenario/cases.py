@@ -89,6 +89,10 @@ FAILURES: tuple[str, ...] = tuple(r.letter for r in CASES if r.kind == "failure"
 ONE_HOT_ORDER: tuple[str, ...] = tuple(r.letter for r in CASES if r.informed)
 #: The cases the MPC draws by default.
 MPC_CASES: tuple[str, ...] = tuple(r.letter for r in CASES if r.in_mpc)
+#: The removal cases that hide f1, the nearest vehicle ahead (the gallery's and the
+#: redundancy diagnostic's "f1 hidden").
+HIDES_F1: tuple[str, ...] = tuple(r.letter for r in CASES if r.kind == "removal"
+                                  and {"f1", "ahead"} & set(r.hides))
 #: The paper's cases by letter → code.
 CASE_CODES: dict[str, str] = {r.letter: r.code for r in CASES if r.code}
 #: Report and figure order.

@@ -15,6 +15,7 @@ backend:
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
 from dataclasses import dataclass, field
@@ -86,6 +87,41 @@ class Snapshot:
     mask_left: float = 5.0  # [m] left of the ego lane's centre line
     mask_width: float = 8.0  # [m]
     title: str = ""
+
+
+def save_snapshot(snapshot: Snapshot, path: Path) -> None:
+    """Write ``snapshot`` as a NumPy ``.npz`` archive (no pickles), to be drawn later
+    (:func:`load_snapshot`)."""
+    arrays = {}
+    for f in dataclasses.fields(Snapshot):
+        value = getattr(snapshot, f.name)
+        if f.name == "reported":
+            arrays["has_reported"] = np.array(value is not None)
+            value = value or ""
+        arrays[f.name] = np.asarray(value, dtype=str if f.name in _TEXT_LISTS else None)
+    with path.open("wb") as handle:
+        np.savez_compressed(handle, **arrays)
+
+
+def load_snapshot(path: Path) -> Snapshot:
+    """A snapshot :func:`save_snapshot` wrote."""
+    with np.load(path, allow_pickle=False) as data:
+        values = {f.name: data[f.name] for f in dataclasses.fields(Snapshot)}
+        has_reported = bool(data["has_reported"])
+    for name in ("ego_centre", "ego_heading"):
+        values[name] = complex(values[name])
+    for name in ("mask_ahead", "mask_length", "mask_left", "mask_width"):
+        values[name] = float(values[name])
+    for name in ("case", "title"):
+        values[name] = str(values[name])
+    for name in _TEXT_LISTS:
+        values[name] = [str(v) for v in values[name]]
+    values["reported"] = str(values["reported"]) if has_reported else None
+    return Snapshot(**values)
+
+
+#: Snapshot fields that are lists of names.
+_TEXT_LISTS = ("roles", "ids", "cases")
 
 
 class FrameRenderer:

@@ -98,6 +98,16 @@ def test_smoke_study_end_to_end(tmp_path):
     # a second run skips every finished stage
     again = pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", f"output={out}")
     assert again.returncode == 0 and "already trained" in again.stderr
+    # the report draws its gallery from the test's saved snapshots: the same frames
+    # without the models (no episode is run again)
+    frames = {p.name: p.read_bytes() for p in (out / "figures").glob("collision_*.png")}
+    assert frames, "no agent collided with f1 hidden: the gallery is not exercised"
+    for name in ("exp1", "exp2", "exp3"):
+        (out / name / "model.zip").rename(out / name / "moved.zip")
+        (out / "figures" / f"collision_{name}.png").unlink(missing_ok=True)
+    redone = pudrive("report", str(out))
+    assert redone.returncode == 0, redone.stderr[-2000:]
+    assert {p.name: p.read_bytes() for p in (out / "figures").glob("collision_*.png")} == frames
 
 
 def read_state(out: Path) -> dict:

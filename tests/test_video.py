@@ -49,7 +49,7 @@ def test_video_shows_the_test_tables_episode(run_folder, tmp_path):
     # the same episode through the test protocol: the same end at the same step
     job = Job("idm_mask", f"{DRIVER}idm_mask", "a", driver_env_config(experiments, "a"),
                   (study.test.seed + 1,), 1, 0)
-    (row,), _ = run_job(job)
+    (row,), _, _ = run_job(job)
     assert (row["steps"], row["outcome"]) == (video.steps, video.outcome)
 
 
@@ -126,3 +126,31 @@ def test_watch_plays_in_real_time_and_writes_a_still(run_folder):
     assert "step 37" in done.stdout and "MPC" in done.stdout
     with Image.open(still) as image:
         assert image.size == FRAME_SIZE
+
+
+def test_a_kept_snapshot_draws_the_frame_the_episode_ended_on(run_folder, tmp_path):
+    """The gallery's frames come from the test stage's saved snapshot: saved and loaded,
+    it draws the very frame of the episode's last step, without running it again."""
+    import dataclasses
+
+    from agent.run_folder import load_resolved
+    from sumo_scenario.render import FrameRenderer, load_snapshot, save_snapshot
+    from sumo_scenario.scenario_files import load_scenario
+
+    study, experiments = load_resolved(run_folder)
+    job = Job("idm_mask", f"{DRIVER}idm_mask", "a", driver_env_config(experiments, "a"),
+              (study.test.seed + 1,), 1, 0, frame=True)
+    (row,), _, snapshot = run_job(job)
+    assert row["outcome"] == "collision" and snapshot is not None
+    assert len(snapshot.time) == row["steps"] + 1  # the strip chart: the start and every step
+    save_snapshot(snapshot, tmp_path / "frame.npz")
+    loaded = load_snapshot(tmp_path / "frame.npz")
+    for field in dataclasses.fields(snapshot):
+        mine, theirs = getattr(snapshot, field.name), getattr(loaded, field.name)
+        assert np.array_equal(np.asarray(mine), np.asarray(theirs)), field.name
+        assert type(mine) is type(theirs) or isinstance(mine, np.ndarray), field.name
+    from sumo_scenario.config import EnvConfig
+
+    sumo = EnvConfig.model_validate(driver_env_config(experiments, "a")).sumo
+    renderer = FrameRenderer(load_scenario(sumo).net_file)
+    assert np.array_equal(renderer.draw(loaded), renderer.draw(snapshot))

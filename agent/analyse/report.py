@@ -232,7 +232,7 @@ def write_report(root: Path) -> Path:
         parts += ["![distance to the front vehicle](figures/front_distance.png)", ""]
     if "mpc_episode" in made:
         parts += ["![one MPC episode](figures/mpc_episode.png)", ""]
-    parts += gallery_section(root, study, experiments, episodes)
+    parts += gallery_section(root, experiments, episodes)
     parts += ["## The paper's findings", "",
               "| | claim | verdict | evidence |", "|---|---|---|---|"]
     parts += [f"| {v.id} | {v.claim} | **{v.verdict}** | {v.evidence} |" for v in verdicts]

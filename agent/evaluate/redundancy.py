@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-#: The cases in which f1, the nearest vehicle ahead, is missing from the mask.
-F1_HIDDEN = ("a", "c", "d")
+from sumo_scenario.cases import HIDES_F1
+
 TARGETS = ("case", "f1_hidden")
 
 
@@ -95,7 +95,7 @@ def classify(samples: Samples, train_share: float = 0.7, seed: int = 0
     rows = []
     for target in TARGETS:
         labels = (samples.cases if target == "case"
-                  else np.isin(samples.cases, F1_HIDDEN))
+                  else np.isin(samples.cases, HIDES_F1))
         model = HistGradientBoostingClassifier(random_state=seed, max_iter=100)
         if len(np.unique(labels[is_train])) < 2:  # one class only: the guess is the model
             predicted = np.full(is_test.sum(), labels[is_train][0])
@@ -118,7 +118,7 @@ def summary_lines(table: pd.DataFrame) -> list[str]:
     """Markdown: the report's redundancy section."""
     lines = ["How much the uninformed observation already tells about the perturbation: a "
              "classifier trained on held-out-split MPC episodes predicts the case in force "
-             f"and whether f1 is hidden (cases {', '.join(F1_HIDDEN)}) from the mask and "
+             f"and whether f1 is hidden (cases {', '.join(HIDES_F1)}) from the mask and "
              "the non-visual values alone. Accuracy near 100 % means the information an "
              "informed agent is given is redundant with what it sees, so being told can "
              "add little; accuracy near the base rate (guessing the most common answer) "

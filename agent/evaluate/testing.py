@@ -25,8 +25,9 @@ from agent.config import ExperimentConfig, TestConfig, deep_merge
 from agent.envs import START_METHOD
 from agent.learners.acting import EVALUATIONS
 from agent.lifetime import WorkerInit
-from agent.tables import read_table, write_table, write_text
-from sumo_scenario.cases import SCENARIO4
+from agent.run_folder import gallery_frame
+from agent.tables import atomic_write, read_table, write_table, write_text
+from sumo_scenario.cases import HIDES_F1, SCENARIO4
 from sumo_scenario.config import SCENARIOS, EnvConfig
 from sumo_scenario.errors import UserError
 
@@ -52,6 +53,8 @@ class TestJob:
     protocol: bool = True
     #: What an informed agent is told (``uncertainty.told``): the controls' column
     told: str = "truth"
+    #: Keep the last step of the chunk's first collision (the report's gallery)
+    frame: bool = False
 
     @property
     def stem(self) -> str:
@@ -89,8 +92,9 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
         if test.scenario4 and SCENARIOS[exp.scenario][1]:
             cases.append(SCENARIO4)
         for case in cases:
-            jobs += _chunks(exp.name, str(models[exp.name]), case, test_env_config(exp, case),
-                            seeds, test.traces, exp.evaluation)
+            jobs += [dataclasses.replace(j, frame=case in HIDES_F1) for j in _chunks(
+                exp.name, str(models[exp.name]), case, test_env_config(exp, case), seeds,
+                test.traces, exp.evaluation)]
     for exp in experiments:
         if test.information_controls and "mpc" in test.cases and SCENARIOS[exp.scenario][1]:
             for told in CONTROLS:
@@ -130,8 +134,9 @@ def load_policy(model: str, config: EnvConfig, evaluation: str = "deterministic"
     return model_policy(loaded, evaluation)
 
 
-def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
-    """Run one chunk in this process: its metric rows and its kept trace rows."""
+def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]], Any]:
+    """Run one chunk in this process: its metric rows, its kept trace rows, and for a
+    ``frame`` job the snapshot of the last step of its first collision (or None)."""
     import gymnasium as gym
 
     import sumo_scenario
@@ -139,9 +144,10 @@ def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     from agent.learners.policies import configure_torch
 
     configure_torch()
-    env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)
+    env = gym.make(sumo_scenario.ENV_ID, config=job.env_config,
+                   render_mode="rgb_array" if job.frame else None)
     policy = load_policy(job.model, env.unwrapped.config, job.evaluation)
-    rows, traces = [], []
+    rows, traces, frame = [], [], None
     try:
         for offset, seed in enumerate(job.seeds):
             number = job.first_episode + offset
@@ -151,9 +157,11 @@ def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
             rows.append({**key, **episode.metrics})
             if number < job.traces:
                 traces += [{**key, **step} for step in episode.trace.rows]
+            if job.frame and frame is None and episode.metrics["outcome"] == "collision":
+                frame = env.unwrapped.snapshot()
     finally:
         env.close()
-    return rows, traces
+    return rows, traces, frame
 
 
 def file_digest(path: Path) -> str:
@@ -172,7 +180,8 @@ def job_key(job: TestJob, digests: dict[str, str]) -> str:
     model = job.model if job.model.startswith(DRIVER) else digests[job.model]
     text = json.dumps({"model": model, "evaluation": job.evaluation,
                        "env_config": job.env_config, "seeds": job.seeds,
-                       "traces": job.traces}, sort_keys=True, default=str)
+                       "traces": job.traces, **({"frame": True} if job.frame else {})},
+                      sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -218,9 +227,11 @@ def _run_jobs(todo: list[TestJob], parts: Path, keys: dict[str, str], workers: i
         futures = {pool.submit(run_job, job): job for job in todo}
         for future in cf.as_completed(futures):
             job = futures[future]
-            rows, traces = future.result()
+            rows, traces, frame = future.result()
             if traces:
                 write_table(traces, parts / f"{job.stem}.traces")
+            if frame is not None:
+                save_frame(frame, parts / f"{job.stem}.frame.npz")
             write_table(rows, parts / job.stem)
             write_text(parts / f"{job.stem}.key", keys[job.stem] + "\n")
             bar.update(len(job.seeds))
@@ -248,6 +259,7 @@ def gather(jobs: list[TestJob], folder: Path) -> pd.DataFrame:
         write_table(pd.concat(rows, ignore_index=True)
                     .sort_values(["experiment", "told", "episode"], kind="stable")
                     .reset_index(drop=True), folder / "information_controls")
+    _keep_gallery_frames([j for j in protocol if j.frame], episodes, folder)
     both = [(j, read_table(parts / j.stem)) for j in jobs
             if not j.protocol and j.told == "truth"]
     if both:
@@ -259,3 +271,39 @@ def gather(jobs: list[TestJob], folder: Path) -> pd.DataFrame:
                     .sort_values(["experiment", "case", "evaluation", "episode"], kind="stable")
                     .reset_index(drop=True), folder / "both_ways")
     return episodes
+
+
+def first_collision(episodes: pd.DataFrame, name: str) -> pd.Series | None:
+    """Experiment ``name``'s first test collision with f1 hidden (the cases of
+    :data:`HIDES_F1` in order, then the lowest episode number): the report's gallery."""
+    mine = episodes[(episodes["experiment"] == name) & (episodes["outcome"] == "collision")]
+    for case in HIDES_F1:
+        rows = mine[mine["case"] == case].sort_values("episode")
+        if not rows.empty:
+            return rows.iloc[0]
+    return None
+
+
+def save_frame(snapshot, path: Path) -> None:
+    """Write a chunk's snapshot atomically."""
+    from sumo_scenario.render import save_snapshot
+
+    atomic_write(path, lambda tmp: save_snapshot(snapshot, tmp))
+
+
+def _keep_gallery_frames(jobs: list[TestJob], episodes: pd.DataFrame, folder: Path) -> None:
+    """For each experiment, the snapshot of its :func:`first_collision` (the first
+    collision of the chunk that holds it) as its gallery frame; none when it has none."""
+    parts = folder / "parts"
+    for name in sorted({j.experiment for j in jobs}):
+        row, target = first_collision(episodes, name), gallery_frame(folder, name)
+        chunk = None if row is None else next(
+            (j for j in jobs if j.experiment == name and j.case == row["case"]
+             and j.first_episode <= int(row["episode"]) < j.first_episode + len(j.seeds)),
+            None)
+        source = None if chunk is None else parts / f"{chunk.stem}.frame.npz"
+        if source is not None and source.is_file():
+            data = source.read_bytes()
+            atomic_write(target, lambda tmp, data=data: tmp.write_bytes(data))
+        else:
+            target.unlink(missing_ok=True)

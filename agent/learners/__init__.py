@@ -2,7 +2,7 @@
 
 Every stage talks to a learner through :class:`Learner`, chosen by the experiment's
 ``algorithm`` key: training makes, checkpoints and resumes its model; validation, the
-test, the gallery and ``pudrive watch`` load its models and let them act
+test, the redundancy diagnostic and ``pudrive watch`` load its models and let them act
 deterministically or sampled; the report lists it. A new learner is one module with a
 :class:`Learner` subclass plus its line in :data:`LEARNERS`.
 """

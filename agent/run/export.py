@@ -1,6 +1,7 @@
 """``pudrive export``: copy what a reader needs to check a run's numbers into a folder
 that can be committed (``results/``): the report, its figures, the configs, the test
-table and the training bookkeeping; not models, checkpoints or per-step traces.
+table, the gallery's snapshots and the training bookkeeping; not models, checkpoints or
+per-step traces.
 
 A sweep's export keeps the sweep's layout, so a sweep pointed at it (``--set
 output=...``) skips the points whose results it holds and completes the rest.
@@ -11,6 +12,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+from agent.run_folder import StudyFolder
 from sumo_scenario.errors import UserError
 
 #: Files of a study run folder worth keeping, relative to it.
@@ -47,8 +49,10 @@ def export_run(source: Path, dest: Path) -> list[Path]:
 
 
 def _export_study(source: Path, dest: Path) -> list[Path]:
-    written = _copy(source, dest, STUDY_FILES) + _copy_folder(source / "figures",
-                                                              dest / "figures")
+    written = (_copy(source, dest, STUDY_FILES)
+               + _copy_folder(source / "figures", dest / "figures")
+               + _copy_folder(StudyFolder(source).gallery, StudyFolder(dest).gallery,
+                              "*.npz"))
     for folder in sorted(p for p in source.iterdir() if (p / "selection.json").is_file()):
         written += _copy(folder, dest / folder.name, EXPERIMENT_FILES)
     return written
@@ -75,7 +79,7 @@ def _copy(source: Path, dest: Path, names: tuple[str, ...]) -> list[Path]:
     return written
 
 
-def _copy_folder(source: Path, dest: Path) -> list[Path]:
+def _copy_folder(source: Path, dest: Path, pattern: str = "*.png") -> list[Path]:
     if not source.is_dir():
         return []
-    return _copy(source, dest, tuple(p.name for p in sorted(source.glob("*.png"))))
+    return _copy(source, dest, tuple(p.name for p in sorted(source.glob(pattern))))
