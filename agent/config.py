@@ -18,7 +18,7 @@ import yaml
 from pydantic import Field, StrictBool, model_validator
 
 from sumo_scenario import cases as case_table
-from sumo_scenario.config import EnvConfig, StrictModel, read_yaml, validate
+from sumo_scenario.config import EnvConfig, StrictModel, read_yaml, renamed, validate
 from sumo_scenario.errors import UserError
 from sumo_scenario.scenario_files import BrakingProfile, load_scenario
 
@@ -154,12 +154,13 @@ class RecurrentConfig(StrictModel):
 
 
 class ExperimentConfig(StrictModel):
-    """One experiment: an agent trained on one scenario."""
+    """One experiment: an agent trained in one condition (the paper's scenario 1–3)."""
 
     #: The experiment's folder name in a run folder.
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
-    #: The paper's training scenario: 1 correct perception, 2 MPC, 3 MPC with information.
-    scenario: Literal[1, 2, 3]
+    #: The training condition, the paper's scenario 1–3: 1 correct perception, 2 MPC, 3
+    #: MPC with information (an earlier version's ``scenario`` key is read as this).
+    condition: Literal[1, 2, 3]
     #: Seeds the networks, PPO's sampling and the training episodes.
     seed: int = Field(1, ge=0)
     #: Training budget [env steps].
@@ -194,10 +195,16 @@ class ExperimentConfig(StrictModel):
     #: Why a value differs from the paper's: ``{"ppo.learning_rate": "reason"}``.
     reasons: dict[str, str] = Field(default_factory=dict)
 
+    @model_validator(mode="before")
+    @classmethod
+    def _former_names(cls, data: Any) -> Any:
+        return renamed(data, "scenario", "condition")
+
     @model_validator(mode="after")
     def _check_env(self) -> ExperimentConfig:
-        if "scenario" in self.env or "perception" in self.env:
-            raise ValueError("set the scenario with the top-level 'scenario' key, not in env")
+        if {"condition", "scenario", "perception"} & set(self.env):
+            raise ValueError("set the condition with the top-level 'condition' key, not in "
+                             "env")
         try:
             env = validate(EnvConfig, self.env_config_dict(), prefix="env")
         except UserError as exc:
@@ -211,8 +218,8 @@ class ExperimentConfig(StrictModel):
         return self
 
     def env_config_dict(self, **overrides: Any) -> dict[str, Any]:
-        """The env config of this experiment's training scenario, with ``overrides``."""
-        return deep_merge({**self.env, "scenario": self.scenario}, overrides)
+        """The env config of this experiment's training condition, with ``overrides``."""
+        return deep_merge({**self.env, "condition": self.condition}, overrides)
 
 
 #: A case the test protocol runs (``sumo_scenario.cases.TESTED``).
@@ -228,8 +235,9 @@ class TestConfig(StrictModel):
     episodes: int = Field(60, ge=1, le=100_000)
     #: ``blind``: the control case, every vehicle but the ego removed from the mask.
     cases: tuple[TestCase, ...] = Field(case_table.TESTED, min_length=1)
-    #: Also test the scenario-3 agent on correct perception with zero information.
-    scenario4: StrictBool = True
+    #: Also test the condition-3 agent on correct perception told zeros: condition 4, the
+    #: paper's scenario 4 (an earlier version's ``scenario4`` key is read as this).
+    condition4: StrictBool = True
     #: Episode seed of the first test episode (then +1 per episode).
     seed: int = Field(200_000, ge=0)
     #: Per-step traces kept for this many episodes per model and case (for the figures).
@@ -242,6 +250,11 @@ class TestConfig(StrictModel):
     both_ways: tuple[TestCase, ...] = ("e", "mpc", "blind")
     #: Classical drivers tested beside the agents: IDM on the true state, IDM on the mask.
     reference_drivers: tuple[ReferenceDriver, ...] = get_args(ReferenceDriver)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _former_names(cls, data: Any) -> Any:
+        return renamed(data, "scenario4", "condition4")
 
 
 class RedundancyConfig(StrictModel):

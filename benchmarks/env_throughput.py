@@ -254,7 +254,7 @@ def main() -> None:
     args = parser.parse_args()
     info = describe()
     print_header(info)
-    config = {"scenario": 3}
+    config = {"condition": 3}
     env_rate(config, 200)  # compiles the mask's kernels (or loads their cache) untimed
     env_runs = [env_rate(config, args.steps) for _ in range(args.repeats)]
     bare_rates = [bare_rate(config, args.steps) for _ in range(args.repeats)]

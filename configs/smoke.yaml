@@ -6,7 +6,7 @@ workers: 0
 test:
   episodes: 2
   cases: [a, b, c, d, e, mpc, blind]
-  scenario4: true
+  condition4: true
   seed: 200000
   traces: 1
 redundancy: {episodes: 4}

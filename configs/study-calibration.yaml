@@ -7,7 +7,7 @@ workers: 1
 test:
   episodes: 20
   cases: [e, blind]
-  scenario4: false
+  condition4: false
   seed: 200000
   traces: 1
   reference_drivers: [idm_true]

@@ -7,7 +7,7 @@ workers: 0
 test:
   episodes: 60
   cases: [a, b, c, d, e, mpc]
-  scenario4: true
+  condition4: true
   seed: 200000
   traces: 3
   reference_drivers: []

@@ -15,7 +15,7 @@ cores: 0
 test:
   episodes: 60
   cases: [a, b, c, d, e, mpc, blind]
-  scenario4: true
+  condition4: true
   seed: 200000
   traces: 3
 overrides:

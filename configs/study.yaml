@@ -7,7 +7,7 @@ cores: 0            # of them, how many compute at once; the others wait their t
 test:
   episodes: 60
   cases: [a, b, c, d, e, mpc, blind]
-  scenario4: true   # the informed agent on correct perception with zero information
+  condition4: true   # the informed agent on correct perception with zero information
   seed: 200000
   traces: 3         # per-step traces kept per model and case, for the figures
 overrides: {}       # keys applied to every experiment

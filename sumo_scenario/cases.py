@@ -69,7 +69,8 @@ CASES: tuple[CaseRow, ...] = (
     CaseRow("x", "cells dropped", "failure", tag="cell dropout", colour="#ffff33",
             tested=False),
     CaseRow("mpc", "cases a-e switched at random", "mixed", tag="MPC", colour="black"),
-    CaseRow("s4", "scenario 4: the informed agent on e, told zeros", "control",
+    CaseRow("s4", "condition 4 (the paper's scenario 4): the informed agent on e, told zeros",
+            "control",
             tag="VEVV, info 0", colour="grey", perception=False),
     CaseRow("blind", "every vehicle but the ego hidden", "control", colour="#a65628",
             hides=("all",)),
@@ -100,7 +101,7 @@ ORDER: tuple[str, ...] = tuple(r.letter for r in CASES)
 COLOURS: dict[str, str] = {r.letter: r.colour for r in CASES}
 BLIND = "blind"
 MPC = "mpc"
-SCENARIO4 = "s4"
+CONDITION4 = "s4"
 
 
 #: Each case's bits of :data:`HIDES` (looked up at every env step).

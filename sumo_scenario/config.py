@@ -31,13 +31,22 @@ Perception = Literal[case_table.PERCEPTIONS]  # type: ignore[valid-type]
 EXTRA_CASES = case_table.FAILURES
 BLIND = case_table.BLIND
 
-#: Paper scenarios 1–4: (perception, uncertainty information given to the agent).
-SCENARIOS: dict[int, tuple[Perception, bool]] = {
+#: The paper's scenarios 1–4, here *conditions* ("scenario" names the SUMO traffic):
+#: (perception, uncertainty information given to the agent).
+CONDITIONS: dict[int, tuple[Perception, bool]] = {
     1: ("e", False),
     2: ("mpc", False),
     3: ("mpc", True),
     4: ("e", True),
 }
+
+
+def renamed(data: Any, former: str, now: str) -> Any:
+    """``data`` (a config mapping) with the key an earlier version called ``former``
+    under its name now, so that saved run folders and older configs still read."""
+    if isinstance(data, dict) and former in data and now not in data:
+        return {(now if k == former else k): v for k, v in data.items()}
+    return data
 
 
 class StrictModel(BaseModel):
@@ -170,7 +179,7 @@ class EstimatorConfig(StrictModel):
     miss_rate: float = Field(0.0, ge=0, le=1)
     false_alarm_rate: float = Field(0.0, ge=0, le=1)
     #: What an informed agent is told: ``truth`` (through the estimator above);
-    #: ``zeros``, "perception correct" at every step (the MPC counterpart of scenario 4);
+    #: ``zeros``, "perception correct" at every step (the MPC counterpart of condition 4);
     #: ``random``, a case drawn uniformly from ``mpc.cases`` per MPC interval, the same
     #: schedule of switches as the truth but independent of it (controls for whether the
     #: agent uses its information at all).
@@ -249,12 +258,13 @@ class ObservationConfig(StrictModel):
 class EnvConfig(StrictModel):
     """Everything that defines an episode of ``UncertainPerception-v0``.
 
-    Give either ``scenario`` (1–4, the paper's) or ``perception`` and
+    Give either ``condition`` (1–4, the paper's scenarios 1–4) or ``perception`` and
     ``uncertainty_info`` explicitly.
     """
 
-    #: The paper's scenario 1–4 (sets ``perception`` and ``uncertainty_info``).
-    scenario: Literal[1, 2, 3, 4] | None = None
+    #: The paper's scenario 1–4, a condition here (sets ``perception`` and
+    #: ``uncertainty_info``); an earlier version's ``scenario`` key is read as this.
+    condition: Literal[1, 2, 3, 4] | None = None
     #: The case in force: a–e, g, p, x, ``blind`` (the control), or ``mpc`` (switching).
     perception: Perception = "e"
     #: Append the uncertainty component (the case's one-hot, or the estimator's vector).
@@ -314,16 +324,17 @@ class EnvConfig(StrictModel):
 
     @model_validator(mode="before")
     @classmethod
-    def _expand_scenario(cls, data: Any) -> Any:
-        if not isinstance(data, dict) or data.get("scenario") is None:
+    def _expand_condition(cls, data: Any) -> Any:
+        data = renamed(data, "scenario", "condition")
+        if not isinstance(data, dict) or data.get("condition") is None:
             return data
-        perception, info = SCENARIOS.get(data["scenario"], (None, None))
+        perception, info = CONDITIONS.get(data["condition"], (None, None))
         if perception is None:
             return data  # the Literal check reports it
         for key, value in (("perception", perception), ("uncertainty_info", info)):
             if key in data and data[key] != value:
                 raise ValueError(
-                    f"scenario {data['scenario']} means {key}={value!r}, got {data[key]!r}"
+                    f"condition {data['condition']} means {key}={value!r}, got {data[key]!r}"
                 )
         return {**data, "perception": perception, "uncertainty_info": info}
 

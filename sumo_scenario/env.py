@@ -81,7 +81,7 @@ class UncertainPerceptionEnv(gym.Env):
     :param config: an :class:`EnvConfig`, or a dict validated into one
     :param render_mode: ``"rgb_array"``: :meth:`render` draws the road view, the masks
         and the strip chart (see :mod:`sumo_scenario.render`)
-    :param overrides: keys merged into a dict ``config`` (e.g. ``scenario=3``)
+    :param overrides: keys merged into a dict ``config`` (e.g. ``condition=3``)
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -428,9 +428,9 @@ class UncertainPerceptionEnv(gym.Env):
         obs[cells + layout.SPEED_KMH] = kmh
         obs[cells + layout.SPEED_SCALED] = kmh / cfg.observation.speed_scale
         if cfg.uncertainty_info:
-            # scenario 4 and the blind control tell the agent its perception is correct
+            # condition 4 and the blind control tell the agent its perception is correct
             told = cfg.uncertainty.told
-            told_correct = cfg.scenario == 4 or case == BLIND or told == "zeros"
+            told_correct = cfg.condition == 4 or case == BLIND or told == "zeros"
             if told_correct:
                 ep.reported = "e"
             elif told == "random":

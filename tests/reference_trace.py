@@ -15,10 +15,10 @@ STEPS = 400
 #: (name, env config, episode seed): informed MPC with the shipped traffic, a fixed case
 #: with oncoming traffic, the pedal action on the blind control, and dense traffic.
 EPISODES = (
-    ("mpc", {"scenario": 3}, 11),
+    ("mpc", {"condition": 3}, 11),
     ("oncoming_c", {"perception": "c", "sumo": {"route_files": ["ONCOMING"]}}, 12),
     ("pedals_blind", {"perception": "blind", "action": "pedals"}, 13),
-    ("dense_mpc", {"scenario": 2, "sumo": {"route_files": ["DENSE"]}}, 14),
+    ("dense_mpc", {"condition": 2, "sumo": {"route_files": ["DENSE"]}}, 14),
 )
 INFO_NUMBERS = ("step", "time", "throttle", "brake", "travelled", "gap", "centre_distance",
                 "speed", "front_in_reach")

@@ -16,7 +16,7 @@ from agent.learners.policies import ExplorationSchedule, configure_torch, make_m
 @pytest.fixture
 def tiny() -> ExperimentConfig:
     return ExperimentConfig(
-        name="tiny", scenario=1, seed=3, total_steps=256, observation_scale=True,
+        name="tiny", condition=1, seed=3, total_steps=256, observation_scale=True,
         ppo={"n_steps": 64, "batch_size": 32, "n_epochs": 2, "learning_rate": 1e-3},
         exploration={"initial": 0.1, "decrement": 0.025, "every": 64, "floor": 0.025},
     )

@@ -8,10 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from agent.config import ExperimentConfig, ExplorationConfig, deviations, parse_sets
+from agent.config import ExperimentConfig, ExplorationConfig, TestConfig, deviations, parse_sets
 from agent.evaluate.metrics import Trace, episode_metrics
 from agent.learners.policies import exploration_std
 from agent.train.selection import Candidate, choose, merge, update_top
+from sumo_scenario.config import EnvConfig
 from sumo_scenario.errors import UserError
 
 
@@ -121,8 +122,8 @@ def test_set_overrides_parse_numbers_and_nesting():
 
 def test_experiment_config_validates_env_and_lists_deviations():
     with pytest.raises(Exception, match="t_max"):
-        ExperimentConfig(name="x", scenario=1, env={"limits": {"t_max": "soon"}})
-    config = ExperimentConfig(name="x", scenario=1, ppo={"learning_rate": 3e-4, "n_epochs": 5},
+        ExperimentConfig(name="x", condition=1, env={"limits": {"t_max": "soon"}})
+    config = ExperimentConfig(name="x", condition=1, ppo={"learning_rate": 3e-4, "n_epochs": 5},
                               reasons={"ppo.learning_rate": "learns"})
     rows = {r["key"]: r for r in deviations(config)}
     assert rows["ppo.learning_rate"]["reason"] == "learns"
@@ -136,7 +137,7 @@ def test_experiment_config_validates_env_and_lists_deviations():
     assert rows["leaders.cruise_speed"]["used"] == 2.1
     assert not any(k.startswith("leaders.") and k != "leaders.cruise_speed" for k in rows)
     assert "evaluation" not in rows
-    sampled = ExperimentConfig(name="x", scenario=1, evaluation="sampled")
+    sampled = ExperimentConfig(name="x", condition=1, evaluation="sampled")
     assert {r["key"]: r for r in deviations(sampled)}["evaluation"]["paper"] == "deterministic"
 
 
@@ -148,8 +149,8 @@ def test_test_chunks_act_as_their_experiment_says_and_are_keyed_by_it():
     from agent.config import TestConfig
     from agent.evaluate.testing import DRIVER, job_key, plan
 
-    experiments = [ExperimentConfig(name="one", scenario=1),
-                   ExperimentConfig(name="two", scenario=2, evaluation="sampled")]
+    experiments = [ExperimentConfig(name="one", condition=1),
+                   ExperimentConfig(name="two", condition=2, evaluation="sampled")]
     models = {"one": Path("one.zip"), "two": Path("two.zip")}
     jobs = plan(TestConfig(episodes=10, cases=("e",)), experiments, models)
     modes = {j.experiment if not j.model.startswith(DRIVER) else "driver": j.evaluation
@@ -167,7 +168,7 @@ def test_test_chunks_act_as_their_experiment_says_and_are_keyed_by_it():
 def test_scenario_deviations_come_from_the_effective_env_and_are_listed_once():
     from agent.analyse.report import _deviation_table
 
-    exps = [ExperimentConfig(name=n, scenario=s, env={"action": "pedals",
+    exps = [ExperimentConfig(name=n, condition=s, env={"action": "pedals",
                                                       "leaders": {"cruise_speed": 2.1}},
                              reasons={"leaders.cruise_speed": "the paper's code"})
             for n, s in (("x", 1), ("y", 2))]
@@ -206,7 +207,7 @@ def test_reach_note_names_agents_that_hang_back_beyond_the_mask():
 
     from agent.analyse.report import reach_note
 
-    exp1, exp2 = (ExperimentConfig(name=n, scenario=s) for n, s in (("exp1", 1), ("exp2", 2)))
+    exp1, exp2 = (ExperimentConfig(name=n, condition=s) for n, s in (("exp1", 1), ("exp2", 2)))
     episodes = pd.DataFrame({
         "experiment": ["exp1", "exp1", "exp2", "exp2", "idm_true", "exp1"],
         "case": ["e", "e", "e", "e", "e", "a"],
@@ -246,11 +247,11 @@ def test_experiment_files_share_one_base(tmp_path):
     configs = Path(__file__).resolve().parents[1] / "configs"
     loaded = [load_experiment(configs / f"exp{i}.yaml") for i in (1, 2, 3)]
     # one seed for all: seed s of configs/study-seeds.yaml is the default study at seed s
-    assert [(e.name, e.scenario, e.seed) for e in loaded] == [("exp1", 1, 1), ("exp2", 2, 1),
+    assert [(e.name, e.condition, e.seed) for e in loaded] == [("exp1", 1, 1), ("exp2", 2, 1),
                                                               ("exp3", 3, 1)]
     assert loaded[0].ppo == loaded[1].ppo == loaded[2].ppo
     assert loaded[0].ppo.learning_rate == 3e-4  # from base.yaml, not the model's default
-    (tmp_path / "a.yaml").write_text("base: b.yaml\nname: x\nscenario: 1\n"
+    (tmp_path / "a.yaml").write_text("base: b.yaml\nname: x\ncondition: 1\n"
                                      "ppo: {n_epochs: 3}\n")
     (tmp_path / "b.yaml").write_text("ppo: {n_epochs: 7, batch_size: 32}\nseed: 9\n")
     merged = load_experiment(tmp_path / "a.yaml")
@@ -266,11 +267,11 @@ def test_a_run_folder_is_reused_only_for_the_same_config(tmp_path):
     from agent.run_folder import check_same_config
     from sumo_scenario.errors import UserError
 
-    config = ExperimentConfig(name="x", scenario=1).model_dump(mode="json")
+    config = ExperimentConfig(name="x", condition=1).model_dump(mode="json")
     check_same_config(tmp_path / "config.yaml", config)  # nothing saved yet: fine
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
     check_same_config(tmp_path / "config.yaml", config)
-    changed = ExperimentConfig(name="x", scenario=1, env={"action": "pedals"}
+    changed = ExperimentConfig(name="x", condition=1, env={"action": "pedals"}
                                ).model_dump(mode="json")
     with pytest.raises(UserError, match="another config") as err:
         check_same_config(tmp_path / "config.yaml", changed)
@@ -282,7 +283,15 @@ def test_a_run_folder_is_reused_only_for_the_same_config(tmp_path):
     check_same_config(tmp_path / "config.yaml", {**config, "reasons": {"x": "reworded"}})
     with pytest.raises(UserError, match="target_kl"):
         check_same_config(tmp_path / "config.yaml", ExperimentConfig(
-            name="x", scenario=1, ppo={"target_kl": 0.01}).model_dump(mode="json"))
+            name="x", condition=1, ppo={"target_kl": 0.01}).model_dump(mode="json"))
+    # a folder saved when the condition was called "scenario" resumes; a user's config
+    # with the former names reads the same
+    former = {("scenario" if k == "condition" else k): v for k, v in config.items()}
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(former, sort_keys=False))
+    check_same_config(tmp_path / "config.yaml", config)
+    assert ExperimentConfig(name="x", scenario=2).condition == 2
+    assert TestConfig(scenario4=False).condition4 is False
+    assert EnvConfig(scenario=3) == EnvConfig(condition=3)
 
 
 def test_blind_control_table_and_the_does_as_well_blind_statement():

@@ -103,7 +103,7 @@ def test_a_case_added_to_the_table_alone_is_tested_reported_and_drawn(with_case_
     study = with_case_h / "tiny.yaml"
     study.write_text(
         f"output: {out}\nexperiments: [configs/exp3.yaml]\n"
-        "test: {episodes: 1, cases: [h, e], scenario4: false, traces: 1,"
+        "test: {episodes: 1, cases: [h, e], condition4: false, traces: 1,"
         " both_ways: [e], information_controls: false}\n"
         "redundancy: {episodes: 0}\n"
         "overrides:\n  total_steps: 256\n  n_envs: 1\n"

@@ -45,7 +45,7 @@ def test_smoke_study_end_to_end(tmp_path):
             f"- {name}: no collision on a case with f1 hidden." in gallery
     episodes = pd.read_parquet(out / "test" / "episodes.parquet")
     # (3 models + 2 reference drivers) × 7 cases (a–e, MPC, blind) × 2 episodes, plus
-    # scenario 4 for the informed model
+    # condition 4 for the informed model
     assert len(episodes) == 5 * 7 * 2 + 2
     # the blind control's table comes first, one row per agent and driver
     first = report.index("## The value of perception")
@@ -122,7 +122,7 @@ def tiny_study(folder: Path, output: Path, experiments: tuple[str, ...] = ("exp3
     path.write_text(
         f"output: {output}\n"
         f"experiments: [{listed}]\n"
-        "test: {episodes: 2, cases: [c, mpc], scenario4: false, traces: 1}\n"
+        "test: {episodes: 2, cases: [c, mpc], condition4: false, traces: 1}\n"
         "overrides:\n"
         "  total_steps: 1024\n"
         "  n_envs: 2\n"
@@ -267,11 +267,11 @@ def test_a_study_killed_in_training_and_in_testing_resumes_to_identical_tables(t
 
 
 @pytest.mark.parametrize(("content", "expected"), [
-    ("name: x\nscenario: 1\nppo: {learning_rat: 1}\n", "ppo.learning_rat: unknown key"),
-    ("name: x\nscenario: 5\n", "scenario"),
-    ("name: x\nscenario: 1\nppo: {batch_size: many}\n", "ppo.batch_size"),
-    ("name: x\nscenario: 1\nppo: [1, 2\n", "malformed YAML"),
-    ("name: x\nscenario: 1\nenv: {limits: {t_max: -1}}\n", "env.limits.t_max"),
+    ("name: x\ncondition: 1\nppo: {learning_rat: 1}\n", "ppo.learning_rat: unknown key"),
+    ("name: x\ncondition: 5\n", "condition"),
+    ("name: x\ncondition: 1\nppo: {batch_size: many}\n", "ppo.batch_size"),
+    ("name: x\ncondition: 1\nppo: [1, 2\n", "malformed YAML"),
+    ("name: x\ncondition: 1\nenv: {limits: {t_max: -1}}\n", "env.limits.t_max"),
 ])
 def test_bad_experiment_config_is_one_line(tmp_path, content, expected):
     path = tmp_path / "bad.yaml"
@@ -307,7 +307,7 @@ def test_missing_study_config_and_bad_set(tmp_path):
 ])
 def test_bad_study_config_is_one_line(tmp_path, content, key):
     path = tmp_path / "study.yaml"
-    (tmp_path / "exp1.yaml").write_text("name: exp1\nscenario: 1\n")
+    (tmp_path / "exp1.yaml").write_text("name: exp1\ncondition: 1\n")
     path.write_text(content)
     one_line(pudrive("study", str(path), timeout=120), str(tmp_path), key)  # file and key
 

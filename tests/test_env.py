@@ -14,12 +14,12 @@ from sumo_scenario.errors import UserError
 from sumo_scenario.perturbation import MpcSchedule
 
 
-@pytest.mark.parametrize("scenario", [1, 2, 3, 4])
-def test_gymnasium_and_sb3_checkers(scenario):
+@pytest.mark.parametrize("condition", [1, 2, 3, 4])
+def test_gymnasium_and_sb3_checkers(condition):
     from gymnasium.utils.env_checker import check_env
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    env = gym.make(sumo_scenario.ENV_ID, scenario=scenario)
+    env = gym.make(sumo_scenario.ENV_ID, condition=condition)
     try:
         check_env(env.unwrapped, skip_render_check=True)
         sb3_check_env(env.unwrapped, warn=True)
@@ -52,7 +52,7 @@ def constant(value: float):
 
 
 def test_first_step_matches_hand_computation(make_env):
-    env = make_env({"scenario": 1})
+    env = make_env({"condition": 1})
     _, info0 = env.reset(seed=5)
     _, reward, *_, info = env.step(np.array([1.0], dtype=np.float32))
     speed = 0.9 * 3.5 * 0.05  # applied 0.9 throttle from rest for one step [m/s]
@@ -65,7 +65,7 @@ def test_first_step_matches_hand_computation(make_env):
 
 
 def test_outcomes_reached_by_scripted_drivers(make_env):
-    env = make_env({"scenario": 1})
+    env = make_env({"condition": 1})
     *_, rewards, infos, terminated, _ = run(env, gap_keeper, seed=1)
     assert infos[-1]["outcome"] == "success" and terminated and rewards[-1] == 100.0
     assert infos[-1]["travelled"] >= 150.0
@@ -75,7 +75,7 @@ def test_outcomes_reached_by_scripted_drivers(make_env):
     assert infos[-1]["outcome"] == "stuck" and terminated and rewards[-1] == -50.0
     assert infos[-1]["step"] == 500
     env.close()
-    short = make_env({"scenario": 1, "limits": LimitsConfig(t_max=600).model_dump()})
+    short = make_env({"condition": 1, "limits": LimitsConfig(t_max=600).model_dump()})
 
     def creep(obs, info):  # drive 4 m, then stand
         return np.array([0.3 if info["travelled"] < 4.0 else -1.0], dtype=np.float32)
@@ -86,7 +86,7 @@ def test_outcomes_reached_by_scripted_drivers(make_env):
 
 
 def test_same_seed_same_episode_different_seed_different_leaders(make_env):
-    env = make_env({"scenario": 2})
+    env = make_env({"condition": 2})
     obs_a, rew_a, info_a, *_ = run(env, gap_keeper, seed=11)
     obs_b, rew_b, info_b, *_ = run(env, gap_keeper, seed=11)
     assert rew_a == rew_b
@@ -103,7 +103,7 @@ def _comparable(infos):
 
 
 def test_replayed_mpc_schedule_gives_the_same_episode(make_env):
-    env = make_env({"scenario": 3})
+    env = make_env({"condition": 3})
     obs_a, rew_a, info_a, *_ = run(env, gap_keeper, seed=21)
     schedule = info_a[-1]["mpc_schedule"]
     assert schedule == info_a[0]["mpc_schedule"]
@@ -124,16 +124,16 @@ def test_replayed_mpc_schedule_gives_the_same_episode(make_env):
 
 
 def test_sumo_driver_completes_route_without_collision(make_env):
-    env = make_env({"scenario": 1, "ego_driver": "sumo"})
+    env = make_env({"condition": 1, "ego_driver": "sumo"})
     for seed in range(3):
         *_, infos, _, _ = run(env, constant(0.0), seed=seed)
         assert infos[-1]["outcome"] == "success", infos[-1]
 
 
 def test_second_live_libsumo_env_is_refused(make_env):
-    first = make_env({"scenario": 1})
+    first = make_env({"condition": 1})
     first.reset(seed=0)
-    second = make_env({"scenario": 1})
+    second = make_env({"condition": 1})
     with pytest.raises(RuntimeError, match="one simulation per process"):
         second.reset(seed=0)
     first.close()
@@ -160,41 +160,41 @@ def test_subprocess_vector_env(method):
         pytest.skip(f"{method} unavailable")
     vec = SubprocVecEnv([_make_env_fn(s) for s in (3, 4)], start_method=method)
     try:
-        assert [c.scenario for c in vec.get_attr("config")] == [3, 4]
+        assert [c.condition for c in vec.get_attr("config")] == [3, 4]
         vec.seed(7)
         obs = vec.reset()
         assert obs.shape == (2, 110)
         for _ in range(5):
             obs, _, _, infos = vec.step(np.ones((2, 1), dtype=np.float32))
         assert obs.shape == (2, 110) and len(infos) == 2
-        assert infos[1]["case"] == "e" and not obs[1, 106:].any()  # scenario 4: zeros
+        assert infos[1]["case"] == "e" and not obs[1, 106:].any()  # condition 4: zeros
     finally:
         vec.close()
 
 
-def _make_env_fn(scenario: int):
-    return _EnvFactory(scenario)
+def _make_env_fn(condition: int):
+    return _EnvFactory(condition)
 
 
 class _EnvFactory:
-    def __init__(self, scenario: int):
-        self.scenario = scenario
+    def __init__(self, condition: int):
+        self.condition = condition
 
     def __call__(self):
         import sumo_scenario  # registers the id in the child
 
-        return gym.make(sumo_scenario.ENV_ID, scenario=self.scenario)
+        return gym.make(sumo_scenario.ENV_ID, condition=self.condition)
 
 
 def test_config_errors_are_one_line(make_env):
     from sumo_scenario.env import UncertainPerceptionEnv
 
-    cases = [({"scenarioo": 1}, "scenarioo: unknown key"),
+    cases = [({"conditionn": 1}, "conditionn: unknown key"),
              ({"limits": {"t_max": -5}}, "limits.t_max"),
              ({"limits": {"t_bound": 900, "t_max": 600}}, "t_bound (900) must not exceed"),
-             ({"scenario": 7}, "scenario"),
+             ({"condition": 7}, "condition"),
              ({"sumo": {"observe_range": 10}}, "sumo.observe_range: must be at least"),
-             ({"scenario": 1, "perception": "mpc"}, "scenario 1 means perception='e'")]
+             ({"condition": 1, "perception": "mpc"}, "condition 1 means perception='e'")]
     for config, expected in cases:
         with pytest.raises(UserError) as err:
             UncertainPerceptionEnv(config)

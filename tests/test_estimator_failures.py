@@ -65,7 +65,7 @@ def test_confidence_vectors():
 
 
 def test_uncertainty_vector_in_the_observation(make_env):
-    env = make_env({"scenario": 3, "uncertainty": {"miss_rate": 1.0}})
+    env = make_env({"condition": 3, "uncertainty": {"miss_rate": 1.0}})
     obs, info = env.reset(seed=0)
     for _ in range(300):
         obs, *_, info = env.step(np.array([0.0], dtype=np.float32))

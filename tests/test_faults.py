@@ -18,7 +18,7 @@ def kill_sumo(env) -> None:
 
 
 def test_dead_sumo_gives_a_clear_error_and_reset_recovers(make_env):
-    env = make_env({"scenario": 1, "sumo": {"backend": "traci"}})
+    env = make_env({"condition": 1, "sumo": {"backend": "traci"}})
     env.reset(seed=0)
     for _ in range(5):
         env.step(np.array([0.5], dtype=np.float32))
@@ -31,7 +31,7 @@ def test_dead_sumo_gives_a_clear_error_and_reset_recovers(make_env):
 
 
 def test_training_wrapper_restarts_and_counts_the_lost_episode(make_env):
-    env = make_env({"scenario": 1, "sumo": {"backend": "traci"}})
+    env = make_env({"condition": 1, "sumo": {"backend": "traci"}})
     wrapped = RestartOnFailure(env)
     wrapped.reset(seed=0)
     wrapped.step(np.array([0.5], dtype=np.float32))

@@ -21,7 +21,7 @@ def _episode(env, seed: int, steps: int = 1200):
 
 
 def test_told_zeros_says_correct_at_every_step(make_env):
-    env = make_env({"scenario": 3, "action": "pedals", "uncertainty": {"told": "zeros"},
+    env = make_env({"condition": 3, "action": "pedals", "uncertainty": {"told": "zeros"},
                     "limits": {"t_max": 7500, "t_bound": 7500}})
     rows = _episode(env, seed=5, steps=600)
     assert {info["case"] for _, info in rows} != {"e"}  # the truth does switch
@@ -31,7 +31,7 @@ def test_told_zeros_says_correct_at_every_step(make_env):
 
 
 def test_told_random_is_a_drawn_case_per_interval(make_env):
-    env = make_env({"scenario": 3, "action": "pedals", "uncertainty": {"told": "random"},
+    env = make_env({"condition": 3, "action": "pedals", "uncertainty": {"told": "random"},
                     "limits": {"t_max": 7500, "t_bound": 7500}})
     vectors = env.estimator
     same, intervals = 0, 0

@@ -28,7 +28,7 @@ RECURRENT = ("  algorithm: recurrent_ppo\n"
 
 def _tiny(algorithm: str) -> ExperimentConfig:
     return ExperimentConfig(
-        name="tiny", scenario=3, seed=4, algorithm=algorithm,
+        name="tiny", condition=3, seed=4, algorithm=algorithm,
         recurrent={"lstm_hidden_size": 8},
         env={"limits": {"t_max": 200, "t_bound": 50}},
         ppo={"n_steps": 64, "batch_size": 32, "n_epochs": 1, "net_arch": [16]})
@@ -88,7 +88,7 @@ def test_a_recurrent_policy_carries_its_memory_within_an_episode_and_forgets_it_
 
 def test_a_recurrent_learner_takes_only_the_gaussian_policy():
     with pytest.raises(ValueError, match="recurrent_ppo has a Gaussian policy"):
-        ExperimentConfig(name="x", scenario=1, algorithm="recurrent_ppo", policy="beta",
+        ExperimentConfig(name="x", condition=1, algorithm="recurrent_ppo", policy="beta",
                          env={"action": "signed"})
 
 

@@ -60,7 +60,7 @@ def test_case_removes_exactly_its_vehicles(make_env, crowded, case, info):
 
 
 def test_scenario_four_shows_zeros(make_env, crowded):
-    env = make_env(env_config(crowded, scenario=4))
+    env = make_env(env_config(crowded, condition=4))
     obs, _ = env.reset(seed=0)
     assert obs.shape == (110,)
     assert not obs[106:].any()

@@ -15,7 +15,7 @@ from agent.learners.policies import configure_torch, make_model, set_std
 @pytest.fixture
 def rollout():
     """A model and its first full rollout on the real env (the networks not yet updated)."""
-    config = ExperimentConfig(name="rollout", scenario=3, seed=5, total_steps=128,
+    config = ExperimentConfig(name="rollout", condition=3, seed=5, total_steps=128,
                               observation_scale=True, ppo={"n_steps": 128, "batch_size": 32})
     configure_torch()
     venv = training_env(config.env_config_dict(), 1, config.seed)
@@ -76,7 +76,7 @@ def test_gaussian_log_prob_matches_torch():
 
 def test_envs_in_worker_processes_train_too():
     """More than one env: each SUMO in a worker process, the same PPO."""
-    config = ExperimentConfig(name="sub", scenario=1, seed=2, total_steps=128, n_envs=2,
+    config = ExperimentConfig(name="sub", condition=1, seed=2, total_steps=128, n_envs=2,
                               ppo={"n_steps": 64, "batch_size": 64, "n_epochs": 1})
     configure_torch()
     venv = training_env(config.env_config_dict(), 2, config.seed)
@@ -180,7 +180,7 @@ def test_validation_in_its_worker_acts_as_the_experiment_says():
     ones (the sampled policy's noise reaches the worker)."""
     from agent.evaluate.episodes import Validator
 
-    config = ExperimentConfig(name="v", scenario=1, seed=3, total_steps=128,
+    config = ExperimentConfig(name="v", condition=1, seed=3, total_steps=128,
                               env={"limits": {"t_max": 60, "t_bound": 30}})
     configure_torch()
     venv = vectorize([EnvFactory(config.env_config_dict())], config.seed)
@@ -202,7 +202,7 @@ def test_a_replayed_episode_continues_exactly_as_the_recorded_one():
     env's RNG, then the actions) gives the same next steps and the same next episode."""
     from agent.envs import EnvFactory
 
-    factory = EnvFactory({"scenario": 3, "action": "pedals"}, restart=True)
+    factory = EnvFactory({"condition": 3, "action": "pedals"}, restart=True)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (200, 2)).astype(np.float32)
 
@@ -270,7 +270,7 @@ def test_the_lean_rollout_loop_trains_exactly_as_sb3s_loop():
 
     from agent.learners.policies import ExplorationSchedule
 
-    config = ExperimentConfig(name="lean", scenario=3, seed=7, total_steps=384,
+    config = ExperimentConfig(name="lean", condition=3, seed=7, total_steps=384,
                               env={"action": "pedals"},
                               exploration={"every": 100, "schedule": "steps"},
                               ppo={"n_steps": 128, "batch_size": 64, "n_epochs": 2})

@@ -50,7 +50,7 @@ def test_user_flows_are_simulated_drawn_and_perturbed(make_env, flows):
 
 @pytest.mark.parametrize("example", ["oncoming.rou.xml", "dense.rou.xml"])
 def test_shipped_traffic_examples_run(make_env, example):
-    env = make_env({"scenario": 2, "sumo": {"route_files": [str(DATA_DIR / example)],
+    env = make_env({"condition": 2, "sumo": {"route_files": [str(DATA_DIR / example)],
                                              "net_file": str(DATA_DIR / "road.net.xml")}})
     env.reset(seed=4)
     seen: set[str] = set()
@@ -65,7 +65,7 @@ def test_shipped_traffic_examples_run(make_env, example):
 
 def test_libsumo_and_traci_give_identical_trajectories(make_env):
     def episode(backend: str):
-        env = make_env({"scenario": 3, "sumo": {"backend": backend}})
+        env = make_env({"condition": 3, "sumo": {"backend": backend}})
         obs, info = env.reset(seed=9)
         rows = [(obs, info["gap"], info["speed"])]
         for _ in range(300):
@@ -86,7 +86,7 @@ def test_libsumo_and_traci_give_identical_trajectories(make_env):
 
 @pytest.mark.parametrize(("backend", "step_length"), [("libsumo", 0.05), ("traci", 0.1)])
 def test_the_kernels_counted_time_is_sumos_step_for_step(make_env, backend, step_length):
-    env = make_env({"scenario": 3, "sumo": {"backend": backend, "step_length": step_length}})
+    env = make_env({"condition": 3, "sumo": {"backend": backend, "step_length": step_length}})
     for seed in (0, 1):
         env.reset(seed=seed)  # the second reloads the running SUMO
         sumo_time = env.kernel._sumo.simulation.getTime

@@ -196,7 +196,7 @@ def test_train_into_a_running_studys_experiment_is_refused(tmp_path):
     (["test.episodes=1e12"], "test.episodes"),
     (["env.leaders.cruise_speed=.inf"], "env.leaders.cruise_speed"),
     (["test.cases=[a,"], "test.cases"),
-    (["test.cases=[]", "test.scenario4=false"], "test.cases"),
+    (["test.cases=[]", "test.condition4=false"], "test.cases"),
     (["exploration.initial=nan"], "exploration.initial"),
 ])
 def test_values_that_would_mean_nothing_are_one_line(tmp_path, sets, key):
@@ -224,7 +224,7 @@ def test_sweeps_are_validated_before_they_run_and_fail_loudly(tmp_path):
 def test_the_env_refuses_nan_and_wrong_shaped_actions(make_env):
     import numpy as np
 
-    env = make_env({"scenario": 1, "action": "pedals"})
+    env = make_env({"condition": 1, "action": "pedals"})
     env.reset(seed=1)
     for bad in (np.array([np.nan, np.nan]), np.zeros((2, 2)), [None, None], np.zeros(3),
                 np.array([np.inf, 0.0])):

@@ -6,7 +6,7 @@ Two views of one run folder:
   cases (e, MPC, blind by default) acting deterministically and sampled, on the same
   paired episodes (``test/both_ways``).
 - **As trained**: each experiment's chosen model, tested on its own training scenario
-  (e for scenario 1, MPC for 2 and 3) the way the protocol acts, against the success
+  (e for condition 1, MPC for 2 and 3) the way the protocol acts, against the success
   of the ``WINDOW`` training episodes that ended just before the chosen checkpoint was
   saved (the last ``WINDOW`` for the final policy): what that policy did while it
   trained. The two agree within ``MAX_GAP`` when the tested policy is the trained one.
@@ -56,7 +56,7 @@ def as_trained_rows(root: Path, experiments, episodes: pd.DataFrame) -> list[dic
             continue
         chosen = read_json(paths.selection)["chosen_episode"]
         trained, count = training_success(read_table(paths.train_episodes), chosen)
-        case = OWN_CASE[exp.scenario]
+        case = OWN_CASE[exp.condition]
         tested = episodes[(episodes["experiment"] == exp.name) & (episodes["case"] == case)]
         if tested.empty:
             continue

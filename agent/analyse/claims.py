@@ -3,9 +3,10 @@
 Each hypothesis H1–H6 is a sentence and a set of claims; each claim reads one quantity
 from a test table and says where it must lie: in a band (a rate "about 70 %") or on one
 side of zero (a difference "brakes more"). Experiments are named by their training
-scenario: E1 (scenario 1, correct perception), E2 (2, perturbed, uninformed), E3 (3,
-perturbed, informed). Two evaluators read these claims: :mod:`agent.analyse.hypotheses` on one
-run, :mod:`agent.analyse.seed_stats` with the seed as the unit.
+condition (the paper's scenario): E1 (1, correct perception), E2 (2, perturbed,
+uninformed), E3 (3, perturbed, informed). Two evaluators read these claims:
+:mod:`agent.analyse.hypotheses` on one run, :mod:`agent.analyse.seed_stats` with the seed
+as the unit.
 """
 
 from __future__ import annotations
@@ -35,9 +36,9 @@ Cell = tuple[int, str]  # (training scenario of the experiment, test case)
 class Table:
     """Look-ups on one run's test table (one row per test episode)."""
 
-    def __init__(self, episodes: pd.DataFrame, scenario_of: dict[str, int]):
+    def __init__(self, episodes: pd.DataFrame, condition_of: dict[str, int]):
         self.episodes = episodes
-        self.names = {s: name for name, s in scenario_of.items()}
+        self.names = {s: name for name, s in condition_of.items()}
         self._present = set(zip(episodes["experiment"], episodes["case"], strict=True))
 
     def has(self, cell: Cell) -> bool:

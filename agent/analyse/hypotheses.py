@@ -52,8 +52,8 @@ def judge(hypothesis: str, table: Table) -> Verdict:
                    "; ".join(_shown(c, v) for c, v in values))
 
 
-def evaluate(episodes: pd.DataFrame, scenario_of: dict[str, int]) -> list[Verdict]:
-    """Every hypothesis's verdict on a test table (``scenario_of``: experiment → 1–3)."""
-    table = Table(episodes, scenario_of)
+def evaluate(episodes: pd.DataFrame, condition_of: dict[str, int]) -> list[Verdict]:
+    """Every hypothesis's verdict on a test table (``condition_of``: experiment → 1–3)."""
+    table = Table(episodes, condition_of)
     return [judge(h, table) for h in HYPOTHESES]
 

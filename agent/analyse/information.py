@@ -85,8 +85,8 @@ def _fmt(value: float, fmt: str) -> str:
 def section(episodes: pd.DataFrame, controls: pd.DataFrame | None, experiments,
             step_length: float) -> list[str]:
     """Markdown: the value of information and the controls (empty without E2 and E3)."""
-    informed = next((e.name for e in experiments if e.scenario == 3), None)
-    uninformed = next((e.name for e in experiments if e.scenario == 2), None)
+    informed = next((e.name for e in experiments if e.condition == 3), None)
+    uninformed = next((e.name for e in experiments if e.condition == 2), None)
     if informed is None or uninformed is None or "mpc" not in set(episodes["case"]):
         return []
     rows = value_rows(episodes, informed, uninformed, step_length)

@@ -26,7 +26,7 @@ DRIVER_TEXT = {"idm_true": "`idm_true` (IDM on the true gap)",
                "idm_mask": "`idm_mask` (IDM on the gap it sees in the perceived mask)"}
 
 
-def make_figures(root: Path, names: list[str], scenario_of: dict[str, int],
+def make_figures(root: Path, names: list[str], condition_of: dict[str, int],
                  episodes: pd.DataFrame, traces: pd.DataFrame | None) -> dict[str, Path]:
     """Draw every figure the tables allow; returns name → path."""
     out = StudyFolder(root).figures
@@ -41,7 +41,7 @@ def make_figures(root: Path, names: list[str], scenario_of: dict[str, int],
             "boxplots": figures.boxplots(episodes, out / "boxplots.png")}
     if traces is not None and not traces.empty:
         made["front_distance"] = figures.front_distance(traces, "e", out / "front_distance.png")
-        informed = [n for n in names if scenario_of[n] == 3] or names
+        informed = [n for n in names if condition_of[n] == 3] or names
         made["mpc_episode"] = figures.mpc_episode(traces, informed[0], out / "mpc_episode.png")
     return made
 
@@ -176,12 +176,12 @@ def write_report(root: Path) -> Path:
     """Write ``report.md`` (and the figures) for the study in ``root``."""
     study, experiments = load_resolved(root)
     names = [e.name for e in experiments]
-    scenario_of = {e.name: e.scenario for e in experiments}
+    condition_of = {e.name: e.condition for e in experiments}
     episodes = read_table(StudyFolder(root).episodes)
     traces_path = StudyFolder(root).traces.with_suffix(".parquet")
     traces = pd.read_parquet(traces_path) if traces_path.is_file() else None
-    made = make_figures(root, names, scenario_of, episodes, traces)
-    verdicts = hypotheses.evaluate(episodes, scenario_of)
+    made = make_figures(root, names, condition_of, episodes, traces)
+    verdicts = hypotheses.evaluate(episodes, condition_of)
     parts = [
         "# Does knowledge about perceptual uncertainty help an agent? — study report",
         "",
@@ -202,8 +202,9 @@ def write_report(root: Path) -> Path:
         f"Test protocol: {study.test.episodes} paired episodes (seeds {study.test.seed}–"
         f"{study.test.seed + study.test.episodes - 1}) per model and case "
         f"({', '.join(case_label(c) for c in study.test.cases)})"
-        + ("; scenario 4 (correct perception, zero information) for the informed agent."
-           if study.test.scenario4 else ".")
+        + ("; condition 4 (the paper's scenario 4: correct perception, zero information) "
+           "for the informed agent."
+           if study.test.condition4 else ".")
         + (" Reference drivers on the same episodes: "
            + ", ".join(DRIVER_TEXT[d] for d in study.test.reference_drivers) + "."
            if study.test.reference_drivers else ""),
@@ -302,7 +303,7 @@ def _run_table(root: Path, experiments) -> str:
             count = "**missing** (train_episodes.parquet)"
             log.warning("%s: the training-episode table is missing; the report shows it "
                         "as missing", paths.root)
-        lines.append(f"| {e.name} | {e.scenario} | {e.seed} | {e.total_steps:,} | {e.n_envs} "
+        lines.append(f"| {e.name} | {e.condition} | {e.seed} | {e.total_steps:,} | {e.n_envs} "
                      f"| {chosen} | {count} |")
     return "\n".join(lines)
 

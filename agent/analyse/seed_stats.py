@@ -112,10 +112,10 @@ def difference_claim(hypothesis: str, claim: str, per_seed: np.ndarray,
                        cohens_d(per_seed), p, verdict)
 
 
-def per_seed_tables(episodes: pd.DataFrame, scenario_of: dict[str, int]) -> list[Table]:
+def per_seed_tables(episodes: pd.DataFrame, condition_of: dict[str, int]) -> list[Table]:
     """One table per training seed (column ``value:seed`` of a sweep's gathered table)."""
     seeds = sorted(episodes["value:seed"].unique(), key=str)
-    return [Table(episodes[episodes["value:seed"] == s], scenario_of) for s in seeds]
+    return [Table(episodes[episodes["value:seed"] == s], condition_of) for s in seeds]
 
 
 def judge_claim(claim: Claim, tables: list[Table]) -> ClaimResult:
@@ -131,9 +131,9 @@ def judge_claim(claim: Claim, tables: list[Table]) -> ClaimResult:
     return difference_claim(claim.hypothesis, claim.words, per_seed, claim.direction)
 
 
-def evaluate_seeds(episodes: pd.DataFrame, scenario_of: dict[str, int]) -> list[ClaimResult]:
+def evaluate_seeds(episodes: pd.DataFrame, condition_of: dict[str, int]) -> list[ClaimResult]:
     """Every claim of H1–H6, seed as the unit."""
-    tables = per_seed_tables(episodes, scenario_of)
+    tables = per_seed_tables(episodes, condition_of)
     return [judge_claim(c, tables) for c in CLAIMS]
 
 

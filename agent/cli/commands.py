@@ -217,7 +217,7 @@ def add_to(sub: argparse._SubParsersAction) -> None:
                     "show it in sumo-gui")
     watch.add_argument("run_dir", help="a study run folder")
     watch.add_argument("--experiment", help="an experiment or reference driver (idm_true, "
-                       "idm_mask); default: the informed (scenario 3) agent")
+                       "idm_mask); default: the informed (condition 3) agent")
     watch.add_argument("--case", default="mpc", choices=list(WATCH_CASES),
                        help="the case: " + "; ".join(f"{k}: {v}"
                                                      for k, v in WATCH_CASES.items()))

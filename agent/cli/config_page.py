@@ -134,7 +134,7 @@ def default(field) -> str:
 
 def _shown_path(path: Path) -> str:
     """A path inside the repository relative to it (the page must not name a machine)."""
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     try:
         return str(path.resolve().relative_to(root))
     except ValueError:

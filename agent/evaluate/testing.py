@@ -27,8 +27,8 @@ from agent.learners.acting import EVALUATIONS
 from agent.lifetime import WorkerInit
 from agent.run_folder import gallery_frame
 from agent.tables import atomic_write, read_table, write_table, write_text
-from sumo_scenario.cases import HIDES_F1, SCENARIO4
-from sumo_scenario.config import SCENARIOS, EnvConfig
+from sumo_scenario.cases import CONDITION4, HIDES_F1
+from sumo_scenario.config import CONDITIONS, EnvConfig
 from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
@@ -65,11 +65,11 @@ class TestJob:
 
 
 def test_env_config(experiment: ExperimentConfig, case: str) -> dict[str, Any]:
-    """The env config that tests ``experiment``'s model on ``case`` (or scenario 4)."""
-    if case == SCENARIO4:
-        return experiment.env_config_dict(scenario=4)
-    informed = SCENARIOS[experiment.scenario][1]
-    return experiment.env_config_dict(scenario=None, perception=case, uncertainty_info=informed)
+    """The env config that tests ``experiment``'s model on ``case`` (or condition 4)."""
+    if case == CONDITION4:
+        return experiment.env_config_dict(condition=4)
+    informed = CONDITIONS[experiment.condition][1]
+    return experiment.env_config_dict(condition=None, perception=case, uncertainty_info=informed)
 
 
 def driver_env_config(experiments: list[ExperimentConfig], case: str) -> dict[str, Any]:
@@ -89,14 +89,14 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
                             driver_env_config(experiments, case), seeds, test.traces)
     for exp in experiments:
         cases = list(test.cases)
-        if test.scenario4 and SCENARIOS[exp.scenario][1]:
-            cases.append(SCENARIO4)
+        if test.condition4 and CONDITIONS[exp.condition][1]:
+            cases.append(CONDITION4)
         for case in cases:
             jobs += [dataclasses.replace(j, frame=case in HIDES_F1) for j in _chunks(
                 exp.name, str(models[exp.name]), case, test_env_config(exp, case), seeds,
                 test.traces, exp.evaluation)]
     for exp in experiments:
-        if test.information_controls and "mpc" in test.cases and SCENARIOS[exp.scenario][1]:
+        if test.information_controls and "mpc" in test.cases and CONDITIONS[exp.condition][1]:
             for told in CONTROLS:
                 config = deep_merge(test_env_config(exp, "mpc"), {"uncertainty": {"told": told}})
                 jobs += [dataclasses.replace(j, protocol=False, told=told) for j in _chunks(

@@ -20,8 +20,8 @@ from agent.config import ExperimentConfig, ReferenceDriver, StudyConfig
 from agent.evaluate.testing import DRIVER, driver_env_config, load_policy, test_env_config
 from agent.run_folder import StudyFolder
 from agent.tables import atomic_write
-from sumo_scenario.cases import BY_LETTER, MPC, SCENARIO4, label
-from sumo_scenario.config import SCENARIOS
+from sumo_scenario.cases import BY_LETTER, CONDITION4, MPC, label
+from sumo_scenario.config import CONDITIONS
 from sumo_scenario.errors import UserError
 
 DRIVERS = get_args(ReferenceDriver)
@@ -81,16 +81,16 @@ def choose(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
            name: str | None, case: str, number: int, seed: int | None) -> Episode:
     """The test episode ``number`` (or the episode ``seed``) of ``name`` on ``case``."""
     by_name = {e.name: e for e in experiments}
-    name = name or next((e.name for e in experiments if e.scenario == 3), experiments[0].name)
+    name = name or next((e.name for e in experiments if e.condition == 3), experiments[0].name)
     evaluation = "deterministic"
     if name in DRIVERS:
         model, config = f"{DRIVER}{name}", driver_env_config(experiments, case)
-        if case == SCENARIO4:
-            raise UserError("scenario 4 tests the informed agent, not a driver", root, "case")
+        if case == CONDITION4:
+            raise UserError("condition 4 tests the informed agent, not a driver", root, "case")
     elif name in by_name:
         exp = by_name[name]
-        if case == SCENARIO4 and not SCENARIOS[exp.scenario][1]:
-            raise UserError(f"scenario 4 tests an informed agent; {name} is not one", root,
+        if case == CONDITION4 and not CONDITIONS[exp.condition][1]:
+            raise UserError(f"condition 4 tests an informed agent; {name} is not one", root,
                             "case")
         model = str(StudyFolder(root).experiment(name).model)
         config = test_env_config(exp, case)

@@ -423,8 +423,8 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
     done = next(Path(s["output"]) for (_, s, _, _), r in zip(jobs, results, strict=True)
                 if r["status"] == "done")
     _, experiments = load_resolved(done)
-    scenario_of = {e.name: e.scenario for e in experiments}
-    claims = evaluate_seeds(table, scenario_of)
+    condition_of = {e.name: e.condition for e in experiments}
+    claims = evaluate_seeds(table, condition_of)
     figures.seed_points(table, root / "figures" / "seed_points.png")
     return [*_information_over_seeds(root, table, experiments),
             *_perception_over_seeds(root, table), "## The paper's findings over seeds", "",
@@ -444,8 +444,8 @@ def _information_over_seeds(root: Path, table: pd.DataFrame, experiments) -> lis
     """E3 − E2 on MPC per seed and over seeds, when the study has both."""
     from agent.analyse import information
 
-    informed = next((e.name for e in experiments if e.scenario == 3), None)
-    uninformed = next((e.name for e in experiments if e.scenario == 2), None)
+    informed = next((e.name for e in experiments if e.condition == 3), None)
+    uninformed = next((e.name for e in experiments if e.condition == 2), None)
     if informed is None or uninformed is None or "mpc" not in set(table["case"]):
         return []
     per_seed = information.over_seeds(table, informed, uninformed)
