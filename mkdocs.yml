@@ -1,6 +1,10 @@
 site_name: pudrive
 site_description: Does an RL agent drive better when it knows its perception is uncertain? A SUMO reproduction.
 docs_dir: docs
+# Where the site and the repository are published: set by whoever publishes them (the
+# clone does not know); unset, the site builds without them.
+site_url: !ENV [PUDRIVE_SITE_URL, null]
+repo_url: !ENV [PUDRIVE_REPO_URL, null]
 strict: true
 theme:
   name: material
