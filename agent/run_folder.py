@@ -28,15 +28,13 @@ from typing import Any
 import yaml
 
 from agent.config import ExperimentConfig, StudyConfig, flatten
-from agent.tables import folder_lock, write_text
+from agent.tables import folder_lock, with_suffix, write_text
 from sumo_scenario.errors import UserError
 
 MARKER = ".pudrive"
 KINDS = ("study", "experiment", "sweep", "export")
 #: Files a folder may hold before pudrive claims it (its own lock of an earlier try).
 HARMLESS = {".lock"}
-#: The test folder's subfolder of gallery snapshots.
-GALLERY = "gallery"
 #: Study keys that say how to run, not what: they may change between resumes.
 EXECUTION_KEYS = ("output", "workers", "cores", "test_workers")
 
@@ -81,6 +79,13 @@ class ExperimentFolder:
     def done(self) -> bool:
         return self.model.is_file() and self.selection.is_file()
 
+    def results(self) -> list[Path]:
+        """What a reader needs (``pudrive export``): the config, the selection and the
+        training bookkeeping; not the model, checkpoints or candidates."""
+        return [self.config, self.selection,
+                *(with_suffix(s, x) for s in (self.validation, self.train_episodes)
+                  for x in (".csv", ".parquet"))]
+
 
 class StudyFolder:
     """The files of a study run folder: every stage and command finds them here."""
@@ -93,17 +98,20 @@ class StudyFolder:
         self.timings = root / "timings.json"
         self.report = root / "report.md"
         self.figures = root / "figures"
-        #: The test stage's folder (its cached parts) and its tables (stems: ``.parquet``
-        #: and ``.csv``).
+        self.videos = root / "videos"
+        #: The test stage's folder, its cached chunks (``parts``) and its tables (stems:
+        #: ``.parquet`` and ``.csv``).
         self.test = root / "test"
+        self.test_parts = self.test / "parts"
         self.episodes = self.test / "episodes"
         self.traces = self.test / "traces"
         self.both_ways = self.test / "both_ways"
         self.information_controls = self.test / "information_controls"
-        #: The test's snapshots of each agent's gallery episode (:func:`gallery_frame`).
-        self.gallery = self.test / GALLERY
-        #: The redundancy diagnostic's folder and table.
+        #: The test's snapshots of each agent's gallery episode (:meth:`gallery_frame`).
+        self.gallery = self.test / "gallery"
+        #: The redundancy diagnostic's folder, its cached parts and its table.
         self.redundancy = root / "redundancy"
+        self.redundancy_parts = self.redundancy / "parts"
         self.redundancy_table = self.redundancy / "redundancy"
 
     def experiment(self, name: str) -> ExperimentFolder:
@@ -111,8 +119,19 @@ class StudyFolder:
         return ExperimentFolder(self.root / name)
 
     def gallery_frame(self, name: str) -> Path:
-        """The test stage's snapshot of experiment ``name``'s gallery episode."""
-        return gallery_frame(self.test, name)
+        """The last step of experiment ``name``'s first test collision with f1 hidden,
+        as the test stage saved it (``sumo_scenario.render.save_snapshot``)."""
+        return self.gallery / f"{name}.npz"
+
+    def results(self) -> list[Path]:
+        """What a reader needs to check the run's numbers (``pudrive export``): the
+        report, the configs and run info, the tables, the gallery's snapshots; not models,
+        checkpoints or per-step traces. Figures: :attr:`figures`."""
+        tables = (self.episodes, self.both_ways, self.information_controls,
+                  self.redundancy_table)
+        return [self.report, self.config, self.command, self.versions, self.timings,
+                *(with_suffix(s, x) for s in tables for x in (".parquet", ".csv")),
+                *sorted(self.gallery.glob("*.npz"))]
 
     @property
     def finished(self) -> bool:
@@ -120,10 +139,39 @@ class StudyFolder:
         return self.report.is_file() and self.episodes.with_suffix(".parquet").is_file()
 
 
-def gallery_frame(test: Path, name: str) -> Path:
-    """In the test folder ``test``: the last step of experiment ``name``'s first collision
-    with f1 hidden, as the test stage saved it (``sumo_scenario.render.save_snapshot``)."""
-    return test / GALLERY / f"{name}.npz"
+class SweepFolder:
+    """The files of a sweep's folder: each point's study folder, and the tables (stems),
+    figures and report that compare the points."""
+
+    def __init__(self, root: Path):
+        self.root = root
+        self.points_file = root / "points.json"
+        self.points = root / "points"
+        self.report = root / "report.md"
+        self.figures = root / "figures"
+        self.episodes = root / "episodes"
+        self.both_ways = root / "both_ways"
+        self.success_rates = root / "success_rates"
+        self.criterion = root / "criterion"
+        self.criterion_per_seed = root / "criterion_per_seed"
+        self.criterion2_per_seed = root / "criterion2_per_seed"
+        self.as_trained = root / "as_trained"
+        self.information_per_seed = root / "information_per_seed"
+        self.perception_per_seed = root / "perception_per_seed"
+
+    def point(self, name: str) -> Path:
+        """The study folder of point ``name``."""
+        return self.points / name
+
+    def results(self) -> list[Path]:
+        """What a reader needs (``pudrive export``), beside each point's
+        :meth:`StudyFolder.results` and the figures."""
+        csv_only = (self.success_rates, self.criterion, self.criterion_per_seed,
+                    self.perception_per_seed, self.criterion2_per_seed, self.as_trained,
+                    self.information_per_seed, self.both_ways)
+        return [self.report, self.points_file, with_suffix(self.episodes, ".parquet"),
+                with_suffix(self.episodes, ".csv"),
+                *(with_suffix(s, ".csv") for s in csv_only)]
 
 
 def kind_of(root: Path) -> str | None:

@@ -289,7 +289,7 @@ def _collision_section(episodes: pd.DataFrame) -> list[str]:
 
 
 def _run_table(root: Path, experiments) -> str:
-    lines = ["| experiment | scenario | seed | steps | envs | chosen checkpoint | "
+    lines = ["| experiment | condition | seed | steps | envs | chosen checkpoint | "
              "training episodes |", "|---|---|---|---|---|---|---|"]
     for e in experiments:
         paths = ExperimentFolder(root / e.name)

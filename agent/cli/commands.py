@@ -61,22 +61,22 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def cmd_test(args: argparse.Namespace) -> int:
     from agent.evaluate.testing import plan, run_test
-    from agent.run_folder import ExperimentFolder, StudyFolder, load_resolved
+    from agent.run_folder import StudyFolder, load_resolved
     from agent.tables import folder_lock
     from agent.train.turns import usable_cores
 
     _setup_logging()
     root = _run_dir(args.run_dir)
     study, experiments = load_resolved(root)
-    models = {e.name: ExperimentFolder(root / e.name).model for e in experiments}
+    models = {e.name: StudyFolder(root).experiment(e.name).model for e in experiments}
     missing = [n for n, p in models.items() if not p.is_file()]
     if missing:
         raise UserError(f"no trained model for {', '.join(missing)}; run `pudrive study` first",
                         root)
     with folder_lock(root):
-        episodes = run_test(plan(study.test, experiments, models), StudyFolder(root).test,
+        episodes = run_test(plan(study.test, experiments, models), StudyFolder(root),
                             study.test_workers or usable_cores())
-    print(f"tested {len(episodes)} episodes: {root / 'test' / 'episodes.parquet'}")
+    print(f"tested {len(episodes)} episodes: {StudyFolder(root).episodes}.parquet")
     return 0
 
 

@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from sumo_scenario.cases import HIDES_F1
+from sumo_scenario.spaces import ObservationLayout
 
 TARGETS = ("case", "f1_hidden")
 
@@ -39,21 +40,18 @@ class Samples:
     episodes: np.ndarray  # (steps,) episode seeds
 
 
-def uninformed(obs: np.ndarray, cells: int, informed: int) -> np.ndarray:
-    """The observation without the uncertainty entries (which follow the mask's cells
-    and the 6 non-visual values)."""
-    if informed == 0:
+def uninformed(obs: np.ndarray, layout: ObservationLayout) -> np.ndarray:
+    """The observation without its uncertainty entries (``layout.information``)."""
+    where = layout.information
+    if where.start == where.stop:
         return obs
-    start = cells + 6
-    return np.concatenate([obs[:start], obs[start + informed:]])
+    return np.concatenate([obs[:where.start], obs[where.stop:]])
 
 
 def record(env, policy, seeds: list[int], every: int = 1) -> Samples:
     """Drive ``policy`` on ``env`` (an MPC env) for the episodes ``seeds``; keep every
     ``every``-th step's uninformed observation and true case."""
-    cfg = env.unwrapped.config
-    cells, informed = cfg.bev.rows * cfg.bev.cols, (
-        len(cfg.informed_cases) if cfg.uncertainty_info else 0)
+    layout = ObservationLayout.of(env.unwrapped.config)
     features, cases, episodes = [], [], []
     for seed in seeds:
         obs, info = env.reset(seed=seed)
@@ -61,7 +59,7 @@ def record(env, policy, seeds: list[int], every: int = 1) -> Samples:
             policy.reset(seed)
         while True:
             if info["step"] % every == 0:
-                features.append(uninformed(obs, cells, informed))
+                features.append(uninformed(obs, layout))
                 cases.append(info["case"])
                 episodes.append(seed)
             obs, _, terminated, truncated, info = env.step(policy(obs, info))
@@ -168,8 +166,9 @@ def plan(config, experiments, models: dict[str, Any]) -> list:
 
 
 def run(config, experiments, models: dict[str, Any], folder, workers: int) -> pd.DataFrame:
-    """Run the jobs not yet saved under ``folder`` by what now produces them; write and
-    return the whole table (``folder/redundancy``)."""
+    """Run the jobs not yet saved in the study folder ``folder`` (a
+    :class:`~agent.run_folder.StudyFolder`) by what now produces them; write and return
+    the whole table (its ``redundancy_table``)."""
     import concurrent.futures as cf
     import hashlib
     import json
@@ -181,14 +180,13 @@ def run(config, experiments, models: dict[str, Any], folder, workers: int) -> pd
     from agent.lifetime import WorkerInit
     from agent.tables import read_table, write_table, write_text
 
-    folder = Path(folder)
     jobs = plan(config, experiments, models)
     digests = {j.model: file_digest(Path(j.model)) for j in jobs
                if not j.model.startswith(DRIVER)}
     settings = json.dumps([config.every, config.train_share, config.seed])
     keys = {j.experiment: hashlib.sha256((job_key(j, digests) + settings).encode()).hexdigest()
             for j in jobs}
-    parts = folder / "parts"
+    parts = folder.redundancy_parts
 
     def saved(job) -> bool:
         marker = parts / f"{job.experiment}.key"
@@ -207,5 +205,5 @@ def run(config, experiments, models: dict[str, Any], folder, workers: int) -> pd
                 write_table(future.result(), parts / job.experiment)
                 write_text(parts / f"{job.experiment}.key", keys[job.experiment] + "\n")
     table = pd.concat([read_table(parts / j.experiment) for j in jobs], ignore_index=True)
-    write_table(table, folder / "redundancy")
+    write_table(table, folder.redundancy_table)
     return table

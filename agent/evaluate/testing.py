@@ -25,7 +25,7 @@ from agent.config import ExperimentConfig, TestConfig, deep_merge
 from agent.envs import START_METHOD
 from agent.learners.acting import EVALUATIONS
 from agent.lifetime import WorkerInit
-from agent.run_folder import gallery_frame
+from agent.run_folder import StudyFolder
 from agent.tables import atomic_write, read_table, write_table, write_text
 from sumo_scenario.cases import CONDITION4, HIDES_F1
 from sumo_scenario.config import CONDITIONS, EnvConfig
@@ -191,10 +191,10 @@ def _saved(parts: Path, job: TestJob, key: str) -> bool:
             and marker.read_text(encoding="utf-8").strip() == key)
 
 
-def run_test(jobs: list[TestJob], folder: Path, workers: int) -> pd.DataFrame:
-    """Run the jobs not yet saved under ``folder/parts`` by what now produces them (see
-    :func:`job_key`); gather all into one table."""
-    parts = folder / "parts"
+def run_test(jobs: list[TestJob], folder: StudyFolder, workers: int) -> pd.DataFrame:
+    """Run the jobs not yet saved in the study folder's test parts by what now produces
+    them (see :func:`job_key`); gather all into its test tables."""
+    parts = folder.test_parts
     digests = {m: file_digest(Path(m)) for m in {j.model for j in jobs}
                if not m.startswith(DRIVER) and Path(m).is_file()}
     missing = sorted({j.model for j in jobs} - set(digests) - {j.model for j in jobs
@@ -237,19 +237,19 @@ def _run_jobs(todo: list[TestJob], parts: Path, keys: dict[str, str], workers: i
             bar.update(len(job.seeds))
 
 
-def gather(jobs: list[TestJob], folder: Path) -> pd.DataFrame:
+def gather(jobs: list[TestJob], folder: StudyFolder) -> pd.DataFrame:
     """Concatenate the saved parts, in protocol order, into the test tables: the
     protocol's episodes (``episodes``), their kept traces, and the agents' episodes on
     the ``both_ways`` cases acting deterministically and sampled (``both_ways``, with
     an ``evaluation`` column); returns the protocol's episodes."""
-    parts = folder / "parts"
+    parts = folder.test_parts
     protocol = [j for j in jobs if j.protocol]
     episodes = pd.concat([read_table(parts / j.stem) for j in protocol], ignore_index=True)
     trace_parts = [read_table(parts / f"{j.stem}.traces") for j in protocol
                    if (parts / f"{j.stem}.traces.parquet").is_file()]
-    write_table(episodes, folder / "episodes")
+    write_table(episodes, folder.episodes)
     if trace_parts:
-        write_table(pd.concat(trace_parts, ignore_index=True), folder / "traces")
+        write_table(pd.concat(trace_parts, ignore_index=True), folder.traces)
     controls = [j for j in jobs if j.told != "truth"]
     if controls:
         told = {j.experiment for j in controls}
@@ -258,7 +258,7 @@ def gather(jobs: list[TestJob], folder: Path) -> pd.DataFrame:
                  if j.experiment in told and j.case == "mpc"]
         write_table(pd.concat(rows, ignore_index=True)
                     .sort_values(["experiment", "told", "episode"], kind="stable")
-                    .reset_index(drop=True), folder / "information_controls")
+                    .reset_index(drop=True), folder.information_controls)
     _keep_gallery_frames([j for j in protocol if j.frame], episodes, folder)
     both = [(j, read_table(parts / j.stem)) for j in jobs
             if not j.protocol and j.told == "truth"]
@@ -269,7 +269,7 @@ def gather(jobs: list[TestJob], folder: Path) -> pd.DataFrame:
                  if (j.experiment, j.case) in other]
         write_table(pd.concat(rows, ignore_index=True)
                     .sort_values(["experiment", "case", "evaluation", "episode"], kind="stable")
-                    .reset_index(drop=True), folder / "both_ways")
+                    .reset_index(drop=True), folder.both_ways)
     return episodes
 
 
@@ -291,12 +291,13 @@ def save_frame(snapshot, path: Path) -> None:
     atomic_write(path, lambda tmp: save_snapshot(snapshot, tmp))
 
 
-def _keep_gallery_frames(jobs: list[TestJob], episodes: pd.DataFrame, folder: Path) -> None:
+def _keep_gallery_frames(jobs: list[TestJob], episodes: pd.DataFrame, folder: StudyFolder
+                         ) -> None:
     """For each experiment, the snapshot of its :func:`first_collision` (the first
     collision of the chunk that holds it) as its gallery frame; none when it has none."""
-    parts = folder / "parts"
+    parts = folder.test_parts
     for name in sorted({j.experiment for j in jobs}):
-        row, target = first_collision(episodes, name), gallery_frame(folder, name)
+        row, target = first_collision(episodes, name), folder.gallery_frame(name)
         chunk = None if row is None else next(
             (j for j in jobs if j.experiment == name and j.case == row["case"]
              and j.first_episode <= int(row["episode"]) < j.first_episode + len(j.seeds)),

@@ -207,4 +207,4 @@ def write_video(frames: list[np.ndarray], path: Path, fps: float) -> None:
 
 def default_output(root: Path, episode: Episode, fmt: str) -> Path:
     number = f"ep{episode.number}" if episode.number is not None else f"seed{episode.seed}"
-    return root / "videos" / f"{episode.name}_{episode.case}_{number}.{fmt}"
+    return StudyFolder(root).videos / f"{episode.name}_{episode.case}_{number}.{fmt}"

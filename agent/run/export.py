@@ -12,34 +12,16 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from agent.run_folder import StudyFolder
+from agent.run_folder import ExperimentFolder, StudyFolder, SweepFolder, claim
 from sumo_scenario.errors import UserError
-
-#: Files of a study run folder worth keeping, relative to it.
-STUDY_FILES = ("report.md", "config.yaml", "command.txt", "versions.json", "timings.json",
-               "test/episodes.parquet", "test/episodes.csv", "test/both_ways.parquet",
-               "test/both_ways.csv", "redundancy/redundancy.parquet",
-               "test/information_controls.parquet", "test/information_controls.csv",
-               "redundancy/redundancy.csv")
-#: Files of each experiment's folder.
-EXPERIMENT_FILES = ("config.yaml", "selection.json", "validation.csv", "validation.parquet",
-                    "train_episodes.csv", "train_episodes.parquet")
-#: Files of a sweep's folder.
-SWEEP_FILES = ("report.md", "points.json", "episodes.parquet", "episodes.csv",
-               "success_rates.csv", "criterion.csv", "criterion_per_seed.csv",
-               "perception_per_seed.csv", "criterion2_per_seed.csv", "as_trained.csv",
-               "information_per_seed.csv",
-               "both_ways.csv")
 
 
 def export_run(source: Path, dest: Path) -> list[Path]:
     """Copy a study or sweep run folder's results to ``dest`` (a new or empty folder, or
     an earlier export); returns the files written."""
-    from agent.run_folder import claim
-
-    sweep = (source / "points.json").is_file()
-    if not sweep and not ((source / "report.md").is_file()
-                          and (source / "config.yaml").is_file()):
+    sweep = SweepFolder(source).points_file.is_file()
+    if not sweep and not (StudyFolder(source).report.is_file()
+                          and StudyFolder(source).config.is_file()):
         raise UserError("not a finished study or sweep (no report.md and config.yaml)", source)
     there, here = dest.resolve(), source.resolve()
     if there == here or here in there.parents:
@@ -49,37 +31,34 @@ def export_run(source: Path, dest: Path) -> list[Path]:
 
 
 def _export_study(source: Path, dest: Path) -> list[Path]:
-    written = (_copy(source, dest, STUDY_FILES)
-               + _copy_folder(source / "figures", dest / "figures")
-               + _copy_folder(StudyFolder(source).gallery, StudyFolder(dest).gallery,
-                              "*.npz"))
-    for folder in sorted(p for p in source.iterdir() if (p / "selection.json").is_file()):
-        written += _copy(folder, dest / folder.name, EXPERIMENT_FILES)
+    src, out = StudyFolder(source), StudyFolder(dest)
+    written = _copy(src.results(), source, dest) + _copy_pngs(src.figures, out.figures)
+    for folder in sorted(p for p in source.iterdir() if ExperimentFolder(p).selection.is_file()):
+        written += _copy(ExperimentFolder(folder).results(), source, dest)
     return written
 
 
 def _export_sweep(source: Path, dest: Path) -> list[Path]:
-    written = _copy(source, dest, SWEEP_FILES) + _copy_folder(source / "figures",
-                                                              dest / "figures")
-    points = source / "points"
-    for point in sorted(points.iterdir()) if points.is_dir() else []:
-        if (point / "report.md").is_file():
-            written += _export_study(point, dest / "points" / point.name)
+    src, out = SweepFolder(source), SweepFolder(dest)
+    written = _copy(src.results(), source, dest) + _copy_pngs(src.figures, out.figures)
+    for point in sorted(src.points.iterdir()) if src.points.is_dir() else []:
+        if StudyFolder(point).report.is_file():
+            written += _export_study(point, out.point(point.name))
     return written
 
 
-def _copy(source: Path, dest: Path, names: tuple[str, ...]) -> list[Path]:
+def _copy(files: list[Path], source: Path, dest: Path) -> list[Path]:
+    """The files of ``files`` that exist (under ``source``), to the same place under
+    ``dest``."""
     written = []
-    for name in names:
-        if (source / name).is_file():
-            target = dest / name
+    for path in files:
+        if path.is_file():
+            target = dest / path.relative_to(source)
             target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(source / name, target)
+            shutil.copy2(path, target)
             written.append(target)
     return written
 
 
-def _copy_folder(source: Path, dest: Path, pattern: str = "*.png") -> list[Path]:
-    if not source.is_dir():
-        return []
-    return _copy(source, dest, tuple(p.name for p in sorted(source.glob(pattern))))
+def _copy_pngs(source: Path, dest: Path) -> list[Path]:
+    return _copy(sorted(source.glob("*.png")), source, dest) if source.is_dir() else []

@@ -121,12 +121,12 @@ def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: P
     models = train_all(study, experiments, root)
     timings["train_s"] = round(time.perf_counter() - started, 1)
     started = time.perf_counter()
-    episodes = run_test(plan(study.test, experiments, models), folder.test,
+    episodes = run_test(plan(study.test, experiments, models), folder,
                         study.test_workers or usable_cores())
     timings["test_s"] = round(time.perf_counter() - started, 1)
     if study.redundancy.episodes:
         started = time.perf_counter()
-        redundancy.run(study.redundancy, experiments, models, folder.redundancy,
+        redundancy.run(study.redundancy, experiments, models, folder,
                        study.test_workers or usable_cores())
         timings["redundancy_s"] = round(time.perf_counter() - started, 1)
     report = write_report(root)

@@ -30,7 +30,7 @@ from agent.config import deep_merge
 from agent.envs import START_METHOD
 from agent.lifetime import WorkerInit
 from agent.run.ray_executor import RayConfig
-from agent.run_folder import StudyFolder, claimed
+from agent.run_folder import StudyFolder, SweepFolder, claimed
 from agent.tables import read_json, read_table, write_json, write_table, write_text
 from agent.train.turns import usable_cores
 from sumo_scenario.config import StrictModel, read_yaml, validate
@@ -102,7 +102,7 @@ def config_key_in_grid(point: dict[str, Any], key: str | None) -> bool:
 
 def failed_points(root: Path) -> list[str]:
     """The names of the sweep's points that failed (``points.json``)."""
-    path = root / "points.json"
+    path = SweepFolder(root).points_file
     if not path.is_file():
         return []
     return [p["point"] for p in read_json(path) if p.get("status") == "failed"]
@@ -190,7 +190,7 @@ def _sweep_locked(config: SweepConfig, path: Path, base: Path, root: Path,
     jobs = []
     for i, point in enumerate(points):
         name = point_name(i, point)
-        overrides = deep_merge(nest(point), {"output": str(root / "points" / name),
+        overrides = deep_merge(nest(point), {"output": str(SweepFolder(root).point(name)),
                                          **resources})
         jobs.append((str(base), overrides, name, point))
     if report_only:
@@ -199,7 +199,7 @@ def _sweep_locked(config: SweepConfig, path: Path, base: Path, root: Path,
         results = _run_ray(jobs, config, root)
     else:
         results = _run_local(jobs, config, at_once)
-    write_json(root / "points.json", [{**r, "values": p} for r, (*_, p) in
+    write_json(SweepFolder(root).points_file, [{**r, "values": p} for r, (*_, p) in
                                      zip(results, jobs, strict=True)])
     return write_sweep_report(root, jobs, results, config.criterion)
 
@@ -264,7 +264,7 @@ def gather(root: Path, jobs: list, results: list[dict[str, Any]]) -> pd.DataFram
         frames.append(frame)
     table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     if not table.empty:
-        write_table(table, root / "episodes")
+        write_table(table, SweepFolder(root).episodes)
     return table
 
 
@@ -319,7 +319,7 @@ def _both_ways_section(root: Path, jobs: list, results: list[dict[str, Any]]) ->
     table = gather_both_ways(jobs, results)
     if table.empty:
         return []
-    write_table(table, root / "both_ways")
+    write_table(table, SweepFolder(root).both_ways)
     wide = table.pivot_table(index=["point", "experiment", "case"], columns="evaluation",
                              values=["success", "collision", "mean_speed"]).reset_index()
     lines = ["## Deterministic and sampled, per point", "",
@@ -355,21 +355,21 @@ def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]],
         rates = (table.assign(success=table["outcome"] == "success")
                  .pivot_table(index=["point", "experiment"], columns="case", values="success",
                               aggfunc="mean"))
-        write_table(rates.reset_index(), root / "success_rates")
+        write_table(rates.reset_index(), SweepFolder(root).success_rates)
         lines += ["", "## Success rate by point, experiment and case", "",
                   rates.to_markdown(floatfmt=".0%") if _has_tabulate() else
                   "```\n" + rates.to_string(float_format=lambda v: f"{v:.0%}") + "\n```",
                   "", "![success rates](figures/success_by_point.png)", "",
                   "![brake frequency](figures/brake_by_point.png)", ""]
-        figures.by_point(table, "outcome", root / "figures" / "success_by_point.png")
-        figures.by_point(table, "brake_frequency", root / "figures" / "brake_by_point.png")
+        figures.by_point(table, "outcome", SweepFolder(root).figures / "success_by_point.png")
+        figures.by_point(table, "brake_frequency", SweepFolder(root).figures / "brake_by_point.png")
         if criterion is not None:
             lines += _criterion_section(root, table, criterion)
             lines += _criterion2_section(root, table, criterion, jobs, results)
         lines += _both_ways_section(root, jobs, results)
         lines += _seed_section(root, table, jobs, results)
         lines += _value_section(root, table, jobs)
-    path = root / "report.md"
+    path = SweepFolder(root).report
     write_text(path, "\n".join(lines) + "\n")
     return path
 
@@ -384,9 +384,9 @@ def _criterion2_section(root: Path, table: pd.DataFrame, c: CriterionConfig, job
         return []
     trained = gather_as_trained(jobs, results)
     points = calibration.criterion2(seeds, trained, c)
-    write_table(points, root / "criterion2_per_seed")
+    write_table(points, SweepFolder(root).criterion2_per_seed)
     if not trained.empty:
-        write_table(trained, root / "as_trained")
+        write_table(trained, SweepFolder(root).as_trained)
     return ["## Criterion 2: every seed", "", *calibration.criterion2_lines(points, trained, c),
             ""]
 
@@ -401,11 +401,11 @@ def _criterion_section(root: Path, table: pd.DataFrame, c: CriterionConfig) -> l
                 f"case {c.case} beside {c.reference}: the criterion cannot be computed.", ""]
     keys = calibration.setting_columns(table)
     seeds = calibration.per_seed(table, c)
-    write_table(result, root / "criterion")
-    write_table(seeds, root / "criterion_per_seed")
+    write_table(result, SweepFolder(root).criterion)
+    write_table(seeds, SweepFolder(root).criterion_per_seed)
     figures.criterion(seeds, result, keys, {"success": c.min_success, "reach": c.min_reach,
                                             "speed_ratio": c.min_speed_ratio},
-                      root / "figures" / "criterion.png")
+                      SweepFolder(root).figures / "criterion.png")
     return ["## Calibration criterion", "", *calibration.summary_lines(result, c, keys), "",
             "![criterion per setting, seeds as points](figures/criterion.png)", ""]
 
@@ -425,7 +425,7 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
     _, experiments = load_resolved(done)
     condition_of = {e.name: e.condition for e in experiments}
     claims = evaluate_seeds(table, condition_of)
-    figures.seed_points(table, root / "figures" / "seed_points.png")
+    figures.seed_points(table, SweepFolder(root).figures / "seed_points.png")
     return [*_information_over_seeds(root, table, experiments),
             *_perception_over_seeds(root, table), "## The paper's findings over seeds", "",
             "Each seed is one full study; per-seed values are means over its paired test "
@@ -449,7 +449,7 @@ def _information_over_seeds(root: Path, table: pd.DataFrame, experiments) -> lis
     if informed is None or uninformed is None or "mpc" not in set(table["case"]):
         return []
     per_seed = information.over_seeds(table, informed, uninformed)
-    write_table(per_seed, root / "information_per_seed")
+    write_table(per_seed, SweepFolder(root).information_per_seed)
     return information.seeds_section(per_seed, informed, uninformed)
 
 
@@ -466,7 +466,7 @@ def _perception_over_seeds(root: Path, table: pd.DataFrame) -> list[str]:
     if not rows:
         return []
     per_seed = pd.DataFrame(rows)
-    write_table(per_seed, root / "perception_per_seed")
+    write_table(per_seed, SweepFolder(root).perception_per_seed)
     lines = ["## The value of perception over seeds", "",
              "Success on correct perception (e) and with every vehicle but the ego removed "
              "from the mask (blind), per seed; the value of perception is their difference. "
@@ -492,7 +492,7 @@ def _value_section(root: Path, table: pd.DataFrame, jobs: list) -> list[str]:
     key = varied[0]
     if pd.to_numeric(table[f"value:{key}"], errors="coerce").isna().any():
         return []
-    figures.against_value(table, key, root / "figures" / "against_value.png")
+    figures.against_value(table, key, SweepFolder(root).figures / "against_value.png")
     return [f"## Success rate, brake frequency and distance to the front vehicle against "
             f"`{key}`", "",
             "![against the swept value](figures/against_value.png)", ""]

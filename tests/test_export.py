@@ -1,0 +1,52 @@
+"""``pudrive export`` keeps what a reader needs and nothing else, for a study and a sweep,
+from the run folder's one layout (``agent.run_folder``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from agent.run.export import export_run
+
+KEPT = ["report.md", "config.yaml", "command.txt", "versions.json", "timings.json",
+        "test/episodes.parquet", "test/episodes.csv", "test/both_ways.parquet",
+        "test/both_ways.csv", "test/information_controls.parquet",
+        "test/information_controls.csv", "redundancy/redundancy.parquet",
+        "redundancy/redundancy.csv", "test/gallery/exp1.npz", "figures/outcomes.png",
+        "exp1/config.yaml", "exp1/selection.json", "exp1/validation.csv",
+        "exp1/validation.parquet", "exp1/train_episodes.csv", "exp1/train_episodes.parquet"]
+LEFT = ["exp1/model.zip", "exp1/top/episode_3.pt", "exp1/checkpoints/model-00001.zip",
+        "test/traces.parquet", "test/parts/exp1__a__0000.parquet", "videos/exp1_a_ep0.mp4",
+        "redundancy/parts/exp1.parquet", "figures/notes.txt"]
+
+
+def make(root: Path, names: list[str]) -> None:
+    for name in names:
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        (root / name).write_text(name)
+
+
+def files(root: Path) -> set[str]:
+    return {p.relative_to(root).as_posix() for p in root.rglob("*")
+            if p.is_file() and p.name != ".pudrive"}
+
+
+def test_a_study_export_holds_the_results_and_no_models_or_traces(tmp_path):
+    run = tmp_path / "run"
+    make(run, KEPT + LEFT)
+    written = export_run(run, tmp_path / "out")
+    assert files(tmp_path / "out") == set(KEPT)
+    assert len(written) == len(KEPT)
+    assert (tmp_path / "out" / "exp1" / "selection.json").read_text() == "exp1/selection.json"
+
+
+def test_a_sweep_export_keeps_the_sweep_layout(tmp_path):
+    sweep = tmp_path / "sweep"
+    tables = ["report.md", "points.json", "episodes.parquet", "episodes.csv",
+              "success_rates.csv", "criterion.csv", "criterion_per_seed.csv",
+              "criterion2_per_seed.csv", "as_trained.csv", "information_per_seed.csv",
+              "perception_per_seed.csv", "both_ways.csv", "figures/seed_points.png"]
+    make(sweep, [*tables, "success_rates.parquet"])
+    make(sweep / "points" / "p000__seed-1", KEPT + LEFT)
+    make(sweep / "points" / "p001__seed-2", ["config.yaml"])  # unfinished: no report
+    export_run(sweep, tmp_path / "out")
+    assert files(tmp_path / "out") == set(tables) | {f"points/p000__seed-1/{n}" for n in KEPT}
