@@ -394,17 +394,27 @@ SPEC_SCENARIO = {f"leaders.{k}": v for k, v in asdict(BrakingProfile()).items()}
 
 
 def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
-    """The action mode, the past masks and the leaders' braking values this experiment's env uses (a
-    value the leaders do not share is listed as their sorted list)."""
+    """The action mode, the past masks and the leaders' braking values this experiment's
+    env uses (a value the leaders do not share is listed as their sorted list; one that a
+    traffic draw sets per episode, as its range)."""
     env = EnvConfig.model_validate(config.env_config_dict())
     profiles = [dataclasses.replace(v.braking, **env.leaders.given())
                 for v in load_scenario(env.sumo).leaders if v.braking is not None]
     out: dict[str, Any] = {"env.action": env.action, "env.history": list(env.history)}
+    drawn = DRAWN_PER_EPISODE if env.traffic is not None else ()
     for key in SPEC_SCENARIO:
-        values = sorted({getattr(p, key.removeprefix("leaders.")) for p in profiles})
-        if values:
+        name = key.removeprefix("leaders.")
+        values = sorted({getattr(p, name) for p in profiles})
+        if name in drawn:
+            low, high = getattr(env.traffic, name)
+            out[key] = f"drawn per episode from [{low:g}, {high:g}]"
+        elif values:
             out[key] = values[0] if len(values) == 1 else values
     return out
+
+
+#: The braking values a traffic draw (``env.traffic``) sets per episode and leader.
+DRAWN_PER_EPISODE = ("cruise_speed", "period", "decel")
 
 
 def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
@@ -412,6 +422,7 @@ def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
     SB3's default or the scenario's first decided defaults), with the reason the config gives."""
     flat = {**flatten(config.model_dump(mode="json"), keep=("env", "reasons")),
             **scenario_values(config)}
+    drawn = DRAWN_PER_EPISODE if config.env.get("traffic") is not None else ()
     references = [(key, value, value) for key, value in PAPER.items()]
     references += [(key, value, f"not stated (SB3 default {value})")
                    for key, value in SB3_DEFAULTS.items()]
@@ -423,8 +434,9 @@ def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
         if isinstance(reference, list):
             used = list(used)
         if used != reference:
+            why = "env.traffic" if key.removeprefix("leaders.") in drawn else key
             rows.append({"key": key, "paper": shown, "used": used,
-                         "reason": config.reasons.get(key, "(no reason given in the config)")})
+                         "reason": config.reasons.get(why, "(no reason given in the config)")})
     return rows
 
 

@@ -181,6 +181,15 @@ def test_scenario_deviations_come_from_the_effective_env_and_are_listed_once():
     table = _deviation_table(exps)
     assert table.count("`leaders.cruise_speed`") == 1
     assert "| all | `leaders.cruise_speed` | not stated (decided default 4.0) | 2.1 |" in table
+    # a traffic draw sets cruise speed, period and deceleration per episode: listed as
+    # its ranges, with the draw's reason, not as the route file's values
+    drawn = ExperimentConfig(name="u", condition=1, env={"traffic": {"cruise_speed": [2, 9]}},
+                             reasons={"env.traffic": "uncertain traffic",
+                                      "leaders.cruise_speed": "the paper's code"})
+    rows = {r["key"]: r for r in deviations(drawn)}
+    assert rows["leaders.cruise_speed"]["used"] == "drawn per episode from [2, 9]"
+    assert rows["leaders.cruise_speed"]["reason"] == "uncertain traffic"
+    assert rows["leaders.period"]["used"] == "drawn per episode from [6, 14]"
 
 
 def test_collision_table_counts_partners_per_experiment_and_case():
