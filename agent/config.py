@@ -47,6 +47,7 @@ PAPER = {
     "evaluation": "deterministic",  # σ set to zero in validation and test
     "policy": "gaussian",  # a fixed, scheduled std
     "env.history": [],  # one frame: the current mask only
+    "ppo.past_mask_features": 0,  # the paper's MLP reads its input whole
     "algorithm": "ppo",  # a feed-forward policy
 }
 #: Values the paper does not state, against Stable-Baselines3's defaults.
@@ -77,6 +78,11 @@ class PPOConfig(StrictModel):
     #: Hidden layers of the actor and, separately, of the critic.
     net_arch: tuple[int, ...] = (500, 300, 100)
     activation: Literal["tanh", "relu"] = "tanh"
+    #: With past masks (``env.history``): each goes through one linear layer (and tanh)
+    #: shared by all of them, to this many features, before the actor's and critic's
+    #: layers; 0: they enter the layers whole, as the current mask does. Keeps the first
+    #: layer near the single frame's size (the training benchmark's history rows).
+    past_mask_features: int = Field(0, ge=0, le=1000)
     #: Torch's fused CPU Adam: the same algorithm, about 30 % faster training here.
     fused_adam: StrictBool = True
     #: ``constant``, or ``linear``: from learning_rate down to 0 over the budget.
@@ -209,6 +215,8 @@ class ExperimentConfig(StrictModel):
             env = validate(EnvConfig, self.env_config_dict(), prefix="env")
         except UserError as exc:
             raise ValueError(f"{exc.key}: {exc.message}") from None
+        if self.ppo.past_mask_features and not env.history:
+            raise ValueError("ppo.past_mask_features encodes past masks: set env.history")
         if self.algorithm == "recurrent_ppo" and self.policy != "gaussian":
             raise ValueError(f"algorithm recurrent_ppo has a Gaussian policy, not "
                              f"{self.policy!r}: set policy: gaussian")

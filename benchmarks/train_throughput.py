@@ -248,8 +248,10 @@ def matmul_gflops(batch: int, width: int = 500, repeats: int = 200) -> float:
     return 2.0 * batch * width * width / statistics.median(times) / 1e9
 
 
-#: The past masks of the history row: Roach's offsets (steps back).
+#: The past masks of the history rows: Roach's offsets (steps back).
 HISTORY = (16, 11, 6, 1)
+#: Features per past mask of the encoded history row (``ppo.past_mask_features``).
+PAST_FEATURES = 16
 
 
 def main() -> None:
@@ -275,11 +277,13 @@ def main() -> None:
     bare = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict())
     history = load_experiment(args.config, {"env": {"history": list(HISTORY)}})
     real_history = EnvFactory(history.env_config_dict())
+    encoded = load_experiment(args.config, {"env": {"history": list(HISTORY)},
+                                            "ppo": {"past_mask_features": PAST_FEATURES}})
     beta = load_experiment(args.config, {"policy": "beta", "env": {"action": "signed"}})
     real_beta = EnvFactory(beta.env_config_dict())
     runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "bare": [],
                                                "bare_episodes": [], "worker": [],
-                                               "history": [], "beta": []}
+                                               "history": [], "encoded": [], "beta": []}
     if whole is not None:
         runs["bare_training"] = []
         bare_training = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict(),
@@ -293,6 +297,7 @@ def main() -> None:
         runs["bare_episodes"].append(measure(config, bare_episodes, args.steps))
         runs["worker"].append(measure(config, real, args.steps, worker=True))
         runs["history"].append(measure(history, real_history, args.steps))
+        runs["encoded"].append(measure(encoded, real_history, args.steps))
         runs["beta"].append(measure(beta, real_beta, args.steps))
         if whole is not None:
             runs["bare_training"].append(measure(config, bare_training, args.steps))
@@ -306,17 +311,19 @@ def main() -> None:
                                    / figures["real"]["steps_per_s"])
     figures["history_over_real"] = (figures["history"]["steps_per_s"]
                                     / figures["real"]["steps_per_s"])
+    figures["encoded_over_real"] = (figures["encoded"]["steps_per_s"]
+                                    / figures["real"]["steps_per_s"])
     figures["beta_over_real"] = figures["beta"]["steps_per_s"] / figures["real"]["steps_per_s"]
     if whole is not None:
         figures["study_steps_per_episode"] = whole
         figures["bare_training_over_null"] = (figures["bare_training"]["steps_per_s"]
                                               / figures["null"]["steps_per_s"])
-    same_update = [env for env in runs if env not in ("history", "beta")]  # same network
+    same_update = [env for env in runs if env not in ("history", "encoded", "beta")]
     figures["one_update_us"], figures["over_null_one_update"] = over_null_with_one_update(
         {env: figures[env] for env in same_update})
     ceiling = figures["bare_episodes"]["steps_per_s"]  # in-process, these episodes
     figures["over_ceiling"] = {env: figures[env]["steps_per_s"] / ceiling
-                               for env in ("real", "worker", "history", "beta")}
+                               for env in ("real", "worker", "history", "encoded", "beta")}
     venv = vectorize([null], config.seed)
     model = make_model(config, venv, None)
     figures["actor_forward_us"] = actor_forward_us(model)
@@ -333,6 +340,8 @@ def main() -> None:
              "bare_episodes": f"the bare loop, episodes as the real env's ({episode:.0f} steps)",
              "worker": "real env in a worker process",
              "history": f"the real env with past masks {list(HISTORY)} (env.history)",
+             "encoded": f"the same, each past mask encoded to {PAST_FEATURES} features "
+                        "(ppo.past_mask_features)",
              "beta": "the real env, signed axis, Beta policy (SB3's PPO loop)"}
     if whole is not None:
         names["bare_training"] = (f"the bare loop, episodes as a whole training's "
@@ -349,7 +358,9 @@ def main() -> None:
         rows.append(("ratio bare loop with a whole training's episodes / null (the same, "
                      "over a training)", f"{figures['bare_training_over_null']:.2f}"))
     rows.append(("ratio worker / real", f"{figures['worker_over_real']:.2f}"))
-    rows.append(("ratio history / real (aim >= 0.9)", f"{figures['history_over_real']:.2f}"))
+    rows.append(("ratio history / real", f"{figures['history_over_real']:.2f}"))
+    rows.append(("ratio history with encoded past masks / real (aim >= 0.9)",
+                 f"{figures['encoded_over_real']:.2f}"))
     rows.append(("ratio Beta policy / real", f"{figures['beta_over_real']:.2f}"))
     one = figures["over_null_one_update"]
     rows.append((f"ratios / null, one update time for all ({figures['one_update_us']:.0f} us, "

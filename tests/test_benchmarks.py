@@ -64,6 +64,9 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
     assert figures["bare_episodes_over_null"] == (figures["bare_episodes"]["steps_per_s"]
                                                   / figures["null"]["steps_per_s"])
     assert min(data["figures"]["actor_forward_us"].values()) > 0
+    assert "ratio history with encoded past masks / real (aim >= 0.9)" in stdout
+    assert figures["encoded_over_real"] == (figures["encoded"]["steps_per_s"]
+                                            / figures["real"]["steps_per_s"])
     assert "actor forward at batch 1" in stdout
     # the whole-training row: the committed study's trainings, 2e6 steps each
     assert "ratio bare loop with a whole training's episodes / null" in stdout

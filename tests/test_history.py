@@ -56,3 +56,31 @@ def test_reset_clears_the_history(make_env):
 def test_impossible_history_is_refused(make_env, history):
     with pytest.raises(UserError, match="history"):
         make_env({"perception": "e", "history": history})
+
+
+def test_the_past_mask_encoder_reads_the_past_masks_and_only_them(make_env):
+    """``ppo.past_mask_features``: each past mask through one shared layer; the current
+    mask, the non-visual values and the information pass through scaled as before."""
+    import torch
+
+    from agent.config import ExperimentConfig
+    from agent.learners.policies import ScaledObservation
+
+    env = make_env({"perception": "mpc", "uncertainty_info": True, "history": [16, 11, 6, 1]})
+    obs = np.asarray(_drive(env, 3, 40)[-1], dtype=np.float32)
+    torch.manual_seed(0)
+    plain = ScaledObservation(env.observation_space, True)
+    encoded = ScaledObservation(env.observation_space, True, past_features=16)
+    whole = CELLS + NON_VISUAL + 4
+    assert encoded.features_dim == whole + 4 * 16 and plain.features_dim == whole + 4 * CELLS
+    batch = torch.as_tensor(np.stack([obs, obs]))
+    batch[1, whole + 2 * CELLS + 7] += 255.0  # one cell of the third past mask
+    out, reference = encoded(batch).detach(), plain(batch[:1]).detach()
+    assert torch.equal(out[0, :whole], reference[0, :whole])  # passed through as before
+    changed = (out[0] != out[1]).nonzero().flatten().tolist()
+    assert changed and all(whole + 2 * 16 <= i < whole + 3 * 16 for i in changed)
+    # the same layer for every past mask
+    masks = batch[:1, whole:].reshape(4, CELLS) * encoded.scale[whole:].reshape(4, CELLS)
+    assert torch.allclose(out[0, whole:], encoded.encoder(masks).flatten())
+    with pytest.raises(ValueError, match="set env.history"):
+        ExperimentConfig(name="x", condition=1, ppo={"past_mask_features": 16})

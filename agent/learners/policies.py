@@ -32,21 +32,36 @@ class ScaledObservation(BaseFeaturesExtractor):
     """Scales the raw observation (``sumo_scenario.spaces.ObservationLayout``) inside the
     policy: every mask cell (the current mask's and the past ones', the entries bounded
     by ``MASK_HIGH``) by 1/255 and the speed in km/h by 1/50; everything else is already
-    about [0, 1]. The env's space stays raw."""
+    about [0, 1]. The env's space stays raw.
 
-    def __init__(self, observation_space: gym.spaces.Box, enabled: bool = True):
+    With ``past_features`` > 0 each past mask (the trailing masks of the layout) goes
+    through one linear layer and tanh, the same for all of them, to that many features;
+    the rest of the observation passes as it is."""
+
+    def __init__(self, observation_space: gym.spaces.Box, enabled: bool = True,
+                 past_features: int = 0):
         size = int(np.prod(observation_space.shape))
-        super().__init__(observation_space, size)
+        is_mask = np.asarray(observation_space.high).reshape(-1) == MASK_HIGH
+        cells = int(np.argmin(is_mask))  # the current mask: the leading cells
+        past = int(is_mask.sum()) // cells - 1 if past_features else 0
+        super().__init__(observation_space, size - past * (cells - past_features))
         scale = np.ones(size, dtype=np.float32)
         if enabled:
-            is_mask = np.asarray(observation_space.high).reshape(-1) == MASK_HIGH
-            cells = int(np.argmin(is_mask))  # the current mask: the leading cells
             scale[is_mask] = 1.0 / 255.0
             scale[cells + ObservationLayout.SPEED_KMH] = 1.0 / SPEED_SCALE
         self.register_buffer("scale", torch.as_tensor(scale))
+        self._whole, self._past, self._cells = size - past * cells, past, cells
+        if past:
+            self.encoder = torch.nn.Sequential(torch.nn.Linear(cells, past_features),
+                                               torch.nn.Tanh())
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
-        return torch.flatten(observations, start_dim=1) * self.scale
+        scaled = torch.flatten(observations, start_dim=1) * self.scale
+        if not self._past:
+            return scaled
+        masks = scaled[:, self._whole:].reshape(-1, self._past, self._cells)
+        return torch.cat([scaled[:, :self._whole],
+                          torch.flatten(self.encoder(masks), start_dim=1)], dim=1)
 
 
 def exploration_std(config: ExplorationConfig, steps: int) -> float:
@@ -108,7 +123,8 @@ def policy_kwargs(config: ExperimentConfig) -> dict[str, Any]:
         "net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)},
         "activation_fn": {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[p.activation],
         "features_extractor_class": ScaledObservation,
-        "features_extractor_kwargs": {"enabled": config.observation_scale},
+        "features_extractor_kwargs": {"enabled": config.observation_scale, **(
+            {"past_features": p.past_mask_features} if p.past_mask_features else {})},
         "share_features_extractor": True,
         "optimizer_kwargs": {"fused": True} if p.fused_adam else {},
     }
