@@ -82,5 +82,5 @@ def test_the_past_mask_encoder_reads_the_past_masks_and_only_them(make_env):
     # the same layer for every past mask
     masks = batch[:1, whole:].reshape(4, CELLS) * encoded.scale[whole:].reshape(4, CELLS)
     assert torch.allclose(out[0, whole:], encoded.encoder(masks).flatten())
-    with pytest.raises(ValueError, match="set env.history"):
+    with pytest.raises(ValueError, match=r"set env\.history"):
         ExperimentConfig(name="x", condition=1, ppo={"past_mask_features": 16})
