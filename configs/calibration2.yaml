@@ -32,6 +32,12 @@ points:
   # single-frame MLP): its memory instead of the past masks
   - {algorithm: recurrent_ppo, env.action: signed, env.history: [], seed: 1, total_steps: 1000000}
   - {algorithm: recurrent_ppo, env.action: pedals, env.history: [], seed: 1, total_steps: 1000000}
+  # the protocol acting as the policy trained (evaluation: sampled, in validation and test;
+  # the issue's advice, and every deterministic point above failed (b) or (a) on seed 1)
+  - {env.action: pedals, policy: gaussian, env.history: [], evaluation: sampled, seed: 1, total_steps: 1000000}
+  - {env.action: pedals, policy: gaussian, env.history: [], evaluation: sampled, seed: 2, total_steps: 1000000}
+  - {env.action: signed, policy: gaussian, env.history: [], evaluation: sampled, seed: 1, total_steps: 1000000}
+  - {env.action: signed, policy: gaussian, env.history: [], evaluation: sampled, seed: 2, total_steps: 1000000}
 executor: local
 workers: 2
 retries: 0
