@@ -401,6 +401,15 @@ def load_study(path: str | Path, sets: dict[str, Any] | None = None,
 SPEC_SCENARIO = {f"leaders.{k}": v for k, v in asdict(BrakingProfile()).items()}
 
 
+#: The braking values a traffic draw (``env.traffic``) sets per episode and leader.
+DRAWN_PER_EPISODE = ("cruise_speed", "period", "decel")
+
+
+def drawn_per_episode(env: EnvConfig) -> tuple[str, ...]:
+    """The leaders' braking values this env draws per episode (none without a traffic draw)."""
+    return DRAWN_PER_EPISODE if env.traffic is not None else ()
+
+
 def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
     """The action mode, the past masks and the leaders' braking values this experiment's
     env uses (a value the leaders do not share is listed as their sorted list; one that a
@@ -409,11 +418,10 @@ def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
     profiles = [dataclasses.replace(v.braking, **env.leaders.given())
                 for v in load_scenario(env.sumo).leaders if v.braking is not None]
     out: dict[str, Any] = {"env.action": env.action, "env.history": list(env.history)}
-    drawn = DRAWN_PER_EPISODE if env.traffic is not None else ()
     for key in SPEC_SCENARIO:
         name = key.removeprefix("leaders.")
         values = sorted({getattr(p, name) for p in profiles})
-        if name in drawn:
+        if name in drawn_per_episode(env):
             low, high = getattr(env.traffic, name)
             out[key] = f"drawn per episode from [{low:g}, {high:g}]"
         elif values:
@@ -421,16 +429,12 @@ def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
     return out
 
 
-#: The braking values a traffic draw (``env.traffic``) sets per episode and leader.
-DRAWN_PER_EPISODE = ("cruise_speed", "period", "decel")
-
-
 def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
     """Every value that differs from the paper's (or, where the paper is silent, from
     SB3's default or the scenario's first decided defaults), with the reason the config gives."""
     flat = {**flatten(config.model_dump(mode="json"), keep=("env", "reasons")),
             **scenario_values(config)}
-    drawn = DRAWN_PER_EPISODE if config.env.get("traffic") is not None else ()
+    drawn = drawn_per_episode(EnvConfig.model_validate(config.env_config_dict()))
     references = [(key, value, value) for key, value in PAPER.items()]
     references += [(key, value, f"not stated (SB3 default {value})")
                    for key, value in SB3_DEFAULTS.items()]

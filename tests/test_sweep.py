@@ -18,6 +18,7 @@ import pandas as pd
 import pytest
 
 from agent.run.sweep import SweepConfig, _trainings, expand, local_share, nest, point_name
+from agent.run_folder import SweepFolder
 from tests.test_cli_study import CONFIGS, pudrive
 
 
@@ -243,10 +244,11 @@ def test_the_value_of_perception_over_seeds_from_a_constructed_table(tmp_path):
                 rows.append({"value:seed": seed, "experiment": "exp1", "case": case,
                              "episode": ep,
                              "outcome": "success" if ep < successes else "collision"})
-    lines = _perception_over_seeds(tmp_path, pd.DataFrame(rows))
+    lines = _perception_over_seeds(SweepFolder(tmp_path), pd.DataFrame(rows))
     row = next(line for line in lines if line.startswith("| exp1 |"))
     # per seed: e 100/75/100 %, blind 0/25/100 %, gains +100/+50/0 %: mean +50 %
     assert row.startswith("| exp1 | 100%, 75%, 100% | 0%, 25%, 100% | +50% | [")
     per_seed = pd.read_parquet(tmp_path / "perception_per_seed.parquet")
     assert list(per_seed["success_gain"]) == [1.0, 0.5, 0.0]
-    assert _perception_over_seeds(tmp_path, pd.DataFrame(rows)[lambda t: t["case"] == "e"]) == []
+    only_e = pd.DataFrame(rows)[lambda t: t["case"] == "e"]
+    assert _perception_over_seeds(SweepFolder(tmp_path), only_e) == []

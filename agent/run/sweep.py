@@ -169,12 +169,11 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
     base = config.base if config.base.is_absolute() else path.parent / config.base
     if not base.is_file():
         raise UserError("the base study config does not exist", path, "base")
-    root = config.output
-    with claimed(root, "sweep", path):
-        return _sweep_locked(config, path, base, root, report_only)
+    with claimed(config.output, "sweep", path):
+        return _sweep_locked(config, path, base, SweepFolder(config.output), report_only)
 
 
-def _sweep_locked(config: SweepConfig, path: Path, base: Path, root: Path,
+def _sweep_locked(config: SweepConfig, path: Path, base: Path, folder: SweepFolder,
                   report_only: bool) -> Path:
     try:
         points = expand(config)
@@ -190,18 +189,17 @@ def _sweep_locked(config: SweepConfig, path: Path, base: Path, root: Path,
     jobs = []
     for i, point in enumerate(points):
         name = point_name(i, point)
-        overrides = deep_merge(nest(point), {"output": str(SweepFolder(root).point(name)),
-                                         **resources})
+        overrides = deep_merge(nest(point), {"output": str(folder.point(name)), **resources})
         jobs.append((str(base), overrides, name, point))
     if report_only:
         results = [_finished(sets, name) for _, sets, name, _ in jobs]
     elif config.executor == "ray":
-        results = _run_ray(jobs, config, root)
+        results = _run_ray(jobs, config, folder.root)
     else:
         results = _run_local(jobs, config, at_once)
-    write_json(SweepFolder(root).points_file, [{**r, "values": p} for r, (*_, p) in
-                                     zip(results, jobs, strict=True)])
-    return write_sweep_report(root, jobs, results, config.criterion)
+    write_json(folder.points_file, [{**r, "values": p}
+                                    for r, (*_, p) in zip(results, jobs, strict=True)])
+    return write_sweep_report(folder, jobs, results, config.criterion)
 
 
 def local_share(workers: int, cores: int, trainings: int) -> tuple[int, int]:
@@ -251,20 +249,17 @@ def _run_ray(jobs: list, config: SweepConfig, root: Path) -> list[dict[str, Any]
     return [results[name] for _, _, name, _ in jobs]
 
 
-def gather(root: Path, jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
+def gather(folder: SweepFolder, jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
     """Every finished point's test episodes, with the point and its values as columns."""
     frames = []
     for (_, sets, name, point), result in zip(jobs, results, strict=True):
         if result["status"] != "done":
             continue
-        frame = read_table(StudyFolder(Path(sets["output"])).episodes)
-        frame.insert(0, "point", name)
-        for key, value in point.items():
-            frame.insert(1, f"value:{key}", _text(value))
-        frames.append(frame)
+        frames.append(_with_values(read_table(StudyFolder(Path(sets["output"])).episodes),
+                                   name, point))
     table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     if not table.empty:
-        write_table(table, SweepFolder(root).episodes)
+        write_table(table, folder.episodes)
     return table
 
 
@@ -314,12 +309,12 @@ def _cell(row: pd.Series, quantity: str, evaluation: str, fmt: str) -> str:
     return format(value, fmt) if value == value else "–"
 
 
-def _both_ways_section(root: Path, jobs: list, results: list[dict[str, Any]]) -> list[str]:
+def _both_ways_section(folder: SweepFolder, jobs: list, results: list[dict[str, Any]]) -> list[str]:
     """Every point's agents acting deterministically and sampled, side by side."""
     table = gather_both_ways(jobs, results)
     if table.empty:
         return []
-    write_table(table, SweepFolder(root).both_ways)
+    write_table(table, folder.both_ways)
     wide = table.pivot_table(index=["point", "experiment", "case"], columns="evaluation",
                              values=["success", "collision", "mean_speed"]).reset_index()
     lines = ["## Deterministic and sampled, per point", "",
@@ -338,13 +333,13 @@ def _both_ways_section(root: Path, jobs: list, results: list[dict[str, Any]]) ->
     return [*lines, ""]
 
 
-def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]],
+def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, Any]],
                        criterion: CriterionConfig | None = None) -> Path:
     """``report.md`` comparing the points, with figures (and the calibration criterion
     when the sweep has one)."""
     from agent.analyse import figures
 
-    table = gather(root, jobs, results)
+    table = gather(folder, jobs, results)
     lines = ["# Sweep report", "", "| point | values | status | attempts | error |",
              "|---|---|---|---|---|"]
     for (_, _, name, point), r in zip(jobs, results, strict=True):
@@ -355,26 +350,26 @@ def write_sweep_report(root: Path, jobs: list, results: list[dict[str, Any]],
         rates = (table.assign(success=table["outcome"] == "success")
                  .pivot_table(index=["point", "experiment"], columns="case", values="success",
                               aggfunc="mean"))
-        write_table(rates.reset_index(), SweepFolder(root).success_rates)
+        write_table(rates.reset_index(), folder.success_rates)
         lines += ["", "## Success rate by point, experiment and case", "",
                   rates.to_markdown(floatfmt=".0%") if _has_tabulate() else
                   "```\n" + rates.to_string(float_format=lambda v: f"{v:.0%}") + "\n```",
                   "", "![success rates](figures/success_by_point.png)", "",
                   "![brake frequency](figures/brake_by_point.png)", ""]
-        figures.by_point(table, "outcome", SweepFolder(root).figures / "success_by_point.png")
-        figures.by_point(table, "brake_frequency", SweepFolder(root).figures / "brake_by_point.png")
+        figures.by_point(table, "outcome", folder.figures / "success_by_point.png")
+        figures.by_point(table, "brake_frequency", folder.figures / "brake_by_point.png")
         if criterion is not None:
-            lines += _criterion_section(root, table, criterion)
-            lines += _criterion2_section(root, table, criterion, jobs, results)
-        lines += _both_ways_section(root, jobs, results)
-        lines += _seed_section(root, table, jobs, results)
-        lines += _value_section(root, table, jobs)
-    path = SweepFolder(root).report
+            lines += _criterion_section(folder, table, criterion)
+            lines += _criterion2_section(folder, table, criterion, jobs, results)
+        lines += _both_ways_section(folder, jobs, results)
+        lines += _seed_section(folder, table, jobs, results)
+        lines += _value_section(folder, table, jobs)
+    path = folder.report
     write_text(path, "\n".join(lines) + "\n")
     return path
 
 
-def _criterion2_section(root: Path, table: pd.DataFrame, c: CriterionConfig, jobs: list,
+def _criterion2_section(folder: SweepFolder, table: pd.DataFrame, c: CriterionConfig, jobs: list,
                         results: list[dict[str, Any]]) -> list[str]:
     """Criterion 2 per seed: the criterion's conditions and tested as trained."""
     from agent.analyse import calibration
@@ -384,14 +379,14 @@ def _criterion2_section(root: Path, table: pd.DataFrame, c: CriterionConfig, job
         return []
     trained = gather_as_trained(jobs, results)
     points = calibration.criterion2(seeds, trained, c)
-    write_table(points, SweepFolder(root).criterion2_per_seed)
+    write_table(points, folder.criterion2_per_seed)
     if not trained.empty:
-        write_table(trained, SweepFolder(root).as_trained)
+        write_table(trained, folder.as_trained)
     return ["## Criterion 2: every seed", "", *calibration.criterion2_lines(points, trained, c),
             ""]
 
 
-def _criterion_section(root: Path, table: pd.DataFrame, c: CriterionConfig) -> list[str]:
+def _criterion_section(folder: SweepFolder, table: pd.DataFrame, c: CriterionConfig) -> list[str]:
     """The calibration criterion per setting, its table and figure."""
     from agent.analyse import calibration, figures
 
@@ -401,16 +396,16 @@ def _criterion_section(root: Path, table: pd.DataFrame, c: CriterionConfig) -> l
                 f"case {c.case} beside {c.reference}: the criterion cannot be computed.", ""]
     keys = calibration.setting_columns(table)
     seeds = calibration.per_seed(table, c)
-    write_table(result, SweepFolder(root).criterion)
-    write_table(seeds, SweepFolder(root).criterion_per_seed)
+    write_table(result, folder.criterion)
+    write_table(seeds, folder.criterion_per_seed)
     figures.criterion(seeds, result, keys, {"success": c.min_success, "reach": c.min_reach,
                                             "speed_ratio": c.min_speed_ratio},
-                      SweepFolder(root).figures / "criterion.png")
+                      folder.figures / "criterion.png")
     return ["## Calibration criterion", "", *calibration.summary_lines(result, c, keys), "",
             "![criterion per setting, seeds as points](figures/criterion.png)", ""]
 
 
-def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
+def _seed_section(folder: SweepFolder, table: pd.DataFrame, jobs: list,
                   results: list[dict[str, Any]]) -> list[str]:
     """Statistics over seeds, when the sweep varies the seed and nothing else."""
     from agent.analyse import figures
@@ -425,9 +420,9 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
     _, experiments = load_resolved(done)
     condition_of = {e.name: e.condition for e in experiments}
     claims = evaluate_seeds(table, condition_of)
-    figures.seed_points(table, SweepFolder(root).figures / "seed_points.png")
-    return [*_information_over_seeds(root, table, experiments),
-            *_perception_over_seeds(root, table), "## The paper's findings over seeds", "",
+    figures.seed_points(table, folder.figures / "seed_points.png")
+    return [*_information_over_seeds(folder, table, experiments),
+            *_perception_over_seeds(folder, table), "## The paper's findings over seeds", "",
             "Each seed is one full study; per-seed values are means over its paired test "
             "episodes. CIs are BCa bootstrap 95 % over seeds (scipy; the percentile "
             "interval where BCa is undefined); p from a one-sample t test across seeds "
@@ -440,7 +435,7 @@ def _seed_section(root: Path, table: pd.DataFrame, jobs: list,
             ""]
 
 
-def _information_over_seeds(root: Path, table: pd.DataFrame, experiments) -> list[str]:
+def _information_over_seeds(folder: SweepFolder, table: pd.DataFrame, experiments) -> list[str]:
     """E3 − E2 on MPC per seed and over seeds, when the study has both."""
     from agent.analyse import information
 
@@ -449,11 +444,11 @@ def _information_over_seeds(root: Path, table: pd.DataFrame, experiments) -> lis
     if informed is None or uninformed is None or "mpc" not in set(table["case"]):
         return []
     per_seed = information.over_seeds(table, informed, uninformed)
-    write_table(per_seed, SweepFolder(root).information_per_seed)
+    write_table(per_seed, folder.information_per_seed)
     return information.seeds_section(per_seed, informed, uninformed)
 
 
-def _perception_over_seeds(root: Path, table: pd.DataFrame) -> list[str]:
+def _perception_over_seeds(folder: SweepFolder, table: pd.DataFrame) -> list[str]:
     """The blind control over seeds: per agent and driver, success on e and on blind
     per seed, and the value of perception (their difference) with its CI."""
     import numpy as np
@@ -466,7 +461,7 @@ def _perception_over_seeds(root: Path, table: pd.DataFrame) -> list[str]:
     if not rows:
         return []
     per_seed = pd.DataFrame(rows)
-    write_table(per_seed, SweepFolder(root).perception_per_seed)
+    write_table(per_seed, folder.perception_per_seed)
     lines = ["## The value of perception over seeds", "",
              "Success on correct perception (e) and with every vehicle but the ego removed "
              "from the mask (blind), per seed; the value of perception is their difference. "
@@ -482,7 +477,7 @@ def _perception_over_seeds(root: Path, table: pd.DataFrame) -> list[str]:
     return [*lines, ""]
 
 
-def _value_section(root: Path, table: pd.DataFrame, jobs: list) -> list[str]:
+def _value_section(folder: SweepFolder, table: pd.DataFrame, jobs: list) -> list[str]:
     """Metrics against the swept value, when one numeric key (not the seed) is varied."""
     from agent.analyse import figures
 
@@ -492,7 +487,7 @@ def _value_section(root: Path, table: pd.DataFrame, jobs: list) -> list[str]:
     key = varied[0]
     if pd.to_numeric(table[f"value:{key}"], errors="coerce").isna().any():
         return []
-    figures.against_value(table, key, SweepFolder(root).figures / "against_value.png")
+    figures.against_value(table, key, folder.figures / "against_value.png")
     return [f"## Success rate, brake frequency and distance to the front vehicle against "
             f"`{key}`", "",
             "![against the swept value](figures/against_value.png)", ""]
