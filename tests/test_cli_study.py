@@ -76,6 +76,8 @@ def test_smoke_study_end_to_end(tmp_path):
     redundancy = pd.read_parquet(out / "redundancy" / "redundancy.parquet")
     assert set(redundancy["driver"]) == {"idm_true", "exp1", "exp2", "exp3"}
     assert set(redundancy["target"]) == {"case", "f1_hidden"}
+    assert set(redundancy["features"]) == {"observation", "masks"}
+    assert "| idm_true | masks | f1 hidden |" in report
     assert report.index("## The value of information") < report.index(
         "## How redundant is the information?") < report.index("## The value of perception")
     controls = pd.read_parquet(out / "test" / "information_controls.parquet")

@@ -6,7 +6,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from agent.evaluate.redundancy import Samples, classify, split, summary_lines, uninformed
+from agent.evaluate.redundancy import (
+    Samples,
+    classify,
+    feature_columns,
+    split,
+    summary_lines,
+    uninformed,
+)
 
 CASES = np.array(list("abcde"))
 
@@ -36,8 +43,8 @@ def test_features_independent_of_the_case_reach_only_the_base_rate():
     assert every.loc["f1_hidden", "base_rate"] == pytest.approx(0.6, abs=0.05)
     assert every.loc["f1_hidden", "accuracy"] < every.loc["f1_hidden", "base_rate"] + 0.03
     assert every.loc["case", "accuracy"] < 0.3  # 5 cases: about 20 %
-    lines = summary_lines(rows.assign(driver="idm_true"))
-    assert any(line.startswith("| idm_true | f1 hidden |") for line in lines)
+    lines = summary_lines(rows.assign(driver="idm_true"))  # a table saved before "features"
+    assert any(line.startswith("| idm_true | observation | f1 hidden |") for line in lines)
 
 
 def test_held_out_steps_are_whole_episodes():
@@ -58,3 +65,37 @@ def test_the_information_entries_are_dropped_from_the_observation():
     kept = uninformed(history, ObservationLayout(4, 25, informed=4, history=1))
     assert len(kept) == 506 and 109 not in kept and 110 in kept
     assert len(uninformed(obs[:106], ObservationLayout(4, 25, informed=0, history=0))) == 106
+
+
+def test_the_masks_alone_are_the_current_and_past_cells_without_the_non_visual_values():
+    from sumo_scenario.spaces import ObservationLayout
+
+    layout = ObservationLayout(4, 25, informed=4, history=2)  # 100 + 6 + 4 + 200 values
+    obs = np.arange(layout.size, dtype=np.float32)
+    kept = uninformed(obs, layout)
+    masks = kept[feature_columns(layout, "masks")]
+    assert list(masks) == [*range(100), *range(110, 310)]  # no speed, pedals nor one-hot
+    assert list(kept[feature_columns(layout, "observation")]) == list(kept)
+    one_frame = ObservationLayout(4, 25, informed=0, history=0)
+    assert list(feature_columns(one_frame, "masks")) == list(range(100))
+
+
+def test_a_case_carried_only_by_the_driver_s_speed_is_hidden_from_the_masks_alone():
+    """Constructed: the masks are noise, a non-visual value (the speed) carries the case,
+    as under a driver that reacts to the hidden car: from the whole observation it is
+    predicted, from the masks alone only at the base rate."""
+    from sumo_scenario.spaces import ObservationLayout
+
+    layout = ObservationLayout(1, 4, informed=0, history=0)  # 4 cells + 6 non-visual
+    rng = np.random.default_rng(2)
+    cases = CASES[rng.integers(0, 5, 30 * 60)]
+    features = rng.normal(size=(len(cases), layout.size)).astype(np.float32)
+    features[:, layout.at(layout.SPEED_KMH)] += 4.0 * np.isin(cases, ["a", "c", "d"])
+    rows = {}
+    for name in ("observation", "masks"):
+        columns = feature_columns(layout, name)
+        chosen = Samples(features[:, columns], cases, np.repeat(np.arange(30), 60))
+        every = pd.DataFrame(classify(chosen)).query("case == 'all' and target == 'f1_hidden'")
+        rows[name] = every.iloc[0]
+    assert rows["observation"]["accuracy"] > 0.95
+    assert rows["masks"]["accuracy"] < rows["masks"]["base_rate"] + 0.03

@@ -14,6 +14,11 @@ episodes; the observations recorded are the uninformed ones, whatever the agent 
 Accuracy near the base rate: the mask says little about the case, so the information
 can be worth something. Accuracy near 100 %: the information is redundant, and an
 informed agent cannot gain much from being told.
+
+Each is measured twice (``FEATURES``): from the whole uninformed observation, and from
+its masks alone (without speed, pedals, heading and lateral offset). A driver that
+reacts to the true state (``idm_true``) gives a hidden car away through its own speed
+and pedals; the masks alone show what the scene itself gives away.
 """
 
 from __future__ import annotations
@@ -28,6 +33,8 @@ from sumo_scenario.cases import HIDES_F1
 from sumo_scenario.spaces import ObservationLayout
 
 TARGETS = ("case", "f1_hidden")
+#: What the classifier reads: the uninformed observation, or only its masks.
+FEATURES = ("observation", "masks")
 
 
 @dataclass(frozen=True)
@@ -46,6 +53,16 @@ def uninformed(obs: np.ndarray, layout: ObservationLayout) -> np.ndarray:
     if where.start == where.stop:
         return obs
     return np.concatenate([obs[:where.start], obs[where.stop:]])
+
+
+def feature_columns(layout: ObservationLayout, features: str) -> np.ndarray:
+    """The columns of the uninformed observation (:func:`uninformed`) that ``features``
+    names: all of them, or the current and past masks' cells."""
+    size = layout.size - layout.informed
+    if features == "observation":
+        return np.arange(size)
+    after = layout.cells + layout.NON_VISUAL  # the past masks follow the non-visual values
+    return np.concatenate([np.arange(layout.cells), np.arange(after, size)])
 
 
 def record(env, policy, seeds: list[int], every: int = 1) -> Samples:
@@ -113,22 +130,29 @@ def classify(samples: Samples, train_share: float = 0.7, seed: int = 0
 
 
 def summary_lines(table: pd.DataFrame) -> list[str]:
-    """Markdown: the report's redundancy section."""
+    """Markdown: the report's redundancy section (a table saved before the masks-alone
+    rows were measured has the whole observation's rows only)."""
+    if "features" not in table.columns:
+        table = table.assign(features="observation")
     lines = ["How much the uninformed observation already tells about the perturbation: a "
              "classifier trained on held-out-split MPC episodes predicts the case in force "
              f"and whether f1 is hidden (cases {', '.join(HIDES_F1)}) from the mask and "
-             "the non-visual values alone. Accuracy near 100 % means the information an "
-             "informed agent is given is redundant with what it sees, so being told can "
-             "add little; accuracy near the base rate (guessing the most common answer) "
-             "means it is not.", "",
-             "| driving | target | held-out steps | accuracy | base rate | accuracy per true "
-             "case |", "|---|---|---|---|---|---|"]
-    for (driver, target), rows in table.groupby(["driver", "target"], sort=False):
+             "the non-visual values alone (*observation*), and from the masks alone, "
+             "without speed and pedals (*masks*: what the scene gives away, where a "
+             "driver that reacts to the true state gives a hidden car away by its own "
+             "speed). Accuracy near 100 % means the information an informed agent is "
+             "given is redundant with what it sees, so being told can add little; "
+             "accuracy near the base rate (guessing the most common answer) means it is "
+             "not.", "",
+             "| driving | from | target | held-out steps | accuracy | base rate | accuracy per "
+             "true case |", "|---|---|---|---|---|---|---|"]
+    for (driver, features, target), rows in table.groupby(["driver", "features", "target"],
+                                                          sort=False):
         every = rows[rows["case"] == "all"].iloc[0]
         per_case = ", ".join(f"{r['case']} {r['accuracy']:.0%}"
                              for _, r in rows[rows["case"] != "all"].iterrows())
         what = "the case (a–e)" if target == "case" else "f1 hidden"
-        lines.append(f"| {driver} | {what} | {int(every['steps']):,} | "
+        lines.append(f"| {driver} | {features} | {what} | {int(every['steps']):,} | "
                      f"**{every['accuracy']:.1%}** | {every['base_rate']:.1%} | "
                      f"{per_case} |")
     return [*lines, ""]
@@ -147,9 +171,16 @@ def job_result(job, every: int, train_share: float, seed: int) -> list[dict[str,
     try:
         policy = load_policy(job.model, env.unwrapped.config, job.evaluation)
         samples = record(env, policy, list(job.seeds), every)
+        layout = ObservationLayout.of(env.unwrapped.config)
     finally:
         env.close()
-    return [{"driver": job.experiment, **row} for row in classify(samples, train_share, seed)]
+    rows = []
+    for features in FEATURES:
+        columns = feature_columns(layout, features)
+        chosen = Samples(samples.features[:, columns], samples.cases, samples.episodes)
+        rows += [{"driver": job.experiment, "features": features, **row}
+                 for row in classify(chosen, train_share, seed)]
+    return rows
 
 
 def plan(config, experiments, models: dict[str, Any]) -> list:
@@ -183,7 +214,7 @@ def run(config, experiments, models: dict[str, Any], folder, workers: int) -> pd
     jobs = plan(config, experiments, models)
     digests = {j.model: file_digest(Path(j.model)) for j in jobs
                if not j.model.startswith(DRIVER)}
-    settings = json.dumps([config.every, config.train_share, config.seed])
+    settings = json.dumps([config.every, config.train_share, config.seed, FEATURES])
     keys = {j.experiment: hashlib.sha256((job_key(j, digests) + settings).encode()).hexdigest()
             for j in jobs}
     parts = folder.redundancy_parts
