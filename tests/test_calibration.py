@@ -126,3 +126,17 @@ def test_training_success_is_that_of_the_episodes_before_the_checkpoint():
     assert training_success(table, 200) == (0.5, 100)
     assert training_success(table, FINAL) == (0.0, 100)
     assert training_success(table, 40) == (1.0, 40)
+
+
+def test_points_that_set_different_keys_are_each_a_setting(table):
+    """A sweep's later points may set a key the earlier ones leave to the base (here
+    ``evaluation``): the earlier points stay settings of their own, labelled without it."""
+    extra = pd.DataFrame(episodes("good", 1, successes=10, in_reach=95, speed=1.8)).assign(
+        **{"point": "good-sampled-s1", "value:evaluation": "sampled"})
+    mixed = pd.concat([table, extra], ignore_index=True)  # value:evaluation empty elsewhere
+    result = evaluate(mixed, CriterionConfig())
+    assert len(result) == 5 and result["episodes"].sum() == 90
+    assert len(per_seed(mixed, CriterionConfig())) == 9
+    lines = summary_lines(result, CriterionConfig(), ["value:setting", "value:evaluation"])
+    assert any(line.startswith("| setting=good, evaluation=sampled |") for line in lines)
+    assert any(line.startswith("| setting=good |") for line in lines)

@@ -37,6 +37,18 @@ def setting_columns(table: pd.DataFrame) -> list[str]:
     return [c for c in table.columns if c.startswith("value:") and c != SEED]
 
 
+#: A setting column's value for a point that does not set that key (the base's value).
+UNSET = "–"
+
+
+def with_unset(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` with :data:`UNSET` where a point leaves a swept key to its base (points
+    of one sweep may set different keys; an empty cell would drop the point's group)."""
+    keys = setting_columns(table)
+    return table.assign(**{k: table[k].astype(object).where(table[k].notna(), UNSET)
+                           for k in keys}) if keys else table
+
+
 def varying(result: pd.DataFrame, keys: list[str]) -> list[str]:
     """The setting columns whose value differs between settings (for labels)."""
     return [k for k in keys if result[k].nunique() > 1]
@@ -49,7 +61,7 @@ def _paired(table: pd.DataFrame, c: CriterionConfig) -> pd.DataFrame:
     agent = on_case[on_case["experiment"] == c.experiment]
     reference = (on_case[on_case["experiment"] == c.reference][["point", "episode", "mean_speed"]]
                  .rename(columns={"mean_speed": "reference_speed"}))
-    return agent.merge(reference, on=["point", "episode"], how="left")
+    return with_unset(agent.merge(reference, on=["point", "episode"], how="left"))
 
 
 def _quantities(rows: pd.DataFrame) -> pd.Series:
@@ -97,7 +109,8 @@ def evaluate(table: pd.DataFrame, c: CriterionConfig) -> pd.DataFrame:
 
 def label(row: pd.Series, keys: list[str]) -> str:
     """``env.action=pedals, seed…``: a setting's values, for tables and axes."""
-    return ", ".join(f"{k.removeprefix('value:')}={row[k]}" for k in keys) or "(one setting)"
+    return ", ".join(f"{k.removeprefix('value:')}={row[k]}" for k in keys
+                     if row[k] != UNSET) or "(one setting)"
 
 
 def summary_lines(result: pd.DataFrame, c: CriterionConfig, keys: list[str]) -> list[str]:
@@ -160,6 +173,7 @@ def criterion2(seeds: pd.DataFrame, trained: pd.DataFrame, c: CriterionConfig
 
 def criterion2_settings(points: pd.DataFrame) -> pd.DataFrame:
     """Per setting: how many seeds, how many pass criterion 2, and whether all do."""
+    points = with_unset(points)
     keys = setting_columns(points)
     grouped = points.groupby(keys, sort=False) if keys else [((), points)]
     rows = []
