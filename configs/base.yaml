@@ -12,6 +12,9 @@ observation_scale: true
 # (configs/calibration.yaml, README) chose the paper's code's two-pedal action.
 env:
   action: pedals
+# Validation and test act as the policy trained: drawn from its own distribution at its
+# checkpoint's std (calibration 2, docs/calibration.md; the paper's protocol: the mean).
+evaluation: sampled
 ppo:
   learning_rate: 3.0e-4
   n_steps: 2048
@@ -70,6 +73,18 @@ reasons:
     idm_true; pedals 90 %, 1.01), but with one value training collapsed once the std
     reached its floor (every training episode stuck from 1.55e6 steps), while the pedal
     agent's training success rose steadily to 75-88 %.
+  evaluation: >-
+    Calibration 2 (docs/calibration.md; results/calibration2): acting by its mean, experiment 1
+    met the criterion on e (success, reach, speed) in 2 of 12 points and seeds, and in 4
+    others the same checkpoints succeeded in 80-100 % sampled where their mean collided every
+    time; its test success swung with the seed (7, 62, 100 % over seeds 1-3 of the first
+    3-seed study). Sampled, in validation and test,
+    every point met the criterion on e on both seeds (90-100 % success, in reach 100 %, speed
+    0.94-1.01 of idm_true's), and a chosen checkpoint sampled on fresh episodes of its
+    training env succeeded as in its test (30 of 30). Tested as trained (within 15 points of
+    the 100 training episodes before the checkpoint) still failed on every seed, by 18-57
+    points, the checkpoint testing better: those episodes span 50-80 updates, and the
+    policy changes from one update to the next.
   exploration.schedule: >-
     The paper's values ("reduced linearly") on a line instead of steps: with steps, one
     seed's training collapsed at the 1.5e6-step drop from 0.05 to 0.025 (issue 9's

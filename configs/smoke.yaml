@@ -1,5 +1,6 @@
 # The study's whole pipeline at a budget that finishes in about two minutes: for CI and
-# first contact. Same experiments and protocol, tiny numbers.
+# first contact. Same experiments and protocol, tiny numbers; the agents act by their
+# mean (see reasons), the study's default samples.
 output: runs/smoke
 experiments: [exp1.yaml, exp2.yaml, exp3.yaml]
 workers: 0
@@ -15,6 +16,7 @@ overrides:
   ppo: {n_steps: 512, batch_size: 64, n_epochs: 2}
   validation: {every_episodes: 2, episodes: 2}
   checkpoint_every: 1024
+  evaluation: deterministic
   env:
     limits: {t_max: 1200, t_bound: 300}
   reasons:
@@ -22,3 +24,7 @@ overrides:
     ppo.n_steps: A smoke run's tiny budget (see total_steps).
     ppo.batch_size: A smoke run's tiny budget (see total_steps).
     ppo.n_epochs: A smoke run's tiny budget (see total_steps).
+    evaluation: >-
+      A smoke run's barely trained agents: acting by their mean they reach the leaders
+      within its short episodes, so that every stage, the collision gallery too, has
+      something to show; sampled they dither between the pedals and crawl.
