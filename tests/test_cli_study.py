@@ -125,6 +125,7 @@ def tiny_study(folder: Path, output: Path, experiments: tuple[str, ...] = ("exp3
         f"output: {output}\n"
         f"experiments: [{listed}]\n"
         "test: {episodes: 2, cases: [c, mpc], condition4: false, traces: 1}\n"
+        "redundancy: {episodes: 2}\n"
         "overrides:\n"
         "  total_steps: 1024\n"
         "  n_envs: 2\n"

@@ -27,6 +27,7 @@ def tiny_sweep(folder: Path, output: Path, extra: str = "") -> Path:
     study.write_text(
         f"experiments: [{CONFIGS / 'exp1.yaml'}]\n"
         "test: {episodes: 1, cases: [a, e, blind], condition4: false, traces: 0}\n"
+        "redundancy: {episodes: 2}\n"
         "overrides:\n"
         "  total_steps: 256\n"
         "  n_envs: 1\n"
