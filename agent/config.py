@@ -418,10 +418,11 @@ def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
     profiles = [dataclasses.replace(v.braking, **env.leaders.given())
                 for v in load_scenario(env.sumo).leaders if v.braking is not None]
     out: dict[str, Any] = {"env.action": env.action, "env.history": list(env.history)}
+    drawn = drawn_per_episode(env)
     for key in SPEC_SCENARIO:
         name = key.removeprefix("leaders.")
         values = sorted({getattr(p, name) for p in profiles})
-        if name in drawn_per_episode(env):
+        if name in drawn:
             low, high = getattr(env.traffic, name)
             out[key] = f"drawn per episode from [{low:g}, {high:g}]"
         elif values:
