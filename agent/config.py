@@ -410,11 +410,10 @@ def drawn_per_episode(env: EnvConfig) -> tuple[str, ...]:
     return DRAWN_PER_EPISODE if env.traffic is not None else ()
 
 
-def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
-    """The action mode, the past masks and the leaders' braking values this experiment's
-    env uses (a value the leaders do not share is listed as their sorted list; one that a
-    traffic draw sets per episode, as its range)."""
-    env = EnvConfig.model_validate(config.env_config_dict())
+def scenario_values(env: EnvConfig) -> dict[str, Any]:
+    """The action mode, the past masks and the leaders' braking values ``env`` uses (a
+    value the leaders do not share is listed as their sorted list; one that a traffic
+    draw sets per episode, as its range)."""
     profiles = [dataclasses.replace(v.braking, **env.leaders.given())
                 for v in load_scenario(env.sumo).leaders if v.braking is not None]
     out: dict[str, Any] = {"env.action": env.action, "env.history": list(env.history)}
@@ -433,9 +432,10 @@ def scenario_values(config: ExperimentConfig) -> dict[str, Any]:
 def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
     """Every value that differs from the paper's (or, where the paper is silent, from
     SB3's default or the scenario's first decided defaults), with the reason the config gives."""
+    env = EnvConfig.model_validate(config.env_config_dict())
     flat = {**flatten(config.model_dump(mode="json"), keep=("env", "reasons")),
-            **scenario_values(config)}
-    drawn = drawn_per_episode(EnvConfig.model_validate(config.env_config_dict()))
+            **scenario_values(env)}
+    drawn = drawn_per_episode(env)
     references = [(key, value, value) for key, value in PAPER.items()]
     references += [(key, value, f"not stated (SB3 default {value})")
                    for key, value in SB3_DEFAULTS.items()]

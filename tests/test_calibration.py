@@ -5,7 +5,14 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from agent.analyse.calibration import CriterionConfig, evaluate, per_seed, summary_lines
+from agent.analyse.calibration import (
+    CriterionConfig,
+    criterion2,
+    criterion2_settings,
+    evaluate,
+    per_seed,
+    summary_lines,
+)
 
 
 def episodes(setting: str, seed: int, successes: int, in_reach: int, speed: float,
@@ -136,7 +143,10 @@ def test_points_that_set_different_keys_are_each_a_setting(table):
     mixed = pd.concat([table, extra], ignore_index=True)  # value:evaluation empty elsewhere
     result = evaluate(mixed, CriterionConfig())
     assert len(result) == 5 and result["episodes"].sum() == 90
-    assert len(per_seed(mixed, CriterionConfig())) == 9
+    seeds = per_seed(mixed, CriterionConfig())
+    assert len(seeds) == 9
+    settings = criterion2_settings(criterion2(seeds, pd.DataFrame(), CriterionConfig()))
+    assert len(settings) == 5 and settings["seeds"].sum() == 9
     lines = summary_lines(result, CriterionConfig(), ["value:setting", "value:evaluation"])
     assert any(line.startswith("| setting=good, evaluation=sampled |") for line in lines)
     assert any(line.startswith("| setting=good |") for line in lines)

@@ -172,8 +172,8 @@ def criterion2(seeds: pd.DataFrame, trained: pd.DataFrame, c: CriterionConfig
 
 
 def criterion2_settings(points: pd.DataFrame) -> pd.DataFrame:
-    """Per setting: how many seeds, how many pass criterion 2, and whether all do."""
-    points = with_unset(points)
+    """Per setting: how many seeds, how many pass criterion 2, and whether all do
+    (``points`` from :func:`criterion2` on :func:`per_seed`, whose unset keys are filled)."""
     keys = setting_columns(points)
     grouped = points.groupby(keys, sort=False) if keys else [((), points)]
     rows = []
