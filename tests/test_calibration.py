@@ -117,6 +117,15 @@ def test_criterion2_needs_every_condition_on_every_seed():
         "pass": True, "success": False, "reach": False, "speed": False, "trained": False}
     assert "Passing on all their seeds: setting=pass." in "\n".join(
         criterion2_lines(points, trained, c))
+    # none passing: the closest has the most passing seeds, then the smallest worst miss
+    # (success misses 80 % by 10 points on seed 2, trained's exp3 15 points by 5)
+    close = points[points["point"].str.startswith(("success", "trained"))]
+    assert by_point.loc["success-s2", "miss"] == pytest.approx(0.1)
+    assert by_point.loc["trained-s2", "miss"] == pytest.approx(0.05)
+    assert by_point.loc["pass-s1", "miss"] == 0.0
+    verdict = next(line for line in criterion2_lines(close, trained, c)
+                   if line.startswith("No setting passes"))
+    assert "then the smallest worst miss): setting=trained (1 of 2 seeds" in verdict
     # a point without a tested-as-trained table does not pass (b)
     assert not criterion2(seeds, trained[trained["point"] != "pass-s1"], c).set_index(
         "point").loc["pass-s1", "as_trained_ok"]

@@ -154,13 +154,22 @@ def criterion2(seeds: pd.DataFrame, trained: pd.DataFrame, c: CriterionConfig
     :param seeds: :func:`per_seed`'s rows (success, reach, speed_ratio per point)
     :param trained: ``agent.analyse.as_trained.as_trained_rows`` per point and experiment, with a
         ``point`` column and ``passes`` (within ``MAX_GAP`` of training)
-    :return: per point, each condition's flag, the experiments that failed (b), and
-        ``passes`` (all four)
+    :return: per point, each condition's flag, the experiments that failed (b),
+        ``passes`` (all four) and ``miss``: how far the point falls outside its worst
+        condition (0 when it passes; success, reach and gap as fractions, speed as a
+        ratio; 1 for an unmeasured condition)
     """
+    from agent.analyse.as_trained import MAX_GAP
+
     out = seeds.copy()
     limits = {"success": c.min_success, "reach": c.min_reach, "speed_ratio": c.min_speed_ratio}
+    misses = []
     for name, limit in limits.items():
         out[f"{name}_ok"] = out[name].fillna(-1.0) >= limit
+        misses.append((limit - out[name]).fillna(1.0))
+    worst_gap = trained.groupby("point")["gap"].apply(lambda g: g.abs().max()) \
+        if not trained.empty else pd.Series(dtype=float)
+    misses.append(out["point"].map(worst_gap).sub(MAX_GAP).fillna(1.0))
     failing = {p: sorted(rows.loc[~rows["passes"], "experiment"])
                for p, rows in trained.groupby("point")} if not trained.empty else {}
     tested = set(trained["point"]) if not trained.empty else set()
@@ -168,12 +177,14 @@ def criterion2(seeds: pd.DataFrame, trained: pd.DataFrame, c: CriterionConfig
     out["as_trained_failing"] = [", ".join(failing.get(p, [])) if p in tested
                                  else "(no table)" for p in out["point"]]
     out["passes"] = out[list(CONDITIONS2)].all(axis=1)
+    out["miss"] = np.clip(np.max(np.vstack(misses), axis=0), 0.0, None)
     return out
 
 
 def criterion2_settings(points: pd.DataFrame) -> pd.DataFrame:
-    """Per setting: how many seeds, how many pass criterion 2, and whether all do
-    (``points`` from :func:`criterion2` on :func:`per_seed`, whose unset keys are filled)."""
+    """Per setting: how many seeds, how many pass criterion 2, whether all do, and the
+    largest :func:`criterion2` miss over its seeds (``points`` from :func:`criterion2` on
+    :func:`per_seed`, whose unset keys are filled)."""
     keys = setting_columns(points)
     grouped = points.groupby(keys, sort=False) if keys else [((), points)]
     rows = []
@@ -181,7 +192,8 @@ def criterion2_settings(points: pd.DataFrame) -> pd.DataFrame:
         values = values if isinstance(values, tuple) else (values,)
         rows.append({**dict(zip(keys, values, strict=True)), "seeds": len(group),
                      "passing_seeds": int(group["passes"].sum()),
-                     "passes_all_seeds": bool(group["passes"].all())})
+                     "passes_all_seeds": bool(group["passes"].all()),
+                     "worst_miss": float(group["miss"].max())})
     return pd.DataFrame(rows)
 
 
@@ -212,9 +224,12 @@ def criterion2_lines(points: pd.DataFrame, trained: pd.DataFrame, c: CriterionCo
     passing = settings[settings["passes_all_seeds"]]
     lines.append("")
     if passing.empty:
-        best = settings.loc[settings["passing_seeds"].idxmax()]
-        lines.append(f"No setting passes on all its seeds. The closest: {label(best, shown)} "
-                     f"({int(best['passing_seeds'])} of {int(best['seeds'])} seeds).")
+        best = settings.sort_values(["passing_seeds", "worst_miss"],
+                                    ascending=[False, True], kind="stable").iloc[0]
+        lines.append(f"No setting passes on all its seeds. The closest (most passing "
+                     f"seeds, then the smallest worst miss): {label(best, shown)} "
+                     f"({int(best['passing_seeds'])} of {int(best['seeds'])} seeds; its "
+                     f"largest miss on any seed and condition {best['worst_miss']:.2f}).")
     else:
         names = "; ".join(label(r, shown) for _, r in passing.iterrows())
         lines.append(f"Passing on all their seeds: {names}.")
