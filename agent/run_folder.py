@@ -157,6 +157,8 @@ class SweepFolder:
         self.criterion2_per_seed = root / "criterion2_per_seed"
         self.as_trained = root / "as_trained"
         self.information_per_seed = root / "information_per_seed"
+        self.information_controls_per_seed = root / "information_controls_per_seed"
+        self.redundancy_per_seed = root / "redundancy_per_seed"
         self.perception_per_seed = root / "perception_per_seed"
 
     def point(self, name: str) -> Path:
@@ -168,7 +170,8 @@ class SweepFolder:
         :meth:`StudyFolder.results` and the figures."""
         csv_only = (self.success_rates, self.criterion, self.criterion_per_seed,
                     self.perception_per_seed, self.criterion2_per_seed, self.as_trained,
-                    self.information_per_seed, self.both_ways)
+                    self.information_per_seed, self.information_controls_per_seed,
+                    self.redundancy_per_seed, self.both_ways)
         return [self.report, self.points_file, with_suffix(self.episodes, ".parquet"),
                 with_suffix(self.episodes, ".csv"),
                 *(with_suffix(s, ".csv") for s in csv_only)]

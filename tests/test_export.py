@@ -44,6 +44,7 @@ def test_a_sweep_export_keeps_the_sweep_layout(tmp_path):
     tables = ["report.md", "points.json", "episodes.parquet", "episodes.csv",
               "success_rates.csv", "criterion.csv", "criterion_per_seed.csv",
               "criterion2_per_seed.csv", "as_trained.csv", "information_per_seed.csv",
+              "information_controls_per_seed.csv", "redundancy_per_seed.csv",
               "perception_per_seed.csv", "both_ways.csv", "figures/seed_points.png"]
     make(sweep, [*tables, "success_rates.parquet"])
     make(sweep / "points" / "p000__seed-1", KEPT + LEFT)

@@ -253,3 +253,41 @@ def test_the_value_of_perception_over_seeds_from_a_constructed_table(tmp_path):
     assert list(per_seed["success_gain"]) == [1.0, 0.5, 0.0]
     only_e = pd.DataFrame(rows)[lambda t: t["case"] == "e"]
     assert _perception_over_seeds(SweepFolder(tmp_path), only_e) == []
+
+
+def test_a_seed_sweep_report_opens_with_the_information_over_seeds(tmp_path):
+    """Each point's episodes, information controls and redundancy table are gathered
+    (constructed point folders of the shipped study) into the report's first section."""
+    from agent.config import load_study
+    from agent.run.sweep import _information_over_seeds
+    from agent.run_folder import StudyFolder, resolved_study, save_config
+    from agent.tables import write_table
+    from tests.test_information import _controls, _episodes
+
+    jobs, results, frames = [], [], []
+    for seed, (e3_wins, zeros_wins) in {"1": (8, 10), "2": (6, 8)}.items():
+        root = tmp_path / "points" / f"p00{seed}__seed-{seed}"
+        save_config(root, resolved_study(*load_study(CONFIGS / "study.yaml")))
+        point = StudyFolder(root)
+        episodes = pd.DataFrame(_episodes(int(seed), e3_wins, 4)).drop(columns="value:seed")
+        write_table(episodes, point.episodes)
+        write_table(pd.DataFrame(_controls(seed, zeros_wins, 5)).drop(columns="value:seed"),
+                    point.information_controls)
+        write_table(pd.DataFrame([{"driver": "idm_true", "features": "observation",
+                                   "target": "f1_hidden", "case": "all", "steps": 10,
+                                   "accuracy": 0.7 if seed == "1" else 0.6,
+                                   "base_rate": 0.6}]), point.redundancy_table)
+        jobs.append((None, {"output": str(root)}, root.name, {"seed": seed}))
+        results.append({"status": "done"})
+        frames.append(episodes.assign(**{"value:seed": seed}))
+    lines = _information_over_seeds(SweepFolder(tmp_path), pd.concat(frames), jobs, results)
+    text = "\n".join(lines)
+    assert lines[0] == "## The information over seeds: how redundant, how much it was worth"
+    assert "under each driver's states: idm_true 65% (base rate 60%)." in lines[2]
+    assert "exp3 − exp2 in MPC success +30% (BCa 95 % CI over 2 seeds [" in lines[2]
+    assert "| success | +40%, +20% | +30% |" in text
+    assert "| zeros | success | +0%, -20% | -10% |" in text
+    assert "| idm_true | observation | 70%, 60% | 65% | 60% |" in text
+    for table in ("information_per_seed", "information_controls_per_seed",
+                  "redundancy_per_seed"):
+        assert (tmp_path / f"{table}.parquet").is_file(), table

@@ -31,7 +31,14 @@ from agent.envs import START_METHOD
 from agent.lifetime import WorkerInit
 from agent.run.ray_executor import RayConfig
 from agent.run_folder import StudyFolder, SweepFolder, claimed
-from agent.tables import read_json, read_table, write_json, write_table, write_text
+from agent.tables import (
+    read_json,
+    read_table,
+    with_suffix,
+    write_json,
+    write_table,
+    write_text,
+)
 from agent.train.turns import usable_cores
 from sumo_scenario.config import StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError, one_line
@@ -347,6 +354,7 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
         lines.append(f"| {name} | {values} | {r['status']} | {r.get('attempts', '–')} | "
                      f"{r.get('error') or ''} |")
     if not table.empty:
+        lines += ["", *_information_over_seeds(folder, table, jobs, results)][:-1]
         rates = (table.assign(success=table["outcome"] == "success")
                  .pivot_table(index=["point", "experiment"], columns="case", values="success",
                               aggfunc="mean"))
@@ -410,19 +418,14 @@ def _seed_section(folder: SweepFolder, table: pd.DataFrame, jobs: list,
     """Statistics over seeds, when the sweep varies the seed and nothing else."""
     from agent.analyse import figures
     from agent.analyse.seed_stats import evaluate_seeds, hypothesis_verdicts, verdict_table
-    from agent.run_folder import load_resolved
 
-    varied = {k for *_, point in jobs for k in point}
-    if varied != {"seed"} or table["value:seed"].nunique() < 2:
+    experiments = _seed_sweep_experiments(table, jobs, results)
+    if experiments is None:
         return []
-    done = next(Path(s["output"]) for (_, s, _, _), r in zip(jobs, results, strict=True)
-                if r["status"] == "done")
-    _, experiments = load_resolved(done)
     condition_of = {e.name: e.condition for e in experiments}
     claims = evaluate_seeds(table, condition_of)
     figures.seed_points(table, folder.figures / "seed_points.png")
-    return [*_information_over_seeds(folder, table, experiments),
-            *_perception_over_seeds(folder, table), "## The paper's findings over seeds", "",
+    return [*_perception_over_seeds(folder, table), "## The paper's findings over seeds", "",
             "Each seed is one full study; per-seed values are means over its paired test "
             "episodes. CIs are BCa bootstrap 95 % over seeds (scipy; the percentile "
             "interval where BCa is undefined); p from a one-sample t test across seeds "
@@ -435,17 +438,53 @@ def _seed_section(folder: SweepFolder, table: pd.DataFrame, jobs: list,
             ""]
 
 
-def _information_over_seeds(folder: SweepFolder, table: pd.DataFrame, experiments) -> list[str]:
-    """E3 − E2 on MPC per seed and over seeds, when the study has both."""
-    from agent.analyse import information
+def _seed_sweep_experiments(table: pd.DataFrame, jobs: list, results: list[dict[str, Any]]):
+    """The experiments of a sweep that varies the seed and nothing else, over two seeds
+    or more (one finished point's resolved configs); None for any other sweep."""
+    from agent.run_folder import load_resolved
 
+    varied = {k for *_, point in jobs for k in point}
+    if varied != {"seed"} or table["value:seed"].nunique() < 2:
+        return None
+    output, _, _ = next(_finished_points(jobs, results))
+    return load_resolved(output)[1]
+
+
+def _information_over_seeds(folder: SweepFolder, table: pd.DataFrame, jobs: list,
+                            results: list[dict[str, Any]]) -> list[str]:
+    """How redundant the information was and E3 − E2 on MPC (with the controls) per seed
+    and over seeds, when the sweep varies the seed only and its study has E2 and E3."""
+    from agent.analyse import information
+    from sumo_scenario.config import EnvConfig
+
+    experiments = _seed_sweep_experiments(table, jobs, results)
+    if experiments is None:
+        return []
     informed = next((e.name for e in experiments if e.condition == 3), None)
     uninformed = next((e.name for e in experiments if e.condition == 2), None)
     if informed is None or uninformed is None or "mpc" not in set(table["case"]):
         return []
-    per_seed = information.over_seeds(table, informed, uninformed)
+    step = EnvConfig.model_validate(experiments[0].env_config_dict()).sumo.step_length
+    per_seed = information.over_seeds(table, informed, uninformed, step)
     write_table(per_seed, folder.information_per_seed)
-    return information.seeds_section(per_seed, informed, uninformed)
+    controls = _gather_point_tables(jobs, results, lambda f: f.information_controls)
+    if not controls.empty:
+        controls = information.controls_over_seeds(controls, informed)
+        write_table(controls, folder.information_controls_per_seed)
+    redundancy = _gather_point_tables(jobs, results, lambda f: f.redundancy_table)
+    if not redundancy.empty:
+        redundancy = information.redundancy_over_seeds(redundancy)
+        write_table(redundancy, folder.redundancy_per_seed)
+    return information.seeds_section(per_seed, informed, uninformed, controls, redundancy)
+
+
+def _gather_point_tables(jobs: list, results: list[dict[str, Any]], stem) -> pd.DataFrame:
+    """Each finished point's table ``stem(StudyFolder)``, tagged with its values (empty
+    when no point has one)."""
+    frames = [_with_values(read_table(stem(StudyFolder(output))), name, point)
+              for output, name, point in _finished_points(jobs, results)
+              if with_suffix(stem(StudyFolder(output)), ".parquet").is_file()]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
 def _perception_over_seeds(folder: SweepFolder, table: pd.DataFrame) -> list[str]:
