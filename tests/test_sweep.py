@@ -291,3 +291,5 @@ def test_a_seed_sweep_report_opens_with_the_information_over_seeds(tmp_path):
     for table in ("information_per_seed", "information_controls_per_seed",
                   "redundancy_per_seed"):
         assert (tmp_path / f"{table}.parquet").is_file(), table
+    assert "](figures/information_over_seeds.png)" in text
+    assert (tmp_path / "figures" / "information_over_seeds.png").stat().st_size > 10_000

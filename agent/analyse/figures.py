@@ -254,3 +254,37 @@ def criterion(seeds: pd.DataFrame, settings: pd.DataFrame, keys: list[str],
         ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3, axis="y")
     return save(fig, path)
+
+
+def information_over_seeds(per_seed: pd.DataFrame, controls: pd.DataFrame | None,
+                           informed: str, uninformed: str, path: Path) -> Path:
+    """The value of information with the seed as the unit: per quantity (success,
+    collisions, mean speed [m/s]) the per-seed differences (points), their mean and BCa
+    95 % band, for ``informed − uninformed`` and, when tested, the informed agent told
+    zeros or a random case minus told the truth. Zero is marked: a band across it is no
+    effect shown."""
+    from agent.analyse.information import CONTROLS, QUANTITIES
+    from agent.analyse.seed_stats import bootstrap_ci
+
+    comparisons = [(f"{informed} − {uninformed}", per_seed)]
+    if controls is not None and not controls.empty:
+        comparisons += [(f"{informed}: {c} − truth", controls[controls["told"] == c])
+                        for c in CONTROLS]
+    quantities = [q for q in ("success", "collision", "mean_speed") if q in QUANTITIES]
+    fig, axes = plt.subplots(1, len(quantities), figsize=(3.2 * len(quantities), 3.2))
+    rng = np.random.default_rng(0)
+    for ax, quantity in zip(axes, quantities, strict=True):
+        for i, (_, rows) in enumerate(comparisons):
+            values = rows[rows["quantity"] == quantity]["difference"].dropna().to_numpy(float)
+            if values.size == 0:
+                continue
+            lo, hi = bootstrap_ci(values, rng)
+            ax.plot([i, i], [lo, hi], color=f"C{i}", lw=8, alpha=0.3)
+            ax.plot([i - 0.25, i + 0.25], [values.mean()] * 2, color=f"C{i}")
+            ax.plot(np.full(values.size, i), values, "o", color=f"C{i}", ms=4)
+        ax.axhline(0.0, color="black", lw=0.8)
+        ax.set_title(f"{QUANTITIES[quantity][0]}: difference", fontsize=9)
+        ax.set_xticks(range(len(comparisons)), [name for name, _ in comparisons], fontsize=7,
+                      rotation=30, ha="right")
+        ax.grid(alpha=0.3)
+    return save(fig, path)

@@ -454,7 +454,7 @@ def _information_over_seeds(folder: SweepFolder, table: pd.DataFrame, jobs: list
                             results: list[dict[str, Any]]) -> list[str]:
     """How redundant the information was and E3 − E2 on MPC (with the controls) per seed
     and over seeds, when the sweep varies the seed only and its study has E2 and E3."""
-    from agent.analyse import information
+    from agent.analyse import figures, information
     from sumo_scenario.config import EnvConfig
 
     experiments = _seed_sweep_experiments(table, jobs, results)
@@ -475,7 +475,11 @@ def _information_over_seeds(folder: SweepFolder, table: pd.DataFrame, jobs: list
     if not redundancy.empty:
         redundancy = information.redundancy_over_seeds(redundancy)
         write_table(redundancy, folder.redundancy_per_seed)
-    return information.seeds_section(per_seed, informed, uninformed, controls, redundancy)
+    lines = information.seeds_section(per_seed, informed, uninformed, controls, redundancy)
+    figures.information_over_seeds(per_seed, controls, informed, uninformed,
+                                   folder.figures / "information_over_seeds.png")
+    return [*lines, "![the value of information and the controls over seeds: per-seed "
+            "differences, mean and BCa 95 % band](figures/information_over_seeds.png)", ""]
 
 
 def _gather_point_tables(jobs: list, results: list[dict[str, Any]], stem) -> pd.DataFrame:
