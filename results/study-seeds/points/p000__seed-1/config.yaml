@@ -1,5 +1,5 @@
 study:
-  output: runs/study-seeds/points/p000__seed-1
+  output: /work/main/runs/study-seeds-sampled/points/p000__seed-1
   experiments:
   - exp1.yaml
   - exp2.yaml
@@ -17,17 +17,27 @@ study:
     - e
     - mpc
     - blind
-    scenario4: true
+    condition4: true
     seed: 200000
     traces: 3
+    information_controls: true
+    both_ways:
+    - e
+    - mpc
+    - blind
     reference_drivers:
     - idm_true
     - idm_mask
+  redundancy:
+    episodes: 40
+    seed: 300000
+    train_share: 0.7
+    every: 1
   overrides: {}
 experiments:
   exp1:
     name: exp1
-    scenario: 1
+    condition: 1
     seed: 1
     total_steps: 2000000
     n_envs: 1
@@ -50,6 +60,7 @@ experiments:
       - 300
       - 100
       activation: tanh
+      past_mask_features: 0
       fused_adam: true
       lr_schedule: constant
       target_kl: null
@@ -68,11 +79,18 @@ experiments:
       validated_k: 3
       include_final: true
       seed: 100000
-    evaluation: deterministic
+    evaluation: sampled
+    policy: gaussian
+    algorithm: ppo
+    recurrent:
+      lstm_hidden_size: 256
+      n_lstm_layers: 1
+      shared_lstm: false
+      enable_critic_lstm: true
     checkpoint_every: 50000
     reasons:
-      ppo.learning_rate: The paper's 1e-5 did not learn within 3e5 steps in SB3 (SPEC
-        section 7 measurements); 3e-4 did, with the mask scaled to [0, 1].
+      ppo.learning_rate: "The paper's 1e-5 did not learn within 3e5 steps in SB3 (specification\
+        \ \xA77 measurements); 3e-4 did, with the mask scaled to [0, 1]."
       observation_scale: With the raw 0-255 mask the networks saturate; scaling inside
         the policy keeps the env's observation space as the paper's.
       ppo.batch_size: Not stated by the paper; 128 instead of SB3's 64 halves the
@@ -96,6 +114,18 @@ experiments:
         speed 0.93 of idm_true; pedals 90 %, 1.01), but with one value training collapsed
         once the std reached its floor (every training episode stuck from 1.55e6 steps),
         while the pedal agent''s training success rose steadily to 75-88 %.'
+      evaluation: 'Calibration 2 (docs/calibration.md; results/calibration2): acting
+        by its mean, experiment 1 met the criterion on e (success, reach, speed) in
+        2 of 12 points and seeds, and in 4 others the same checkpoints succeeded in
+        80-100 % sampled where their mean collided every time; its test success swung
+        with the seed (7, 62, 100 % over seeds 1-3 of the first 3-seed study). Sampled,
+        in validation and test, every point met the criterion on e on both seeds (90-100
+        % success, in reach 100 %, speed 0.94-1.01 of idm_true''s), and a chosen checkpoint
+        sampled on fresh episodes of its training env succeeded as in its test (30
+        of 30). Tested as trained (within 15 points of the 100 training episodes before
+        the checkpoint) still failed on every seed, by 18-57 points, the checkpoint
+        testing better: those episodes span 50-80 updates, and the policy changes
+        from one update to the next.'
       exploration.schedule: 'The paper''s values ("reduced linearly") on a line instead
         of steps: with steps, one seed''s training collapsed at the 1.5e6-step drop
         from 0.05 to 0.025 (issue 9''s probes). Every calibration point used the line.'
@@ -105,13 +135,13 @@ experiments:
         models were such checkpoints (episodes 900 and 1,800, validated at 100 % and
         65 %), not the final policies.
       leaders.cruise_speed: The paper's code drove the vehicles ahead at 25 % of Town
-        2's 30 km/h (about 2.1 m/s); at the SPEC's 4 m/s the agents crawled 44-84
-        m behind, beyond the mask's 40 m, so perception could not matter. At 2.1 m/s
-        every calibration point kept the front vehicle in the mask's reach in 100
-        % of the late steps.
+        2's 30 km/h (about 2.1 m/s); at the first decided 4 m/s the agents crawled
+        44-84 m behind, beyond the mask's 40 m, so perception could not matter. At
+        2.1 m/s every calibration point kept the front vehicle in the mask's reach
+        in 100 % of the late steps.
   exp2:
     name: exp2
-    scenario: 2
+    condition: 2
     seed: 1
     total_steps: 2000000
     n_envs: 1
@@ -134,6 +164,7 @@ experiments:
       - 300
       - 100
       activation: tanh
+      past_mask_features: 0
       fused_adam: true
       lr_schedule: constant
       target_kl: null
@@ -152,11 +183,18 @@ experiments:
       validated_k: 3
       include_final: true
       seed: 100000
-    evaluation: deterministic
+    evaluation: sampled
+    policy: gaussian
+    algorithm: ppo
+    recurrent:
+      lstm_hidden_size: 256
+      n_lstm_layers: 1
+      shared_lstm: false
+      enable_critic_lstm: true
     checkpoint_every: 50000
     reasons:
-      ppo.learning_rate: The paper's 1e-5 did not learn within 3e5 steps in SB3 (SPEC
-        section 7 measurements); 3e-4 did, with the mask scaled to [0, 1].
+      ppo.learning_rate: "The paper's 1e-5 did not learn within 3e5 steps in SB3 (specification\
+        \ \xA77 measurements); 3e-4 did, with the mask scaled to [0, 1]."
       observation_scale: With the raw 0-255 mask the networks saturate; scaling inside
         the policy keeps the env's observation space as the paper's.
       ppo.batch_size: Not stated by the paper; 128 instead of SB3's 64 halves the
@@ -180,6 +218,18 @@ experiments:
         speed 0.93 of idm_true; pedals 90 %, 1.01), but with one value training collapsed
         once the std reached its floor (every training episode stuck from 1.55e6 steps),
         while the pedal agent''s training success rose steadily to 75-88 %.'
+      evaluation: 'Calibration 2 (docs/calibration.md; results/calibration2): acting
+        by its mean, experiment 1 met the criterion on e (success, reach, speed) in
+        2 of 12 points and seeds, and in 4 others the same checkpoints succeeded in
+        80-100 % sampled where their mean collided every time; its test success swung
+        with the seed (7, 62, 100 % over seeds 1-3 of the first 3-seed study). Sampled,
+        in validation and test, every point met the criterion on e on both seeds (90-100
+        % success, in reach 100 %, speed 0.94-1.01 of idm_true''s), and a chosen checkpoint
+        sampled on fresh episodes of its training env succeeded as in its test (30
+        of 30). Tested as trained (within 15 points of the 100 training episodes before
+        the checkpoint) still failed on every seed, by 18-57 points, the checkpoint
+        testing better: those episodes span 50-80 updates, and the policy changes
+        from one update to the next.'
       exploration.schedule: 'The paper''s values ("reduced linearly") on a line instead
         of steps: with steps, one seed''s training collapsed at the 1.5e6-step drop
         from 0.05 to 0.025 (issue 9''s probes). Every calibration point used the line.'
@@ -189,13 +239,13 @@ experiments:
         models were such checkpoints (episodes 900 and 1,800, validated at 100 % and
         65 %), not the final policies.
       leaders.cruise_speed: The paper's code drove the vehicles ahead at 25 % of Town
-        2's 30 km/h (about 2.1 m/s); at the SPEC's 4 m/s the agents crawled 44-84
-        m behind, beyond the mask's 40 m, so perception could not matter. At 2.1 m/s
-        every calibration point kept the front vehicle in the mask's reach in 100
-        % of the late steps.
+        2's 30 km/h (about 2.1 m/s); at the first decided 4 m/s the agents crawled
+        44-84 m behind, beyond the mask's 40 m, so perception could not matter. At
+        2.1 m/s every calibration point kept the front vehicle in the mask's reach
+        in 100 % of the late steps.
   exp3:
     name: exp3
-    scenario: 3
+    condition: 3
     seed: 1
     total_steps: 2000000
     n_envs: 1
@@ -218,6 +268,7 @@ experiments:
       - 300
       - 100
       activation: tanh
+      past_mask_features: 0
       fused_adam: true
       lr_schedule: constant
       target_kl: null
@@ -236,11 +287,18 @@ experiments:
       validated_k: 3
       include_final: true
       seed: 100000
-    evaluation: deterministic
+    evaluation: sampled
+    policy: gaussian
+    algorithm: ppo
+    recurrent:
+      lstm_hidden_size: 256
+      n_lstm_layers: 1
+      shared_lstm: false
+      enable_critic_lstm: true
     checkpoint_every: 50000
     reasons:
-      ppo.learning_rate: The paper's 1e-5 did not learn within 3e5 steps in SB3 (SPEC
-        section 7 measurements); 3e-4 did, with the mask scaled to [0, 1].
+      ppo.learning_rate: "The paper's 1e-5 did not learn within 3e5 steps in SB3 (specification\
+        \ \xA77 measurements); 3e-4 did, with the mask scaled to [0, 1]."
       observation_scale: With the raw 0-255 mask the networks saturate; scaling inside
         the policy keeps the env's observation space as the paper's.
       ppo.batch_size: Not stated by the paper; 128 instead of SB3's 64 halves the
@@ -264,6 +322,18 @@ experiments:
         speed 0.93 of idm_true; pedals 90 %, 1.01), but with one value training collapsed
         once the std reached its floor (every training episode stuck from 1.55e6 steps),
         while the pedal agent''s training success rose steadily to 75-88 %.'
+      evaluation: 'Calibration 2 (docs/calibration.md; results/calibration2): acting
+        by its mean, experiment 1 met the criterion on e (success, reach, speed) in
+        2 of 12 points and seeds, and in 4 others the same checkpoints succeeded in
+        80-100 % sampled where their mean collided every time; its test success swung
+        with the seed (7, 62, 100 % over seeds 1-3 of the first 3-seed study). Sampled,
+        in validation and test, every point met the criterion on e on both seeds (90-100
+        % success, in reach 100 %, speed 0.94-1.01 of idm_true''s), and a chosen checkpoint
+        sampled on fresh episodes of its training env succeeded as in its test (30
+        of 30). Tested as trained (within 15 points of the 100 training episodes before
+        the checkpoint) still failed on every seed, by 18-57 points, the checkpoint
+        testing better: those episodes span 50-80 updates, and the policy changes
+        from one update to the next.'
       exploration.schedule: 'The paper''s values ("reduced linearly") on a line instead
         of steps: with steps, one seed''s training collapsed at the 1.5e6-step drop
         from 0.05 to 0.025 (issue 9''s probes). Every calibration point used the line.'
@@ -273,7 +343,7 @@ experiments:
         models were such checkpoints (episodes 900 and 1,800, validated at 100 % and
         65 %), not the final policies.
       leaders.cruise_speed: The paper's code drove the vehicles ahead at 25 % of Town
-        2's 30 km/h (about 2.1 m/s); at the SPEC's 4 m/s the agents crawled 44-84
-        m behind, beyond the mask's 40 m, so perception could not matter. At 2.1 m/s
-        every calibration point kept the front vehicle in the mask's reach in 100
-        % of the late steps.
+        2's 30 km/h (about 2.1 m/s); at the first decided 4 m/s the agents crawled
+        44-84 m behind, beyond the mask's 40 m, so perception could not matter. At
+        2.1 m/s every calibration point kept the front vehicle in the mask's reach
+        in 100 % of the late steps.
