@@ -270,7 +270,7 @@ def information_over_seeds(per_seed: pd.DataFrame, controls: pd.DataFrame | None
     if controls is not None and not controls.empty:
         comparisons += [(f"{informed}: {c} − truth", controls[controls["told"] == c])
                         for c in CONTROLS]
-    quantities = [q for q in ("success", "collision", "mean_speed") if q in QUANTITIES]
+    quantities = ("success", "collision", "mean_speed")
     fig, axes = plt.subplots(1, len(quantities), figsize=(3.2 * len(quantities), 3.2))
     rng = np.random.default_rng(0)
     for ax, quantity in zip(axes, quantities, strict=True):

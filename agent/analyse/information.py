@@ -25,6 +25,13 @@ RESAMPLES = 2000
 SEED = 0
 
 
+def step_length(experiments) -> float:
+    """The simulation step [s] of a study's experiments (they share the scenario)."""
+    from sumo_scenario.config import EnvConfig
+
+    return EnvConfig.model_validate(experiments[0].env_config_dict()).sumo.step_length
+
+
 def _per_episode(episodes: pd.DataFrame) -> pd.DataFrame:
     return episodes.assign(success=(episodes["outcome"] == "success").astype(float),
                            collision=(episodes["outcome"] == "collision").astype(float))

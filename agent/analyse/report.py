@@ -262,12 +262,11 @@ def smoke_banner(experiments) -> list[str]:
 def _information_section(root: Path, episodes: pd.DataFrame, experiments) -> list[str]:
     """E3 − E2 on MPC, and the information controls (when tested)."""
     from agent.analyse import information
-    from sumo_scenario.config import EnvConfig
 
     stem = StudyFolder(root).information_controls
     controls = read_table(stem) if with_suffix(stem, ".parquet").is_file() else None
-    step = EnvConfig.model_validate(experiments[0].env_config_dict()).sumo.step_length
-    return information.section(episodes, controls, experiments, step)
+    return information.section(episodes, controls, experiments,
+                               information.step_length(experiments))
 
 
 def _redundancy_section(root: Path) -> list[str]:

@@ -18,6 +18,7 @@ import logging
 import multiprocessing as mp
 import re
 import traceback
+from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 from typing import Any, Literal
@@ -285,30 +286,48 @@ def _with_values(frame: pd.DataFrame, name: str, point: dict[str, Any]) -> pd.Da
     return frame
 
 
-def gather_as_trained(jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
-    """Each finished point's tested-as-trained rows (``agent.analyse.as_trained``)."""
+def _gather_points(jobs: list, results: list[dict[str, Any]],
+                   table_of: Callable[[Path], pd.DataFrame | None]) -> pd.DataFrame:
+    """``table_of(point folder)`` of each finished point, tagged with its values (empty
+    when no point has one; ``table_of`` returns None for a point without it)."""
+    frames = [_with_values(frame, name, point)
+              for output, name, point in _finished_points(jobs, results)
+              if (frame := table_of(output)) is not None]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def _stored(stem: Callable[[StudyFolder], Path]) -> Callable[[Path], pd.DataFrame | None]:
+    """A point folder's table ``stem(StudyFolder)``, None when it was not written."""
+    def table_of(output: Path) -> pd.DataFrame | None:
+        path = stem(StudyFolder(output))
+        return read_table(path) if with_suffix(path, ".parquet").is_file() else None
+    return table_of
+
+
+def _as_trained(output: Path) -> pd.DataFrame | None:
     from agent.analyse.as_trained import as_trained_rows
     from agent.run_folder import load_resolved
 
-    frames = []
-    for output, name, point in _finished_points(jobs, results):
-        _, experiments = load_resolved(output)
-        rows = as_trained_rows(output, experiments, read_table(StudyFolder(output).episodes))
-        if rows:
-            frames.append(_with_values(pd.DataFrame(rows), name, point))
-    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    _, experiments = load_resolved(output)
+    rows = as_trained_rows(output, experiments, read_table(StudyFolder(output).episodes))
+    return pd.DataFrame(rows) if rows else None
+
+
+def _both_ways(output: Path) -> pd.DataFrame | None:
+    from agent.analyse.as_trained import both_ways_summary
+
+    table = _stored(lambda f: f.both_ways)(output)
+    return None if table is None else both_ways_summary(table)
+
+
+def gather_as_trained(jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
+    """Each finished point's tested-as-trained rows (``agent.analyse.as_trained``)."""
+    return _gather_points(jobs, results, _as_trained)
 
 
 def gather_both_ways(jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
     """Each finished point's deterministic and sampled summary (``test/both_ways``)."""
-    from agent.analyse.as_trained import both_ways_summary
-
-    frames = []
-    for output, name, point in _finished_points(jobs, results):
-        if StudyFolder(output).both_ways.with_suffix(".parquet").is_file():
-            summary = both_ways_summary(read_table(StudyFolder(output).both_ways))
-            frames.append(_with_values(summary, name, point))
-    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    return _gather_points(jobs, results, _both_ways)
 
 
 def _cell(row: pd.Series, quantity: str, evaluation: str, fmt: str) -> str:
@@ -354,7 +373,8 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
         lines.append(f"| {name} | {values} | {r['status']} | {r.get('attempts', '–')} | "
                      f"{r.get('error') or ''} |")
     if not table.empty:
-        lines += ["", *_information_over_seeds(folder, table, jobs, results)][:-1]
+        experiments = _seed_sweep_experiments(table, jobs, results)
+        lines += ["", *_information_over_seeds(folder, table, jobs, results, experiments)][:-1]
         rates = (table.assign(success=table["outcome"] == "success")
                  .pivot_table(index=["point", "experiment"], columns="case", values="success",
                               aggfunc="mean"))
@@ -370,7 +390,7 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
             lines += _criterion_section(folder, table, criterion)
             lines += _criterion2_section(folder, table, criterion, jobs, results)
         lines += _both_ways_section(folder, jobs, results)
-        lines += _seed_section(folder, table, jobs, results)
+        lines += _seed_section(folder, table, experiments)
         lines += _value_section(folder, table, jobs)
     path = folder.report
     write_text(path, "\n".join(lines) + "\n")
@@ -413,13 +433,12 @@ def _criterion_section(folder: SweepFolder, table: pd.DataFrame, c: CriterionCon
             "![criterion per setting, seeds as points](figures/criterion.png)", ""]
 
 
-def _seed_section(folder: SweepFolder, table: pd.DataFrame, jobs: list,
-                  results: list[dict[str, Any]]) -> list[str]:
-    """Statistics over seeds, when the sweep varies the seed and nothing else."""
+def _seed_section(folder: SweepFolder, table: pd.DataFrame, experiments) -> list[str]:
+    """Statistics over seeds, when the sweep varies the seed and nothing else
+    (``experiments``: ``_seed_sweep_experiments``)."""
     from agent.analyse import figures
     from agent.analyse.seed_stats import evaluate_seeds, hypothesis_verdicts, verdict_table
 
-    experiments = _seed_sweep_experiments(table, jobs, results)
     if experiments is None:
         return []
     condition_of = {e.name: e.condition for e in experiments}
@@ -451,27 +470,26 @@ def _seed_sweep_experiments(table: pd.DataFrame, jobs: list, results: list[dict[
 
 
 def _information_over_seeds(folder: SweepFolder, table: pd.DataFrame, jobs: list,
-                            results: list[dict[str, Any]]) -> list[str]:
+                            results: list[dict[str, Any]], experiments) -> list[str]:
     """How redundant the information was and E3 − E2 on MPC (with the controls) per seed
-    and over seeds, when the sweep varies the seed only and its study has E2 and E3."""
+    and over seeds, when the sweep varies the seed only (``experiments``:
+    ``_seed_sweep_experiments``) and its study has E2 and E3."""
     from agent.analyse import figures, information
-    from sumo_scenario.config import EnvConfig
 
-    experiments = _seed_sweep_experiments(table, jobs, results)
     if experiments is None:
         return []
     informed = next((e.name for e in experiments if e.condition == 3), None)
     uninformed = next((e.name for e in experiments if e.condition == 2), None)
     if informed is None or uninformed is None or "mpc" not in set(table["case"]):
         return []
-    step = EnvConfig.model_validate(experiments[0].env_config_dict()).sumo.step_length
-    per_seed = information.over_seeds(table, informed, uninformed, step)
+    per_seed = information.over_seeds(table, informed, uninformed,
+                                      information.step_length(experiments))
     write_table(per_seed, folder.information_per_seed)
-    controls = _gather_point_tables(jobs, results, lambda f: f.information_controls)
+    controls = _gather_points(jobs, results, _stored(lambda f: f.information_controls))
     if not controls.empty:
         controls = information.controls_over_seeds(controls, informed)
         write_table(controls, folder.information_controls_per_seed)
-    redundancy = _gather_point_tables(jobs, results, lambda f: f.redundancy_table)
+    redundancy = _gather_points(jobs, results, _stored(lambda f: f.redundancy_table))
     if not redundancy.empty:
         redundancy = information.redundancy_over_seeds(redundancy)
         write_table(redundancy, folder.redundancy_per_seed)
@@ -480,15 +498,6 @@ def _information_over_seeds(folder: SweepFolder, table: pd.DataFrame, jobs: list
                                    folder.figures / "information_over_seeds.png")
     return [*lines, "![the value of information and the controls over seeds: per-seed "
             "differences, mean and BCa 95 % band](figures/information_over_seeds.png)", ""]
-
-
-def _gather_point_tables(jobs: list, results: list[dict[str, Any]], stem) -> pd.DataFrame:
-    """Each finished point's table ``stem(StudyFolder)``, tagged with its values (empty
-    when no point has one)."""
-    frames = [_with_values(read_table(stem(StudyFolder(output))), name, point)
-              for output, name, point in _finished_points(jobs, results)
-              if with_suffix(stem(StudyFolder(output)), ".parquet").is_file()]
-    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
 def _perception_over_seeds(folder: SweepFolder, table: pd.DataFrame) -> list[str]:
