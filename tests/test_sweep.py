@@ -259,7 +259,7 @@ def test_a_seed_sweep_report_opens_with_the_information_over_seeds(tmp_path):
     """Each point's episodes, information controls and redundancy table are gathered
     (constructed point folders of the shipped study) into the report's first section."""
     from agent.config import load_study
-    from agent.run.sweep import _information_over_seeds
+    from agent.run.sweep import _information_over_seeds, _seed_sweep_experiments
     from agent.run_folder import StudyFolder, resolved_study, save_config
     from agent.tables import write_table
     from tests.test_information import _controls, _episodes
@@ -280,7 +280,9 @@ def test_a_seed_sweep_report_opens_with_the_information_over_seeds(tmp_path):
         jobs.append((None, {"output": str(root)}, root.name, {"seed": seed}))
         results.append({"status": "done"})
         frames.append(episodes.assign(**{"value:seed": seed}))
-    lines = _information_over_seeds(SweepFolder(tmp_path), pd.concat(frames), jobs, results)
+    table = pd.concat(frames)
+    experiments = _seed_sweep_experiments(table, jobs, results)
+    lines = _information_over_seeds(SweepFolder(tmp_path), table, jobs, results, experiments)
     text = "\n".join(lines)
     assert lines[0] == "## The information over seeds: how redundant, how much it was worth"
     assert "under each driver's states: idm_true 65% (base rate 60%)." in lines[2]
