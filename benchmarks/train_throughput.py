@@ -12,8 +12,8 @@ and as long as a whole training's were on average (the trainings of a finished s
 ``--study``, by default the committed ``results/study``: early in a training episodes
 are shorter than later); the real env in a worker process even when it is the
 only one (the price of a process boundary per step, against sharing the trainer's
-caches), and the actor's forward pass at batch 1 (what every rollout step runs) in torch
-and, for scale, the same arithmetic in numpy: torch's fixed cost per call at this size.
+caches), and the actor's forward pass at batch 1 in torch and through the numpy copy of
+its layers that every rollout step runs: torch's fixed cost per call at this size.
 Every env's throughput is also given against the in-process ceiling (the bare loop with
 the real env's episodes), and the update's arithmetic rate [GFLOP/s] beside that of a
 one-thread matrix product of the update's size measured in the same run: how close to
@@ -188,23 +188,13 @@ def study_episode_steps(study: Path) -> float | None:
 
 
 def actor_forward_us(model, repeats: int = 2000) -> dict[str, float]:
-    """Median time [µs] of the policy's actor mean at batch 1 in torch (as in the
-    rollout) and of the same layers as numpy float32 matrix-vector products."""
+    """Median time [µs] of the policy's actor mean at batch 1 in torch and through the
+    numpy copy of its layers the rollout acts with (``FixedStdPolicy.numpy_actor``)."""
     import torch
 
     policy = model.policy
     obs = torch.zeros((1, *model.observation_space.shape))
-    layers = [*policy.mlp_extractor.policy_net, policy.action_net]
-    weights = [(m.weight.detach().numpy().copy(), m.bias.detach().numpy().copy())
-               for m in layers if isinstance(m, torch.nn.Linear)]
-    x = np.zeros(model.observation_space.shape, np.float32).ravel()
-
-    def numpy_forward() -> np.ndarray:
-        h = x
-        for i, (w, b) in enumerate(weights):
-            h = w @ h + b
-            h = np.tanh(h) if i < len(weights) - 1 else h
-        return h
+    numpy_actor, x = policy.numpy_actor(), obs.numpy().copy()
 
     def torch_forward() -> torch.Tensor:
         with torch.no_grad():
@@ -212,7 +202,7 @@ def actor_forward_us(model, repeats: int = 2000) -> dict[str, float]:
 
     times = {"torch": [], "numpy": []}
     for _ in range(repeats):
-        for name, call in (("torch", torch_forward), ("numpy", numpy_forward)):
+        for name, call in (("torch", torch_forward), ("numpy", lambda: numpy_actor(x))):
             start = time.perf_counter()
             call()
             times[name].append(time.perf_counter() - start)

@@ -262,40 +262,88 @@ def _sb3_rollout(model, env, callback, buffer, n_rollout_steps) -> bool:
     return complete
 
 
-def test_the_lean_rollout_loop_trains_exactly_as_sb3s_loop():
-    """Three rollouts and updates with two-pedal actions, truncated episodes (their
-    rewards bootstrapped) and the std lowered mid-rollout: the lean loop's buffer and the
-    trained parameters equal, bit for bit, those of SB3's loop."""
+#: Three rollouts and updates with two-pedal actions, truncated episodes (their rewards
+#: bootstrapped) and the std lowered mid-rollout.
+LEAN = ExperimentConfig(name="lean", condition=3, seed=7, total_steps=384,
+                        env={"action": "pedals"},
+                        exploration={"every": 100, "schedule": "steps"},
+                        ppo={"n_steps": 128, "batch_size": 64, "n_epochs": 2})
+
+
+def _train_lean(loop: str) -> dict[str, np.ndarray]:
+    """The last rollout buffer's arrays and the trained parameters after :data:`LEAN`'s
+    training with the rollout loop ``loop``: ``sb3`` (SB3's own), ``torch`` (the lean loop
+    acting through torch's layers) or ``numpy`` (the lean loop as it trains)."""
     import types
 
     from agent.learners.policies import ExplorationSchedule
 
-    config = ExperimentConfig(name="lean", condition=3, seed=7, total_steps=384,
-                              env={"action": "pedals"},
-                              exploration={"every": 100, "schedule": "steps"},
-                              ppo={"n_steps": 128, "batch_size": 64, "n_epochs": 2})
     configure_torch()
-    results = []
-    for reference in (False, True):
-        venv = vectorize([_TimeLimitedFactory(config.env_config_dict(), 50)], config.seed)
-        model = make_model(config, venv, None)
-        if reference:
-            model.collect_rollouts = types.MethodType(_sb3_rollout, model)
-        model.learn(384, callback=ExplorationSchedule(config.exploration))
-        buffer = model.rollout_buffer
-        results.append({
-            **{name: getattr(buffer, name).copy() for name in (
-                "observations", "actions", "rewards", "episode_starts", "values",
-                "log_probs", "advantages", "returns")},
-            **{f"param {k}": v.detach().numpy().copy()
-               for k, v in model.policy.state_dict().items()},
-        })
-        venv.close()
-    lean, sb3 = results
+    venv = vectorize([_TimeLimitedFactory(LEAN.env_config_dict(), 50)], LEAN.seed)
+    model = make_model(LEAN, venv, None)
+    if loop == "sb3":
+        model.collect_rollouts = types.MethodType(_sb3_rollout, model)
+    model.numpy_acting = loop == "numpy"
+    model.learn(384, callback=ExplorationSchedule(LEAN.exploration))
+    buffer = model.rollout_buffer
+    venv.close()
+    return {
+        **{name: getattr(buffer, name).copy() for name in (
+            "observations", "actions", "rewards", "episode_starts", "values",
+            "log_probs", "advantages", "returns")},
+        **{f"param {k}": v.detach().numpy().copy()
+           for k, v in model.policy.state_dict().items()},
+    }
+
+
+def test_the_lean_rollout_loop_trains_exactly_as_sb3s_loop():
+    """Acting through torch's layers, the lean loop's buffer and the trained parameters
+    equal, bit for bit, those of SB3's loop."""
     from agent.learners.policies import exploration_std
 
-    stds = {exploration_std(config.exploration, t) for t in range(256, 384)}
+    lean, sb3 = _train_lean("torch"), _train_lean("sb3")
+    stds = {exploration_std(LEAN.exploration, t) for t in range(256, 384)}
     assert len(stds) == 2  # the std changed within the last rollout
     assert sb3["episode_starts"].sum() >= 2  # episodes ended (truncated) in it
     for name in sb3:
         assert np.array_equal(lean[name], sb3[name]), name
+
+
+def test_acting_through_numpy_trains_as_torch_up_to_rounding():
+    """The loop as it trains (the actor's numpy copy) gives the torch-acting loop's
+    buffer and parameters up to float32 rounding: the same draws, the same algorithm."""
+    numpy_run, torch_run = _train_lean("numpy"), _train_lean("torch")
+    assert np.array_equal(numpy_run["episode_starts"], torch_run["episode_starts"])
+    for name in torch_run:
+        np.testing.assert_allclose(numpy_run[name], torch_run[name], rtol=1e-4, atol=1e-5,
+                                   err_msg=name)
+
+
+@pytest.mark.parametrize("overrides", [
+    {},
+    {"env": {"history": [6, 1]}, "ppo": {"past_mask_features": 8, "activation": "relu"},
+     "observation_scale": True},
+    {"env": {"history": [3]}, "observation_scale": True},
+], ids=["one frame", "past masks encoded, relu, scaled", "past masks whole, scaled"])
+def test_the_numpy_actor_computes_the_actors_mean(overrides):
+    """``FixedStdPolicy.numpy_actor`` equals ``actor_mean`` up to float32 rounding on
+    observations of the env's range, for each observation layout and activation."""
+    config = ExperimentConfig(name="numpy", condition=3, seed=1, total_steps=64,
+                              ppo={"n_steps": 64, **overrides.pop("ppo", {})}, **overrides)
+    venv = training_env(config.env_config_dict(), 1, config.seed)
+    model = make_model(config, venv, None)
+    venv.close()
+    space = model.observation_space
+    rng = np.random.default_rng(0)
+    with torch.no_grad():  # biases away from their initial zeros
+        for parameter in model.policy.parameters():
+            parameter += 0.05 * torch.as_tensor(rng.standard_normal(parameter.shape),
+                                                dtype=torch.float32)
+    obs = rng.uniform(space.low, np.minimum(space.high, 255.0), (8, *space.shape)
+                      ).astype(np.float32)
+    with torch.no_grad():
+        expected = model.policy.actor_mean(torch.as_tensor(obs)).numpy()
+    got = model.policy.numpy_actor()(obs)
+    assert got.dtype == np.float32 and got.shape == expected.shape
+    np.testing.assert_allclose(got, expected, rtol=1e-5, atol=1e-6)
+    assert not np.array_equal(got[0], got[1])

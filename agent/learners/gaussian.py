@@ -4,10 +4,13 @@ The paper's policy samples with a fixed, scheduled std, so a rollout step needs 
 actor's mean. Stable-Baselines3 also runs the critic and builds a ``Normal``
 distribution at every step, and its loop copies and reshapes each step's data; at batch
 size 1 on the 500-300-100 networks that costs more than the actor itself. Here a rollout
-step runs the actor alone and writes the buffer's row in place; the log-probabilities
-and the critic's values of the rollout come from one batched pass each when it is
-complete, before returns and advantages are computed. Buffer, random draws and trained
-parameters are those of SB3's loop, bit for bit (tests/test_ppo_rollout.py).
+step runs the actor alone, through numpy copies of its layers (torch's fixed cost per
+operation is most of the actor's time at batch 1), and writes the buffer's row in place;
+the log-probabilities and the critic's values of the rollout come from one batched pass
+each when it is complete, before returns and advantages are computed. Acting through
+torch's own layers, buffer, random draws and trained parameters are those of SB3's loop,
+bit for bit; through numpy, the actor's means differ from torch's by float32 rounding
+only (tests/test_ppo_rollout.py).
 """
 
 from __future__ import annotations
@@ -24,6 +27,8 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import preprocess_obs
 from stable_baselines3.common.utils import obs_as_tensor
 from stable_baselines3.common.vec_env import VecEnv
+
+from agent.learners.numpy_layers import NumpyForward, numpy_layers
 
 LOG_SQRT_2PI = math.log(math.sqrt(2.0 * math.pi))
 
@@ -67,6 +72,17 @@ class FixedStdPolicy(ActorCriticPolicy):
             x = layer.forward(x)
         return self.action_net.forward(x)
 
+    def numpy_actor(self) -> NumpyForward:
+        """:meth:`actor_mean` on a float32 numpy batch of observations, through numpy
+        copies of the current parameters (:mod:`agent.learners.numpy_layers`); needs a
+        features extractor with a ``numpy_forward`` (``ScaledObservation``)."""
+        extractor = getattr(self.pi_features_extractor, "numpy_forward", None)
+        if extractor is None:
+            raise TypeError(f"{type(self.pi_features_extractor).__name__} has no numpy form")
+        features = extractor()
+        layers = numpy_layers([*self.mlp_extractor.policy_net, self.action_net])
+        return lambda obs: layers(features(np.asarray(obs, dtype=np.float32)))
+
     def set_exploration_std(self, std: float) -> None:
         """Set the fixed std the policy samples with (``log_std``, not trained)."""
         with torch.no_grad():
@@ -101,7 +117,16 @@ class DeferredValuePPO(PPO):
     callbacks' calls are those of SB3's ``collect_rollouts``; callbacks see the step's
     ``new_obs``, ``actions``, ``clipped_actions``, ``rewards``, ``dones`` and ``infos``
     in ``self.locals`` (not yet its values or log-probabilities).
+
+    The actor's mean comes from numpy copies of its layers taken as the rollout starts
+    (``FixedStdPolicy.numpy_actor``; the parameters change only in the update), equal to
+    torch's up to float32 rounding; the noise is torch's draw, as in SB3. With
+    ``numpy_acting`` False the rollout acts through torch's layers and trains exactly as
+    SB3's loop does, bit for bit.
     """
+
+    #: Act through numpy copies of the actor's layers (False: torch's own layers).
+    numpy_acting: bool = True
 
     def collect_rollouts(self, env: VecEnv, callback: BaseCallback,
                          rollout_buffer: RolloutBuffer, n_rollout_steps: int) -> bool:
@@ -114,8 +139,9 @@ class DeferredValuePPO(PPO):
         rollout_buffer.reset()
         callback.on_rollout_start()
         record = _RolloutRecord(n_rollout_steps, rollout_buffer.actions.shape[1:])
+        actor = policy.numpy_actor() if self.numpy_acting else None
         for step in range(n_rollout_steps):
-            if not self._rollout_step(env, callback, rollout_buffer, record, step):
+            if not self._rollout_step(env, callback, rollout_buffer, record, step, actor):
                 return False
         record.fill_log_probs(rollout_buffer)
         fill_values(policy, rollout_buffer)
@@ -127,14 +153,11 @@ class DeferredValuePPO(PPO):
         return True
 
     def _rollout_step(self, env: VecEnv, callback: BaseCallback, buffer: RolloutBuffer,
-                      record: _RolloutRecord, step: int) -> bool:
-        """Act, step the envs, call back and write row ``step``; False if a callback
-        stops training."""
-        policy = self.policy
-        with torch.no_grad():
-            mean, sampled, inverse = policy.sample(torch.as_tensor(self._last_obs))
-        actions = sampled.numpy()
-        record.keep(step, mean, actions, policy.log_std, inverse)
+                      record: _RolloutRecord, step: int, actor: NumpyForward | None) -> bool:
+        """Act (through ``actor`` if given), step the envs, call back and write row
+        ``step``; False if a callback stops training."""
+        mean, actions, inverse = self._act(actor)
+        record.keep(step, mean, actions, self.policy.log_std, inverse)
         clipped_actions = np.clip(actions, self.action_space.low, self.action_space.high)
         new_obs, rewards, dones, infos = env.step(clipped_actions)
         self.num_timesteps += env.num_envs
@@ -149,6 +172,21 @@ class DeferredValuePPO(PPO):
         self._last_obs = new_obs
         self._last_episode_starts = dones
         return True
+
+    def _act(self, actor: NumpyForward | None
+             ) -> tuple[np.ndarray, np.ndarray, torch.Tensor]:
+        """The actor's mean for the last observations, the action drawn around it and
+        ``exp(−log_std)``: :meth:`FixedStdPolicy.sample`'s operations, the mean through
+        ``actor`` if given."""
+        policy = self.policy
+        if actor is None:
+            with torch.no_grad():
+                mean, sampled, inverse = policy.sample(torch.as_tensor(self._last_obs))
+            return mean.numpy(), sampled.numpy(), inverse
+        mean = actor(self._last_obs)
+        std, inverse = policy.std_and_inverse()
+        noise = std.numpy() * torch.randn(mean.shape).numpy()
+        return mean, mean + noise, inverse
 
     def _bootstrap_timeouts(self, rewards: np.ndarray, dones: np.ndarray,
                             infos: list[dict]) -> None:
@@ -175,9 +213,9 @@ class _RolloutRecord:
         self.log_std = np.empty((steps, shape[-1]), np.float32)
         self.inverse = np.empty((steps, shape[-1]), np.float32)
 
-    def keep(self, step: int, mean: torch.Tensor, actions: np.ndarray,
+    def keep(self, step: int, mean: np.ndarray, actions: np.ndarray,
              log_std: torch.Tensor, inverse: torch.Tensor) -> None:
-        self.means[step] = mean.numpy()
+        self.means[step] = mean
         self.actions[step] = actions
         self.log_std[step] = log_std.detach().numpy()
         self.inverse[step] = inverse.numpy()

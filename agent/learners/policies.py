@@ -12,19 +12,23 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import VecEnv
+from threadpoolctl import threadpool_limits
 
 from agent.config import ExperimentConfig, ExplorationConfig
 from agent.learners.beta import BetaPolicy
 from agent.learners.gaussian import DeferredValuePPO, FixedStdPolicy
+from agent.learners.numpy_layers import NumpyForward, numpy_layers
 from sumo_scenario.spaces import MASK_HIGH, ObservationLayout
 
 SPEED_SCALE = 50.0  # [km/h], about the ego's top speed
 
 
 def configure_torch() -> None:
-    """One thread per process (experiments run side by side) and no argument validation
-    in torch distributions (a third of SB3's per-step cost on a small policy)."""
+    """One thread per process for torch and numpy's BLAS (experiments run side by side;
+    the rollout acts through numpy) and no argument validation in torch distributions (a
+    third of SB3's per-step cost on a small policy)."""
     torch.set_num_threads(1)
+    threadpool_limits(1, user_api="blas")
     torch.distributions.Distribution.set_default_validate_args(False)
 
 
@@ -62,6 +66,22 @@ class ScaledObservation(BaseFeaturesExtractor):
         masks = scaled[:, self._whole:].reshape(-1, self._past, self._cells)
         return torch.cat([scaled[:, :self._whole],
                           torch.flatten(self.encoder(masks), start_dim=1)], dim=1)
+
+    def numpy_forward(self) -> NumpyForward:
+        """:meth:`forward` on numpy arrays, with a copy of the current parameters."""
+        scale = self.scale.numpy().copy()
+        if not self._past:
+            return lambda observations: observations.reshape(len(observations), -1) * scale
+        encoder = numpy_layers(self.encoder)
+        whole, past, cells = self._whole, self._past, self._cells
+
+        def forward(observations: np.ndarray) -> np.ndarray:
+            scaled = observations.reshape(len(observations), -1) * scale
+            masks = encoder(scaled[:, whole:].reshape(-1, cells))
+            return np.concatenate([scaled[:, :whole], masks.reshape(-1, past * masks.shape[1])],
+                                  axis=1)
+
+        return forward
 
 
 def exploration_std(config: ExplorationConfig, steps: int) -> float:
