@@ -9,11 +9,11 @@ from __future__ import annotations
 import json
 import os
 import platform
-import subprocess
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from agent.provenance import commit, processor
 from agent.train.turns import usable_cores
 
 PACKAGES = ("numpy", "numba", "libsumo", "gymnasium", "torch", "stable_baselines3")
@@ -30,10 +30,10 @@ def describe() -> dict[str, Any]:
     return {
         "cores": os.cpu_count(),
         "usable_cores": usable_cores(),
-        "processor": _processor(),
+        "processor": processor(),
         "python": platform.python_version(),
         "versions": versions,
-        "commit": _commit(),
+        "commit": commit(),
     }
 
 
@@ -57,25 +57,3 @@ def write_json(path: str | None, info: dict[str, Any], figures: dict[str, Any]) 
     if path:
         Path(path).write_text(json.dumps({**info, "figures": figures}, indent=2) + "\n",
                               encoding="utf-8")
-
-
-def _processor() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
-def _commit() -> str:
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                             text=True, check=True, cwd=Path(__file__).parent)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=True,
-                               cwd=Path(__file__).parent).stdout.strip()
-        return out.stdout.strip() + ("+changes" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"

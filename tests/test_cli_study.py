@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -64,6 +65,10 @@ def test_smoke_study_end_to_end(tmp_path):
         assert any((out / name / "tensorboard").rglob("events.out.tfevents.*"))
     for saved in ("config.yaml", "command.txt", "versions.json"):
         assert (out / saved).is_file()
+    from agent.provenance import commit, processor
+
+    provenance = json.loads((out / "versions.json").read_text())
+    assert (provenance["processor"], provenance["commit"]) == (processor(), commit())
     # every agent on e, MPC and blind both ways; the two ways are different policies
     both = pd.read_parquet(out / "test" / "both_ways.parquet")
     assert set(both.groupby(["experiment", "case", "evaluation"]).size()) == {2}

@@ -22,6 +22,7 @@ from agent.envs import START_METHOD
 from agent.evaluate import redundancy
 from agent.evaluate.testing import plan, run_test
 from agent.lifetime import WorkerInit
+from agent.provenance import commit, processor
 from agent.run_folder import (
     StudyFolder,
     check_same_config,
@@ -40,8 +41,10 @@ PACKAGES = ("pudrive", "eclipse-sumo", "libsumo", "sumolib", "gymnasium", "stabl
 
 
 def versions() -> dict[str, str]:
-    """Python and the versions of the libraries a result depends on."""
-    found = {"python": platform.python_version()}
+    """Python, the versions of the libraries a result depends on, the processor and the
+    code's commit (:mod:`agent.provenance`)."""
+    found = {"python": platform.python_version(), "processor": processor(),
+             "commit": commit()}
     for name in PACKAGES:
         try:
             found[name] = metadata.version(name)
