@@ -14,6 +14,10 @@ are shorter than later); the real env in a worker process even when it is the
 only one (the price of a process boundary per step, against sharing the trainer's
 caches), and the actor's forward pass at batch 1 in torch and through the numpy copy of
 its layers that every rollout step runs: torch's fixed cost per call at this size.
+The past masks' own cost, on identical episodes (the end-to-end history rows train fresh
+policies that drive other episodes): the real env keeping them while its policy is fed the
+current frame (the one-frame row's episodes, checked by their lengths and rewards), and
+the learner on the null env with their observation, fed whole and encoded.
 Every env's throughput is also given against the in-process ceiling (the bare loop with
 the real env's episodes), and the update's arithmetic rate [GFLOP/s] beside that of a
 one-thread matrix product of the update's size measured in the same run: how close to
@@ -88,6 +92,32 @@ class BareSumoEnv(NullEnv):
         self._loop.close()
 
 
+class CurrentFrameOnly(gym.ObservationWrapper):
+    """The env with past masks, its observation cut to the one-frame layout's (the past
+    masks are the layout's tail): the env does all of the history's work, and a policy
+    seeded as the one-frame row's acts exactly as that row's, on the same episodes."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        self._end = env.unwrapped.layout.past.start
+        space = env.observation_space
+        self.observation_space = gym.spaces.Box(space.low[:self._end], space.high[:self._end],
+                                                dtype=space.dtype)
+
+    def observation(self, observation: np.ndarray) -> np.ndarray:
+        return observation[:self._end]
+
+
+class CurrentFrameFactory:
+    """Builds :class:`CurrentFrameOnly` around the real env with past masks."""
+
+    def __init__(self, env_config: dict):
+        self.real = EnvFactory(env_config)
+
+    def __call__(self) -> CurrentFrameOnly:
+        return CurrentFrameOnly(self.real())
+
+
 class SpacesFactory:
     """Builds ``env_class(observation_space, action_space, *args)`` in any process."""
 
@@ -99,15 +129,18 @@ class SpacesFactory:
 
 
 class EpisodeCounter(BaseCallback):
-    """The lengths [steps] of the episodes that start and end within training."""
+    """The lengths [steps] of the episodes that start and end within training, and the sum
+    of every step's reward: two runs on the same episodes give the same sum exactly."""
 
     def __init__(self) -> None:
         super().__init__()
         self.lengths: list[int] = []
+        self.reward_sum = 0.0
         self._since: list[int | None] = []  # per env: steps since its last end (None: none)
 
     def _on_step(self) -> bool:
         dones = self.locals["dones"]
+        self.reward_sum += float(np.sum(self.locals["rewards"]))
         if not self._since:
             self._since = [None] * len(dones)
         for i, done in enumerate(dones):
@@ -145,8 +178,9 @@ class PhaseTimer:
 
 def measure(config, factory, steps: int, worker: bool = False) -> dict[str, float]:
     """Steps/s of ``steps`` training steps after one warm-up rollout and update, the
-    time per step [µs] in rollouts and in updates, and the mean steps per episode that
-    ended (``worker``: every env in a worker process, even a single one)."""
+    time per step [µs] in rollouts and in updates, the mean steps per episode that
+    ended and the sum of the rewards (``worker``: every env in a worker process, even a
+    single one)."""
     factories = [factory for _ in range(config.n_envs)]
     if worker:
         venv = SubprocVecEnv(factories, start_method=START_METHOD)
@@ -162,7 +196,7 @@ def measure(config, factory, steps: int, worker: bool = False) -> dict[str, floa
     venv.close()
     return {"steps_per_s": steps / elapsed, "rollout_us": timer.rollout / steps * 1e6,
             "update_us": timer.update / steps * 1e6,
-            "steps_per_episode": counter.mean_length(steps)}
+            "steps_per_episode": counter.mean_length(steps), "reward_sum": counter.reward_sum}
 
 
 def over_null_with_one_update(figures: dict[str, dict[str, float]]
@@ -207,6 +241,36 @@ def actor_forward_us(model, repeats: int = 2000) -> dict[str, float]:
             call()
             times[name].append(time.perf_counter() - start)
     return {name: statistics.median(t) * 1e6 for name, t in times.items()}
+
+
+def history_spaces(factory: EnvFactory) -> tuple[gym.spaces.Box, gym.spaces.Box]:
+    """The observation and action spaces of the env ``factory`` builds."""
+    probe = factory()
+    spaces = (probe.observation_space, probe.action_space)
+    probe.close()
+    return spaces
+
+
+def history_own_cost(figures: dict[str, dict[str, float]]) -> dict[str, float | bool]:
+    """What the past masks cost a training by themselves, on identical episodes: the env's
+    extra time [µs per step] (the real env keeping them, its policy fed the current frame,
+    against the one-frame row: the same policy on the same episodes, which
+    ``same_episodes`` checks by their lengths and rewards), the learner's ratio fed whole
+    and encoded to one frame on the null env (the same episodes by construction), and the
+    two together: one frame's time per step over that time plus both extras."""
+    real, null = figures["real"], figures["null"]
+    env_us = 1e6 / figures["history_env"]["steps_per_s"] - 1e6 / real["steps_per_s"]
+    own: dict[str, float | bool] = {
+        "env_us": env_us,
+        "same_episodes": all(figures["history_env"][key] == real[key]
+                             for key in ("steps_per_episode", "reward_sum"))}
+    for name in ("whole", "encoded"):
+        row = figures["history_null" if name == "whole" else "encoded_null"]
+        learner_us = 1e6 / row["steps_per_s"] - 1e6 / null["steps_per_s"]
+        own[f"learner_{name}"] = row["steps_per_s"] / null["steps_per_s"]
+        one_frame_us = 1e6 / real["steps_per_s"]
+        own[name] = one_frame_us / (one_frame_us + env_us + learner_us)
+    return own
 
 
 def update_flops_per_step(model, n_epochs: int) -> float:
@@ -269,11 +333,15 @@ def main() -> None:
     real_history = EnvFactory(history.env_config_dict())
     encoded = load_experiment(args.config, {"env": {"history": list(HISTORY)},
                                             "ppo": {"past_mask_features": PAST_FEATURES}})
+    history_null = SpacesFactory(NullEnv, *history_spaces(real_history))
+    current_frame = CurrentFrameFactory(history.env_config_dict())
     beta = load_experiment(args.config, {"policy": "beta", "env": {"action": "signed"}})
     real_beta = EnvFactory(beta.env_config_dict())
     runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "bare": [],
                                                "bare_episodes": [], "worker": [],
-                                               "history": [], "encoded": [], "beta": []}
+                                               "history": [], "encoded": [], "beta": [],
+                                               "history_env": [], "history_null": [],
+                                               "encoded_null": []}
     if whole is not None:
         runs["bare_training"] = []
         bare_training = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict(),
@@ -289,6 +357,9 @@ def main() -> None:
         runs["history"].append(measure(history, real_history, args.steps))
         runs["encoded"].append(measure(encoded, real_history, args.steps))
         runs["beta"].append(measure(beta, real_beta, args.steps))
+        runs["history_env"].append(measure(config, current_frame, args.steps))
+        runs["history_null"].append(measure(history, history_null, args.steps))
+        runs["encoded_null"].append(measure(encoded, history_null, args.steps))
         if whole is not None:
             runs["bare_training"].append(measure(config, bare_training, args.steps))
     figures = {env: {key: statistics.median(r[key] for r in rs) for key in rs[0]}
@@ -304,11 +375,13 @@ def main() -> None:
     figures["encoded_over_real"] = (figures["encoded"]["steps_per_s"]
                                     / figures["real"]["steps_per_s"])
     figures["beta_over_real"] = figures["beta"]["steps_per_s"] / figures["real"]["steps_per_s"]
+    figures["history_own_cost"] = history_own_cost(figures)
     if whole is not None:
         figures["study_steps_per_episode"] = whole
         figures["bare_training_over_null"] = (figures["bare_training"]["steps_per_s"]
                                               / figures["null"]["steps_per_s"])
-    same_update = [env for env in runs if env not in ("history", "encoded", "beta")]
+    same_update = [env for env in runs if env not in ("history", "encoded", "beta",
+                                                      "history_null", "encoded_null")]
     figures["one_update_us"], figures["over_null_one_update"] = over_null_with_one_update(
         {env: figures[env] for env in same_update})
     ceiling = figures["bare_episodes"]["steps_per_s"]  # in-process, these episodes
@@ -332,7 +405,11 @@ def main() -> None:
              "history": f"the real env with past masks {list(HISTORY)} (env.history)",
              "encoded": f"the same, each past mask encoded to {PAST_FEATURES} features "
                         "(ppo.past_mask_features)",
-             "beta": "the real env, signed axis, Beta policy (SB3's PPO loop)"}
+             "beta": "the real env, signed axis, Beta policy (SB3's PPO loop)",
+             "history_env": "the real env keeping the past masks, the policy fed the current "
+                            "frame only (the one-frame row's episodes)",
+             "history_null": "the null env with the past masks' observation, fed whole",
+             "encoded_null": "the same, encoded"}
     if whole is not None:
         names["bare_training"] = (f"the bare loop, episodes as a whole training's "
                                   f"({whole:.0f} steps, {args.study})")
@@ -352,6 +429,13 @@ def main() -> None:
     rows.append(("ratio history with encoded past masks / real (aim >= 0.9)",
                  f"{figures['encoded_over_real']:.2f}"))
     rows.append(("ratio Beta policy / real", f"{figures['beta_over_real']:.2f}"))
+    own = figures["history_own_cost"]
+    rows.append(("the history's own cost on identical episodes: env [us per step]; learner's "
+                 "ratio whole / encoded to one frame (null env); both together, whole / "
+                 "encoded (aim >= 0.9)",
+                 f"env {own['env_us']:+.0f} us (episodes {own['same_episodes']}); learner "
+                 f"{own['learner_whole']:.2f} / {own['learner_encoded']:.2f}; together "
+                 f"{own['whole']:.2f} / {own['encoded']:.2f}"))
     one = figures["over_null_one_update"]
     rows.append((f"ratios / null, one update time for all ({figures['one_update_us']:.0f} us, "
                  "the median)", ", ".join(f"{env} {ratio:.2f}" for env, ratio in one.items())))

@@ -68,6 +68,12 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
     assert figures["encoded_over_real"] == (figures["encoded"]["steps_per_s"]
                                             / figures["real"]["steps_per_s"])
     assert "actor forward at batch 1" in stdout
+    # the history's own cost: the env's row drives the one-frame row's very episodes
+    own = figures["history_own_cost"]
+    assert own["same_episodes"] is True
+    assert figures["history_env"]["reward_sum"] == figures["real"]["reward_sum"] != 0
+    assert min(own["whole"], own["encoded"], own["learner_whole"]) > 0
+    assert "the history's own cost on identical episodes" in stdout
     # the whole-training row: the committed study's trainings, 2e6 steps each
     assert "ratio bare loop with a whole training's episodes / null" in stdout
     assert figures["bare_training"]["steps_per_s"] > 0
@@ -76,10 +82,10 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
     one = figures["one_update_us"]
     updates = sorted(figures[env]["update_us"] for env in ("real", "null", "bare",
                                                            "bare_episodes", "worker",
-                                                           "bare_training"))
-    assert one == (updates[2] + updates[3]) / 2  # the median of the six rows' updates
+                                                           "bare_training", "history_env"))
+    assert one == updates[3]  # the median of the seven one-frame rows' updates
     assert set(figures["over_null_one_update"]) == {"real", "bare", "bare_episodes", "worker",
-                                                    "bare_training"}
+                                                    "bare_training", "history_env"}
     assert figures["over_null_one_update"]["real"] == (
         (figures["null"]["rollout_us"] + one) / (figures["real"]["rollout_us"] + one))
     assert "one update time for all" in stdout
@@ -99,3 +105,27 @@ def test_whole_training_episodes_are_every_experiments_steps_over_its_episodes(t
     (tmp_path / "test").mkdir()
     assert study_episode_steps(tmp_path) == 400.0
     assert study_episode_steps(tmp_path / "missing") is None
+
+
+def test_history_own_cost_adds_the_envs_and_the_learners_extra_time_per_step():
+    from benchmarks.train_throughput import history_own_cost
+
+    def row(steps_per_s, episode=300.0):
+        return {"steps_per_s": steps_per_s, "steps_per_episode": episode, "reward_sum": -7.5}
+
+    # one frame 1,000 us per step (null 500); the env keeps the past masks in +100 us,
+    # the learner fed them whole +500 us (null 1,000 us), encoded +250 us (750 us)
+    figures = {"real": row(1000.0), "null": row(2000.0, 800.0),
+               "history_env": row(1e6 / 1100), "history_null": row(1000.0, 800.0),
+               "encoded_null": row(1e6 / 750, 800.0)}
+    own = history_own_cost(figures)
+    assert own["env_us"] == pytest.approx(100.0)
+    assert own["same_episodes"] is True
+    assert own["learner_whole"] == 0.5 and own["learner_encoded"] == pytest.approx(2 / 3)
+    assert own["whole"] == pytest.approx(1000 / 1600)
+    assert own["encoded"] == pytest.approx(1000 / 1350)
+    figures["history_env"]["reward_sum"] = -7.25
+    assert history_own_cost(figures)["same_episodes"] is False
+    figures["history_env"]["reward_sum"] = -7.5
+    figures["history_env"]["steps_per_episode"] = 301.0
+    assert history_own_cost(figures)["same_episodes"] is False
