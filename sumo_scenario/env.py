@@ -121,7 +121,7 @@ class UncertainPerceptionEnv(gym.Env):
         self.failures = PerceptionFailures(cfg.failures)
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float32)
         #: Steps back of the past masks, oldest first, and the ring of the last masks.
-        self._history_steps = sorted(cfg.history, reverse=True)
+        self._history_steps = np.array(sorted(cfg.history, reverse=True), dtype=np.int64)
         self._past = np.zeros((max(cfg.history, default=0), self._cells), np.float32)
         self._episode: EpisodeState | None = None
         self._roles = {v.id: v.role for v in self.scenario.vehicles}
@@ -438,7 +438,7 @@ class UncertainPerceptionEnv(gym.Env):
             else:
                 ep.reported = self.estimator.report(case)
             obs[self._information] = self.estimator.vector(ep.reported)
-        if self._history_steps:
+        if self._history_steps.size:
             self._add_history(ep.t, obs)
         return obs.copy()
 
@@ -446,13 +446,11 @@ class UncertainPerceptionEnv(gym.Env):
         """Write the past masks into the tail of ``obs`` and remember step ``t``'s mask.
         The ring holds the masks of steps t − 1 … t − H at index (step mod H); a reset
         fills it with the first mask, which therefore stands for every earlier step."""
-        cells, past = self._cells, self._past
-        mask = obs[:cells]
+        past = self._past
+        mask = obs[:self._cells]
         if t == 0:
             past[:] = mask
-        start = self.layout.past.start
-        for i, back in enumerate(self._history_steps):
-            obs[start + i * cells:start + (i + 1) * cells] = past[(t - back) % len(past)]
+        obs[self.layout.past] = past[(t - self._history_steps) % len(past)].reshape(-1)
         past[t % len(past)] = mask
 
     def _drawables(self, states: VehicleStates, keep: np.ndarray) -> tuple:
