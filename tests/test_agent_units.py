@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import logging
 import math
 from pathlib import Path
 
@@ -342,3 +344,21 @@ def test_a_missing_or_corrupted_resume_state_is_one_clear_error(tmp_path):
         _load_resume_snapshot(paths, state)
     assert str(paths.resume_file(1)) in str(error.value)
     assert _load_resume_snapshot(paths, {"model": "latest.zip"}) is None  # an older folder
+
+
+def test_resuming_with_other_versions_warns_and_keeps_the_earlier_record(tmp_path, caplog):
+    from agent.run.study import record_versions
+
+    path = tmp_path / "versions.json"
+    first = {"commit": "abc1234", "processor": "AMD EPYC", "torch": "2.13.0"}
+    record_versions(path, first)
+    record_versions(path, dict(first))  # resumed with the same code: nothing to say
+    assert json.loads(path.read_text()) == first and not caplog.records
+    second = {**first, "commit": "def5678"}
+    with caplog.at_level(logging.WARNING, logger="pudrive"):
+        record_versions(path, second)
+    assert "commit abc1234 -> def5678" in caplog.text and "processor" not in caplog.text
+    assert json.loads(path.read_text()) == {**second, "earlier": [first]}
+    third = {**second, "processor": "Intel Xeon"}
+    record_versions(path, third)
+    assert json.loads(path.read_text()) == {**third, "earlier": [first, second]}

@@ -31,7 +31,7 @@ from agent.run_folder import (
     resolved_study,
     save_config,
 )
-from agent.tables import write_json, write_text
+from agent.tables import read_json, write_json, write_text
 from agent.train.training import train
 from agent.train.turns import Turns, install, usable_cores
 
@@ -59,7 +59,27 @@ def save_run_info(root: Path, study: StudyConfig, experiments: list[ExperimentCo
     folder = StudyFolder(root)
     save_config(root, resolved_study(study, experiments))
     write_text(folder.command, shlex.join(argv) + "\n")
-    write_json(folder.versions, versions())
+    record_versions(folder.versions, versions())
+
+
+def record_versions(path: Path, current: dict[str, str]) -> None:
+    """Write ``current`` to ``path``; when it resumes a folder whose recorded versions
+    differ (another commit, processor or library), warn and keep each earlier distinct
+    record under ``earlier``, oldest first: what was trained before and after may differ
+    in its last bits (:mod:`agent.provenance`)."""
+    earlier: list[dict[str, str]] = []
+    if path.exists():
+        recorded = read_json(path)
+        earlier = recorded.pop("earlier", [])
+        if recorded != current:
+            changed = sorted(key for key in recorded.keys() | current.keys()
+                             if recorded.get(key) != current.get(key))
+            log.warning("%s: resuming work begun with other versions (%s); results made "
+                        "before and after may differ in their last bits, and %s keeps both",
+                        path.parent, ", ".join(f"{k} {recorded.get(k)} -> {current.get(k)}"
+                                               for k in changed), path.name)
+            earlier.append(recorded)
+    write_json(path, {**current, "earlier": earlier} if earlier else current)
 
 
 def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Path) -> dict:
