@@ -51,3 +51,17 @@ def test_a_sweep_export_keeps_the_sweep_layout(tmp_path):
     make(sweep / "points" / "p001__seed-2", ["config.yaml"])  # unfinished: no report
     export_run(sweep, tmp_path / "out")
     assert files(tmp_path / "out") == set(tables) | {f"points/p000__seed-1/{n}" for n in KEPT}
+
+
+def test_an_export_names_no_absolute_path_of_the_working_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    run = tmp_path / "runs" / "study"
+    make(run, KEPT)
+    watch = f"pudrive watch {run}/points/p000 --case a"
+    (run / "report.md").write_text(f"Video: `{watch}`\n")
+    (run / "config.yaml").write_text(f"study:\n  output: {run}\n")
+    export_run(run, tmp_path / "out")
+    assert (tmp_path / "out" / "report.md").read_text() == (
+        "Video: `pudrive watch runs/study/points/p000 --case a`\n")
+    assert (tmp_path / "out" / "config.yaml").read_text() == "study:\n  output: runs/study\n"
+    assert (run / "report.md").read_text() == f"Video: `{watch}`\n"  # the run is untouched

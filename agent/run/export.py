@@ -4,7 +4,9 @@ table, the gallery's snapshots and the training bookkeeping; not models, checkpo
 per-step traces.
 
 A sweep's export keeps the sweep's layout, so a sweep pointed at it (``--set
-output=...``) skips the points whose results it holds and completes the rest.
+output=...``) skips the points whose results it holds and completes the rest. In the
+text files (report, configs, command line) the working directory's absolute path is cut
+to relative paths: an export names no folder of the machine it was made on.
 """
 
 from __future__ import annotations
@@ -47,17 +49,32 @@ def _export_sweep(source: Path, dest: Path) -> list[Path]:
     return written
 
 
+#: The suffixes of the exported text files in which absolute paths are made relative.
+TEXT_SUFFIXES = (".md", ".yaml", ".txt", ".json")
+
+
 def _copy(files: list[Path], source: Path, dest: Path) -> list[Path]:
     """The files of ``files`` that exist (under ``source``), to the same place under
-    ``dest``."""
+    ``dest``; in text files the working directory's absolute path made relative."""
     written = []
     for path in files:
         if path.is_file():
             target = dest / path.relative_to(source)
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(path, target)
+            if target.suffix in TEXT_SUFFIXES:
+                _relative_paths(target)
             written.append(target)
     return written
+
+
+def _relative_paths(path: Path) -> None:
+    """Rewrite ``path`` with every ``<working directory>/`` removed (a no-op when the
+    file does not name it)."""
+    prefix = f"{Path.cwd().resolve()}/"
+    text = path.read_text(encoding="utf-8")
+    if prefix in text:
+        path.write_text(text.replace(prefix, ""), encoding="utf-8")
 
 
 def _copy_pngs(source: Path, dest: Path) -> list[Path]:
