@@ -1,5 +1,5 @@
 study:
-  output: /work/main/runs/uncertain-cal/u0
+  output: runs/uncertain-cal/u0
   experiments:
   - exp1.yaml
   workers: 1

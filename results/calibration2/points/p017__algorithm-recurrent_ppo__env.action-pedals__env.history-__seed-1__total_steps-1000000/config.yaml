@@ -1,5 +1,5 @@
 study:
-  output: /work/main/runs/calibration2/points/p017__algorithm-recurrent_ppo__env.action-pedals__env.history-__seed-1__total_steps-1000000
+  output: runs/calibration2/points/p017__algorithm-recurrent_ppo__env.action-pedals__env.history-__seed-1__total_steps-1000000
   experiments:
   - exp1.yaml
   workers: 1

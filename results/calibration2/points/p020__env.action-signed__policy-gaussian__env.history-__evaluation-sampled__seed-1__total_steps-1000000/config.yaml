@@ -1,5 +1,5 @@
 study:
-  output: /work/main/runs/calibration2/points/p020__env.action-signed__policy-gaussian__env.history-__evaluation-sampled__seed-1__total_steps-1000000
+  output: runs/calibration2/points/p020__env.action-signed__policy-gaussian__env.history-__evaluation-sampled__seed-1__total_steps-1000000
   experiments:
   - exp1.yaml
   workers: 1

@@ -1,5 +1,5 @@
 study:
-  output: /work/main/runs/calibration2/points/p022__env.action-pedals__policy-gaussian__env.history-__evaluation-sampled__ppo.learning_rate-0.0001__seed-1__total_steps-1000000
+  output: runs/calibration2/points/p022__env.action-pedals__policy-gaussian__env.history-__evaluation-sampled__ppo.learning_rate-0.0001__seed-1__total_steps-1000000
   experiments:
   - exp1.yaml
   workers: 1

@@ -1,5 +1,5 @@
 study:
-  output: /work/main/runs/study-seeds-sampled/points/p000__seed-1
+  output: runs/study-seeds-sampled/points/p000__seed-1
   experiments:
   - exp1.yaml
   - exp2.yaml

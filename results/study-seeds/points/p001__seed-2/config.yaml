@@ -1,5 +1,5 @@
 study:
-  output: /work/main/runs/study-seeds-sampled/points/p001__seed-2
+  output: runs/study-seeds-sampled/points/p001__seed-2
   experiments:
   - exp1.yaml
   - exp2.yaml

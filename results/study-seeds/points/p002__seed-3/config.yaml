@@ -1,5 +1,5 @@
 study:
-  output: /work/main/runs/study-seeds-sampled/points/p002__seed-3
+  output: runs/study-seeds-sampled/points/p002__seed-3
   experiments:
   - exp1.yaml
   - exp2.yaml

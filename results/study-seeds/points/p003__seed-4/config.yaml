@@ -1,5 +1,5 @@
 study:
-  output: /work/main/runs/study-seeds-sampled/points/p003__seed-4
+  output: runs/study-seeds-sampled/points/p003__seed-4
   experiments:
   - exp1.yaml
   - exp2.yaml

@@ -1,5 +1,5 @@
 study:
-  output: /work/main/runs/study-seeds-sampled/points/p004__seed-5
+  output: runs/study-seeds-sampled/points/p004__seed-5
   experiments:
   - exp1.yaml
   - exp2.yaml
