@@ -243,7 +243,7 @@ def actor_forward_us(model, repeats: int = 2000) -> dict[str, float]:
     return {name: statistics.median(t) * 1e6 for name, t in times.items()}
 
 
-def history_spaces(factory: EnvFactory) -> tuple[gym.spaces.Box, gym.spaces.Box]:
+def env_spaces(factory: EnvFactory) -> tuple[gym.spaces.Box, gym.spaces.Box]:
     """The observation and action spaces of the env ``factory`` builds."""
     probe = factory()
     spaces = (probe.observation_space, probe.action_space)
@@ -264,11 +264,10 @@ def history_own_cost(figures: dict[str, dict[str, float]]) -> dict[str, float | 
         "env_us": env_us,
         "same_episodes": all(figures["history_env"][key] == real[key]
                              for key in ("steps_per_episode", "reward_sum"))}
-    for name in ("whole", "encoded"):
-        row = figures["history_null" if name == "whole" else "encoded_null"]
+    one_frame_us = 1e6 / real["steps_per_s"]
+    for name, row in (("whole", figures["history_null"]), ("encoded", figures["encoded_null"])):
         learner_us = 1e6 / row["steps_per_s"] - 1e6 / null["steps_per_s"]
         own[f"learner_{name}"] = row["steps_per_s"] / null["steps_per_s"]
-        one_frame_us = 1e6 / real["steps_per_s"]
         own[name] = one_frame_us / (one_frame_us + env_us + learner_us)
     return own
 
@@ -324,16 +323,14 @@ def main() -> None:
     configure_torch()
     config = load_experiment(args.config)
     real = EnvFactory(config.env_config_dict())
-    probe = real()
-    spaces = (probe.observation_space, probe.action_space)
-    probe.close()
+    spaces = env_spaces(real)
     null = SpacesFactory(NullEnv, *spaces)
     bare = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict())
     history = load_experiment(args.config, {"env": {"history": list(HISTORY)}})
     real_history = EnvFactory(history.env_config_dict())
     encoded = load_experiment(args.config, {"env": {"history": list(HISTORY)},
                                             "ppo": {"past_mask_features": PAST_FEATURES}})
-    history_null = SpacesFactory(NullEnv, *history_spaces(real_history))
+    history_null = SpacesFactory(NullEnv, *env_spaces(real_history))
     current_frame = CurrentFrameFactory(history.env_config_dict())
     beta = load_experiment(args.config, {"policy": "beta", "env": {"action": "signed"}})
     real_beta = EnvFactory(beta.env_config_dict())
