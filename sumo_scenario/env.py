@@ -123,6 +123,7 @@ class UncertainPerceptionEnv(gym.Env):
         #: Steps back of the past masks, oldest first, and the ring of the last masks.
         self._history_steps = np.array(sorted(cfg.history, reverse=True), dtype=np.int64)
         self._past = np.zeros((max(cfg.history, default=0), self._cells), np.float32)
+        self._past_slice = self.layout.past
         self._episode: EpisodeState | None = None
         self._roles = {v.id: v.role for v in self.scenario.vehicles}
         self._renderer = None
@@ -450,7 +451,7 @@ class UncertainPerceptionEnv(gym.Env):
         mask = obs[:self._cells]
         if t == 0:
             past[:] = mask
-        obs[self.layout.past] = past[(t - self._history_steps) % len(past)].reshape(-1)
+        obs[self._past_slice] = past[(t - self._history_steps) % len(past)].reshape(-1)
         past[t % len(past)] = mask
 
     def _drawables(self, states: VehicleStates, keep: np.ndarray) -> tuple:
