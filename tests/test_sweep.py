@@ -232,6 +232,9 @@ def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path):
     again = pudrive("sweep", str(sweep))
     assert again.returncode == 1  # the failing point fails again
     assert marker.stat().st_mtime_ns == stamp  # finished point skipped
+    report = (out / "report.md").read_text()
+    assert "| p000__seed-1 | seed=1 | done | earlier run |" in report
+    assert "| p001__seed-2 | seed=2 | done | 1 |" in report
     assert (out / "points" / "p001__seed-2" / "report.md").is_file()  # redone
 
 

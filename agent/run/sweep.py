@@ -238,7 +238,8 @@ def _run_local(jobs: list, config: SweepConfig, workers: int) -> list[dict[str, 
             futures = {pool.submit(run_point, b, s, n): n for b, s, n, _ in pending}
             for future in cf.as_completed(futures):
                 result = future.result()
-                results[result["point"]] = {**result, "attempts": attempt + 1}
+                results[result["point"]] = (result if result["skipped"]
+                                            else {**result, "attempts": attempt + 1})
         pending = [j for j in jobs if results[j[2]]["status"] == "failed"]
         if not pending:
             break
@@ -359,6 +360,14 @@ def _both_ways_section(folder: SweepFolder, jobs: list, results: list[dict[str, 
     return [*lines, ""]
 
 
+def _attempts(result: dict[str, Any]) -> str:
+    """The report's attempts cell: this run's tries at the point, or that it had
+    finished in an earlier run (skipped now)."""
+    if "attempts" in result:
+        return str(result["attempts"])
+    return "earlier run" if result.get("skipped") and result["status"] == "done" else "–"
+
+
 def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, Any]],
                        criterion: CriterionConfig | None = None) -> Path:
     """``report.md`` comparing the points, with figures (and the calibration criterion
@@ -370,7 +379,7 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
              "|---|---|---|---|---|"]
     for (_, _, name, point), r in zip(jobs, results, strict=True):
         values = ", ".join(f"{k}={_text(v)}" for k, v in point.items())
-        lines.append(f"| {name} | {values} | {r['status']} | {r.get('attempts', '–')} | "
+        lines.append(f"| {name} | {values} | {r['status']} | {_attempts(r)} | "
                      f"{r.get('error') or ''} |")
     if not table.empty:
         experiments = _seed_sweep_experiments(table, jobs, results)
