@@ -123,14 +123,17 @@ def read_state(out: Path) -> dict:
     return json.loads((out / "checkpoints" / "state.json").read_text())
 
 
-def tiny_study(folder: Path, output: Path, experiments: tuple[str, ...] = ("exp3",)) -> Path:
+def tiny_study(folder: Path, output: Path, experiments: tuple[str, ...] = ("exp3",),
+               redundancy_episodes: int = 2) -> Path:
+    """A study config of a few seconds per stage; ``redundancy_episodes=0`` skips the
+    redundancy diagnostic, for tests about something else."""
     path = folder / "tiny.yaml"
     listed = ", ".join(str(CONFIGS / f"{name}.yaml") for name in experiments)
     path.write_text(
         f"output: {output}\n"
         f"experiments: [{listed}]\n"
         "test: {episodes: 2, cases: [c, mpc], condition4: false, traces: 1}\n"
-        "redundancy: {episodes: 2}\n"
+        f"redundancy: {{episodes: {redundancy_episodes}}}\n"
         "overrides:\n"
         "  total_steps: 1024\n"
         "  n_envs: 2\n"
@@ -181,7 +184,7 @@ def test_a_sampled_evaluation_study_is_the_same_on_one_and_on_two_test_workers(t
     report lists the deviation from the paper's deterministic protocol."""
     runs = []
     for workers in (1, 2):
-        config = tiny_study(tmp_path, tmp_path / f"w{workers}")
+        config = tiny_study(tmp_path, tmp_path / f"w{workers}", redundancy_episodes=0)
         done = pudrive("study", str(config), "--set", "evaluation=sampled",
                        "--set", f"test_workers={workers}")
         assert done.returncode == 0, done.stderr[-3000:]

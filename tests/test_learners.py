@@ -98,7 +98,7 @@ def test_a_recurrent_study_runs_end_to_end_and_resumes_after_a_kill_to_identical
     copy killed at a random moment after its first checkpoint resumes (the LSTM's
     rollout state restored with the envs and generators) to the same tables."""
     whole, broken = tmp_path / "whole", tmp_path / "broken"
-    config = tiny_study(tmp_path, whole)
+    config = tiny_study(tmp_path, whole, redundancy_episodes=0)
     config.write_text(config.read_text() + "  checkpoint_every: 256\n" + RECURRENT)
     done = pudrive("study", str(config))
     assert done.returncode == 0, done.stderr[-3000:]

@@ -123,7 +123,7 @@ def test_killing_the_main_process_alone_leaves_no_worker(tmp_path):
     """SIGKILL of the study's main process only (not its group): within a few seconds no
     process of its session is left, and a rerun resumes to the uninterrupted tables."""
     longer = "total_steps: 1024", "total_steps: 2048"
-    whole = tiny_study(tmp_path, tmp_path / "whole")
+    whole = tiny_study(tmp_path, tmp_path / "whole", redundancy_episodes=0)
     whole.write_text(whole.read_text().replace(*longer))
     assert pudrive("study", str(whole)).returncode == 0
     broken = tmp_path / "broken.yaml"
