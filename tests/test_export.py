@@ -65,3 +65,21 @@ def test_an_export_names_no_absolute_path_of_the_working_directory(tmp_path, mon
         "Video: `pudrive watch runs/study/points/p000 --case a`\n")
     assert (tmp_path / "out" / "config.yaml").read_text() == "study:\n  output: runs/study\n"
     assert (run / "report.md").read_text() == f"Video: `{watch}`\n"  # the run is untouched
+
+
+def test_an_export_run_elsewhere_names_no_path_of_the_checkout(tmp_path, monkeypatch):
+    """Run from another folder, the export still cuts this checkout's path (a run folder
+    under it, the shipped configs it read) out of the text it copies."""
+    from agent.run.export import _checkout
+
+    assert _checkout() == Path(__file__).resolve().parents[1]
+    monkeypatch.chdir(tmp_path)
+    run = tmp_path / "run"
+    make(run, KEPT)
+    named = _checkout() / "runs" / "study" / "points" / "p000"
+    (run / "report.md").write_text(f"Video: `pudrive watch {named} --case a`\n")
+    (run / "config.yaml").write_text(f"experiments: [{_checkout() / 'configs' / 'exp1.yaml'}]\n")
+    export_run(run, tmp_path / "out")
+    assert (tmp_path / "out" / "report.md").read_text() == (
+        "Video: `pudrive watch runs/study/points/p000 --case a`\n")
+    assert (tmp_path / "out" / "config.yaml").read_text() == "experiments: [configs/exp1.yaml]\n"

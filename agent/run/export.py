@@ -5,8 +5,9 @@ per-step traces.
 
 A sweep's export keeps the sweep's layout, so a sweep pointed at it (``--set
 output=...``) skips the points whose results it holds and completes the rest. In the
-text files (report, configs, command line) the working directory's absolute path is cut
-to relative paths: an export names no folder of the machine it was made on.
+text files (report, configs, command line) the absolute paths of the working directory
+and of this checkout (where its configs are) are cut to relative paths: an export names
+no folder of the machine it was made on, from wherever it is run.
 """
 
 from __future__ import annotations
@@ -68,13 +69,23 @@ def _copy(files: list[Path], source: Path, dest: Path) -> list[Path]:
     return written
 
 
+def _checkout() -> Path | None:
+    """The source checkout this package runs from (it holds ``pyproject.toml``), or
+    ``None`` for an installed copy."""
+    root = Path(__file__).resolve().parents[2]
+    return root if (root / "pyproject.toml").is_file() else None
+
+
 def _relative_paths(path: Path) -> None:
-    """Rewrite ``path`` with every ``<working directory>/`` removed (a no-op when the
-    file does not name it)."""
-    prefix = f"{Path.cwd().resolve()}/"
-    text = path.read_text(encoding="utf-8")
-    if prefix in text:
-        path.write_text(text.replace(prefix, ""), encoding="utf-8")
+    """Rewrite ``path`` with every ``<working directory>/`` and ``<checkout>/`` removed,
+    the longer first (a no-op when the file names neither)."""
+    roots = {Path.cwd().resolve(), _checkout()} - {None}
+    prefixes = sorted((f"{root}/" for root in roots), key=len, reverse=True)
+    text = original = path.read_text(encoding="utf-8")
+    for prefix in prefixes:
+        text = text.replace(prefix, "")
+    if text != original:
+        path.write_text(text, encoding="utf-8")
 
 
 def _copy_pngs(source: Path, dest: Path) -> list[Path]:
