@@ -24,6 +24,13 @@ def processor() -> str:
     return platform.processor() or "unknown"
 
 
+def checkout() -> Path | None:
+    """The source checkout this package runs from (it holds ``pyproject.toml``), or
+    ``None`` for an installed copy."""
+    root = Path(__file__).resolve().parents[1]
+    return root if (root / "pyproject.toml").is_file() else None
+
+
 def commit() -> str:
     """The short commit of the checkout this package runs from, ``+changes`` if tracked
     files differ from it; ``unknown`` outside a git checkout."""

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from agent.run.export import export_run
 
 KEPT = ["report.md", "config.yaml", "command.txt", "versions.json", "timings.json",
@@ -53,33 +55,23 @@ def test_a_sweep_export_keeps_the_sweep_layout(tmp_path):
     assert files(tmp_path / "out") == set(tables) | {f"points/p000__seed-1/{n}" for n in KEPT}
 
 
-def test_an_export_names_no_absolute_path_of_the_working_directory(tmp_path, monkeypatch):
+@pytest.mark.parametrize("root", ["working directory", "checkout"])
+def test_an_export_names_no_absolute_path_of_the_working_directory_or_checkout(
+        tmp_path, monkeypatch, root):
+    """Exported from a folder outside this checkout, the text names neither that folder
+    nor the checkout (a run folder under it, the shipped configs it read)."""
+    from agent.provenance import checkout
+
+    assert checkout() == Path(__file__).resolve().parents[1]
     monkeypatch.chdir(tmp_path)
-    run = tmp_path / "runs" / "study"
-    make(run, KEPT)
-    watch = f"pudrive watch {run}/points/p000 --case a"
-    (run / "report.md").write_text(f"Video: `{watch}`\n")
-    (run / "config.yaml").write_text(f"study:\n  output: {run}\n")
-    export_run(run, tmp_path / "out")
-    assert (tmp_path / "out" / "report.md").read_text() == (
-        "Video: `pudrive watch runs/study/points/p000 --case a`\n")
-    assert (tmp_path / "out" / "config.yaml").read_text() == "study:\n  output: runs/study\n"
-    assert (run / "report.md").read_text() == f"Video: `{watch}`\n"  # the run is untouched
-
-
-def test_an_export_run_elsewhere_names_no_path_of_the_checkout(tmp_path, monkeypatch):
-    """Run from another folder, the export still cuts this checkout's path (a run folder
-    under it, the shipped configs it read) out of the text it copies."""
-    from agent.run.export import _checkout
-
-    assert _checkout() == Path(__file__).resolve().parents[1]
-    monkeypatch.chdir(tmp_path)
+    base = tmp_path if root == "working directory" else checkout()
     run = tmp_path / "run"
     make(run, KEPT)
-    named = _checkout() / "runs" / "study" / "points" / "p000"
-    (run / "report.md").write_text(f"Video: `pudrive watch {named} --case a`\n")
-    (run / "config.yaml").write_text(f"experiments: [{_checkout() / 'configs' / 'exp1.yaml'}]\n")
+    watch = f"pudrive watch {base / 'runs' / 'study' / 'points' / 'p000'} --case a"
+    (run / "report.md").write_text(f"Video: `{watch}`\n")
+    (run / "config.yaml").write_text(f"experiments: [{base / 'configs' / 'exp1.yaml'}]\n")
     export_run(run, tmp_path / "out")
     assert (tmp_path / "out" / "report.md").read_text() == (
         "Video: `pudrive watch runs/study/points/p000 --case a`\n")
     assert (tmp_path / "out" / "config.yaml").read_text() == "experiments: [configs/exp1.yaml]\n"
+    assert (run / "report.md").read_text() == f"Video: `{watch}`\n"  # the run is untouched

@@ -28,6 +28,7 @@ from agent.config import (
     TestConfig,
     ValidationConfig,
 )
+from agent.provenance import checkout
 from agent.run.ray_executor import RayConfig
 from agent.run.sweep import SweepConfig
 from sumo_scenario.config import (
@@ -134,9 +135,9 @@ def default(field) -> str:
 
 def _shown_path(path: Path) -> str:
     """A path inside the repository relative to it (the page must not name a machine)."""
-    root = Path(__file__).resolve().parents[2]
+    root = checkout()
     try:
-        return str(path.resolve().relative_to(root))
+        return str(path.resolve().relative_to(root)) if root else str(path)
     except ValueError:
         return str(path)
 

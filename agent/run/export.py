@@ -15,6 +15,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+from agent.provenance import checkout
 from agent.run_folder import ExperimentFolder, StudyFolder, SweepFolder, claim
 from sumo_scenario.errors import UserError
 
@@ -69,17 +70,10 @@ def _copy(files: list[Path], source: Path, dest: Path) -> list[Path]:
     return written
 
 
-def _checkout() -> Path | None:
-    """The source checkout this package runs from (it holds ``pyproject.toml``), or
-    ``None`` for an installed copy."""
-    root = Path(__file__).resolve().parents[2]
-    return root if (root / "pyproject.toml").is_file() else None
-
-
 def _relative_paths(path: Path) -> None:
     """Rewrite ``path`` with every ``<working directory>/`` and ``<checkout>/`` removed,
     the longer first (a no-op when the file names neither)."""
-    roots = {Path.cwd().resolve(), _checkout()} - {None}
+    roots = {Path.cwd().resolve(), checkout()} - {None}
     prefixes = sorted((f"{root}/" for root in roots), key=len, reverse=True)
     text = original = path.read_text(encoding="utf-8")
     for prefix in prefixes:
