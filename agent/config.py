@@ -9,7 +9,6 @@ overrides single keys; every resolved config is saved with its run.
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any, Literal, get_args
@@ -17,10 +16,11 @@ from typing import Any, Literal, get_args
 import yaml
 from pydantic import Field, StrictBool, model_validator
 
+from agent import yardsticks
 from sumo_scenario import cases as case_table
 from sumo_scenario.config import EnvConfig, StrictModel, read_yaml, renamed, validate
 from sumo_scenario.errors import UserError
-from sumo_scenario.scenario_files import BrakingProfile, load_scenario
+from sumo_scenario.scenario_files import DRAWN_BY_TRAFFIC, BrakingProfile, leader_profiles
 
 #: The paper's values (specification §7), against which the report lists deviations.
 PAPER = {
@@ -232,8 +232,28 @@ class ExperimentConfig(StrictModel):
 
 #: A case the test protocol runs (``sumo_scenario.cases.TESTED``).
 TestCase = Literal[case_table.TESTED]  # type: ignore[valid-type]
-#: The classical drivers the protocol can test beside the agents (``agent/evaluate/drivers.py``).
-ReferenceDriver = Literal["idm_true", "idm_mask"]
+#: The scripted drivers the protocol can test beside the agents (``agent.yardsticks``).
+ReferenceDriver = Literal[yardsticks.NAMES]  # type: ignore[valid-type]
+
+
+class BlindSearchConfig(StrictModel):
+    """How ``blind_best``'s constant speed is found: every speed of the grid drives the
+    episodes of the validation seeds (the first experiment's ``validation.seed`` on),
+    blind; the speed of the highest mean return wins (the lower on a tie). The test
+    seeds are never used."""
+
+    #: The candidate speeds [m/s] (default 0.5 to 8 m/s by 0.25).
+    speeds: tuple[float, ...] = Field(tuple(0.5 + 0.25 * i for i in range(31)), min_length=1)
+    #: Validation episodes per speed.
+    episodes: int = Field(20, ge=1, le=10_000)
+
+    @model_validator(mode="after")
+    def _positive(self) -> BlindSearchConfig:
+        if min(self.speeds) <= 0:
+            raise ValueError("speeds must be positive [m/s]")
+        if len(set(self.speeds)) != len(self.speeds):
+            raise ValueError("speeds must differ")
+        return self
 
 
 class TestConfig(StrictModel):
@@ -256,8 +276,12 @@ class TestConfig(StrictModel):
     #: Cases on which every agent is also tested acting the other way than its
     #: ``evaluation`` (deterministic and sampled side by side: ``test/both_ways``).
     both_ways: tuple[TestCase, ...] = ("e", "mpc", "blind")
-    #: Classical drivers tested beside the agents: IDM on the true state, IDM on the mask.
+    #: Scripted drivers tested beside the agents, on the same episodes (``agent.yardsticks``):
+    #: IDM on the true state, on the mask, on the mask and the one-hot, and the best
+    #: constant speed, blind.
     reference_drivers: tuple[ReferenceDriver, ...] = get_args(ReferenceDriver)
+    #: How ``blind_best`` finds its speed (on the validation seeds, never the test's).
+    blind_search: BlindSearchConfig = BlindSearchConfig()
 
     @model_validator(mode="before")
     @classmethod
@@ -401,21 +425,16 @@ def load_study(path: str | Path, sets: dict[str, Any] | None = None,
 SPEC_SCENARIO = {f"leaders.{k}": v for k, v in asdict(BrakingProfile()).items()}
 
 
-#: The braking values a traffic draw (``env.traffic``) sets per episode and leader.
-DRAWN_PER_EPISODE = ("cruise_speed", "period", "decel")
-
-
 def drawn_per_episode(env: EnvConfig) -> tuple[str, ...]:
     """The leaders' braking values this env draws per episode (none without a traffic draw)."""
-    return DRAWN_PER_EPISODE if env.traffic is not None else ()
+    return DRAWN_BY_TRAFFIC if env.traffic is not None else ()
 
 
 def scenario_values(env: EnvConfig) -> dict[str, Any]:
     """The action mode, the past masks and the leaders' braking values ``env`` uses (a
     value the leaders do not share is listed as their sorted list; one that a traffic
     draw sets per episode, as its range)."""
-    profiles = [dataclasses.replace(v.braking, **env.leaders.given())
-                for v in load_scenario(env.sumo).leaders if v.braking is not None]
+    profiles = list(leader_profiles(env).values())
     out: dict[str, Any] = {"env.action": env.action, "env.history": list(env.history)}
     drawn = drawn_per_episode(env)
     for key in SPEC_SCENARIO:

@@ -107,6 +107,8 @@ class StudyFolder:
         self.traces = self.test / "traces"
         self.both_ways = self.test / "both_ways"
         self.information_controls = self.test / "information_controls"
+        #: ``blind_best``'s search on the validation seeds (``testing.blind_search_table``).
+        self.blind_search = self.test / "blind_search"
         #: The test's snapshots of each agent's gallery episode (:meth:`gallery_frame`).
         self.gallery = self.test / "gallery"
         #: The redundancy diagnostic's folder, its cached parts and its table.
@@ -128,7 +130,7 @@ class StudyFolder:
         report, the configs and run info, the tables, the gallery's snapshots; not models,
         checkpoints or per-step traces. Figures: :attr:`figures`."""
         tables = (self.episodes, self.both_ways, self.information_controls,
-                  self.redundancy_table)
+                  self.blind_search, self.redundancy_table)
         return [self.report, self.config, self.command, self.versions, self.timings,
                 *(with_suffix(s, x) for s in tables for x in (".parquet", ".csv")),
                 *sorted(self.gallery.glob("*.npz"))]

@@ -10,6 +10,7 @@ test:
   condition4: true
   seed: 200000
   traces: 1
+  blind_search: {speeds: [1.0, 2.0, 4.0], episodes: 2}
 redundancy: {episodes: 4}
 overrides:
   total_steps: 2048

@@ -34,7 +34,7 @@ from sumo_scenario.kernel import SumoKernel, VehicleStates
 from sumo_scenario.perturbation import MpcSchedule
 from sumo_scenario.raster import vehicle_pose, vehicle_rectangles
 from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
-from sumo_scenario.scenario_files import load_scenario
+from sumo_scenario.scenario_files import leader_profiles, load_scenario
 from sumo_scenario.spaces import ACTIONS, ObservationLayout
 
 
@@ -105,10 +105,7 @@ class UncertainPerceptionEnv(gym.Env):
                             f"{self.bev.reach + 5.0:.1f} m), got {cfg.sumo.observe_range}",
                             "env config", "sumo.observe_range")
         self.kernel = SumoKernel(cfg.sumo, self.scenario)
-        overrides = cfg.leaders.given()
-        self.controller = ScenarioController(
-            {v.id: dataclasses.replace(v.braking, **overrides)
-             for v in self.scenario.leaders if v.braking is not None})
+        self.controller = ScenarioController(leader_profiles(cfg, self.scenario))
         self.ego_id = self.scenario.ego.id
         self._action = ACTIONS[cfg.action]
         self.action_space = self._action.space()

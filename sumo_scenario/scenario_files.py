@@ -8,10 +8,10 @@ braking profile as ``brake.*`` parameters (see :class:`BrakingProfile`).
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
-from sumo_scenario.config import SumoConfig
+from sumo_scenario.config import EnvConfig, SumoConfig
 from sumo_scenario.errors import UserError
 
 ROLES = ("ego", "follower", "leader")
@@ -164,3 +164,36 @@ def float_or_none(text: str | None) -> float | None:
         return float(text) if text is not None else None
     except ValueError:
         return None
+
+
+@dataclass(frozen=True)
+class LeaderEnvelope:
+    """What the scripted leaders can do at worst: the hardest braking [m/s²] and the
+    lowest speed they brake to [m/s] over every leader and every traffic draw."""
+
+    max_decel: float
+    min_speed: float
+
+
+def leader_profiles(config: EnvConfig, scenario: Scenario | None = None,
+                    ) -> dict[str, BrakingProfile]:
+    """Each scripted leader's braking profile: the route file's ``brake.*`` values with
+    ``config.leaders``' overrides applied (one home for that rule; a traffic draw then
+    redraws ``DRAWN_BY_TRAFFIC`` per episode)."""
+    scenario = scenario or load_scenario(config.sumo)
+    given = config.leaders.given()
+    return {v.id: replace(v.braking, **given) for v in scenario.leaders
+            if v.braking is not None}
+
+
+#: The braking values a traffic draw (``env.traffic``) sets per episode and leader.
+DRAWN_BY_TRAFFIC = ("cruise_speed", "period", "decel")
+
+
+def leader_envelope(config: EnvConfig) -> LeaderEnvelope:
+    """The leaders' worst case in ``config``'s env (profiles, overrides and draws)."""
+    profiles = list(leader_profiles(config).values()) or [BrakingProfile()]
+    decel = max(p.decel for p in profiles)
+    if config.traffic is not None:
+        decel = max(decel, config.traffic.decel[1])
+    return LeaderEnvelope(decel, min(p.min_speed for p in profiles))

@@ -154,7 +154,7 @@ def test_test_chunks_act_as_their_experiment_says_and_are_keyed_by_it():
     experiments = [ExperimentConfig(name="one", condition=1),
                    ExperimentConfig(name="two", condition=2, evaluation="sampled")]
     models = {"one": Path("one.zip"), "two": Path("two.zip")}
-    jobs = plan(TestConfig(episodes=10, cases=("e",)), experiments, models)
+    jobs = plan(TestConfig(episodes=10, cases=("e",)), experiments, models, blind_speed=2.0)
     modes = {j.experiment if not j.model.startswith(DRIVER) else "driver": j.evaluation
              for j in jobs if j.protocol}
     assert modes == {"driver": "deterministic", "one": "deterministic", "two": "sampled"}

@@ -104,7 +104,8 @@ def test_a_case_added_to_the_table_alone_is_tested_reported_and_drawn(with_case_
     study.write_text(
         f"output: {out}\nexperiments: [configs/exp3.yaml]\n"
         "test: {episodes: 1, cases: [h, e], condition4: false, traces: 1,"
-        " both_ways: [e], information_controls: false}\n"
+        " both_ways: [e], information_controls: false,"
+        " blind_search: {speeds: [2.0], episodes: 1}}\n"
         "redundancy: {episodes: 0}\n"
         "overrides:\n  total_steps: 256\n  n_envs: 1\n"
         "  ppo: {n_steps: 128, batch_size: 64, n_epochs: 1}\n"

@@ -13,6 +13,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from agent.yardsticks import NAMES
+
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
 
@@ -45,15 +47,26 @@ def test_smoke_study_end_to_end(tmp_path):
         assert (drawn in gallery and (out / drawn).stat().st_size > 10_000) or \
             f"- {name}: no collision on a case with f1 hidden." in gallery
     episodes = pd.read_parquet(out / "test" / "episodes.parquet")
-    # (3 models + 2 reference drivers) × 7 cases (a–e, MPC, blind) × 2 episodes, plus
+    # (3 models + 4 scripted drivers) × 7 cases (a–e, MPC, blind) × 2 episodes, plus
     # condition 4 for the informed model
-    assert len(episodes) == 5 * 7 * 2 + 2
+    assert len(episodes) == 7 * 7 * 2 + 2
+    # what seeing and being told are worth comes first, every scripted driver in it
+    sections = [line for line in report.splitlines() if line.startswith("## ")]
+    assert sections[0] == "## What seeing and being told are worth"
+    worth = report[report.index(sections[0]):report.index(sections[1])]
+    for row in ("| scripted value of perception | idm_mask on e | blind_best on e |",
+                "| scripted value of information | idm_informed on mpc |",
+                "| agent's value of perception | exp1 on e | exp1 on blind |",
+                "| agent's value of information | exp3 on mpc | exp2 on mpc |"):
+        assert row in worth, worth
+    assert "`blind_best` holds **" in worth
+    assert set(pd.read_parquet(out / "test" / "blind_search.parquet")["speed"]) == {1, 2, 4}
     # the blind control's table comes first, one row per agent and driver
     first = report.index("## The value of perception")
     assert first < report.index("## What was run")
     for name in ("exp1", "exp2", "exp3", "idm_true", "idm_mask"):
         assert f"\n| {name} | " in report[first:report.index("## What was run")]
-    assert {"idm_true", "idm_mask"} <= set(episodes["experiment"])
+    assert set(NAMES) <= set(episodes["experiment"])
     assert set(episodes.groupby(["experiment", "case"]).size()) == {2}
     assert (out / "test" / "episodes.csv").is_file()
     traces = pd.read_parquet(out / "test" / "traces.parquet")
@@ -132,7 +145,8 @@ def tiny_study(folder: Path, output: Path, experiments: tuple[str, ...] = ("exp3
     path.write_text(
         f"output: {output}\n"
         f"experiments: [{listed}]\n"
-        "test: {episodes: 2, cases: [c, mpc], condition4: false, traces: 1}\n"
+        "test: {episodes: 2, cases: [c, mpc], condition4: false, traces: 1,\n"
+        "       blind_search: {speeds: [1.0, 3.0], episodes: 1}}\n"
         f"redundancy: {{episodes: {redundancy_episodes}}}\n"
         "overrides:\n"
         "  total_steps: 1024\n"

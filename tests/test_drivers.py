@@ -78,3 +78,84 @@ def test_leader_override_replaces_the_route_files_profile(make_env):
     assert {p.cruise_speed for p in profiles.values()} == {2.1}
     assert {p.hold for p in profiles.values()} == {0.5}
     assert {p.decel for p in profiles.values()} == {3.0}  # the file's value stays
+
+
+UNCERTAIN = {"sumo": {"sumocfg": "sumo_scenario/data/uncertain.sumocfg"}, "traffic": {}}
+
+
+@pytest.mark.parametrize("seed", [100_004, 100_014])
+def test_informed_idm_told_correct_throughout_drives_exactly_as_mask_idm(make_env, seed):
+    """Told "correct" at every step (the zeros control) on the MPC, ``idm_informed`` is
+    ``idm_mask``: the same actions, hence the same episode, step for step."""
+    from agent.evaluate.drivers import make_driver
+
+    runs = []
+    for name, extra in (("idm_informed", {"uncertainty_info": True,
+                                          "uncertainty": {"told": "zeros"}}),
+                        ("idm_mask", {})):
+        env = make_env({**UNCERTAIN, "perception": "mpc", **extra})
+        runs.append(run_episode(env, make_driver(name, env.config), seed))
+        env.close()
+    assert set(runs[0].trace.column("active_case")) != {"e"}  # perception did fail
+    for column in ("speed", "throttle", "brake"):
+        np.testing.assert_array_equal(runs[0].trace.column(column),
+                                      runs[1].trace.column(column))
+    assert runs[0].metrics["return"] == runs[1].metrics["return"]
+
+
+def test_informed_idm_slows_behind_the_hidden_leader_where_mask_idm_does_not(make_env):
+    """Case a all episode long in the paper's scene: ``idm_mask`` drives into the f1 it
+    cannot see; told a, ``idm_informed`` follows a phantom of f1 and does not."""
+    from agent.evaluate.drivers import make_driver
+
+    runs = {}
+    for name, informed in (("idm_mask", False), ("idm_informed", True)):
+        env = make_env({"perception": "a", "uncertainty_info": informed})
+        runs[name] = run_episode(env, make_driver(name, env.config), seed=300)
+        env.close()
+    blind, told = (runs[n] for n in ("idm_mask", "idm_informed"))
+    assert blind.metrics["outcome"] == "collision"
+    assert told.metrics["outcome"] != "collision"
+    steps = len(blind.trace.rows)
+    faster = blind.trace.column("speed") - told.trace.column("speed")[:steps]
+    assert faster.max() > 1.0  # [m/s]: it slowed where idm_mask did not
+
+
+def test_informed_idm_phantom_starts_at_the_last_sighting_and_brakes(make_env):
+    """A constructed observation: f1 seen 10 m ahead while told e, then told a with the
+    mask empty. The phantom starts where f1 was and brakes at the leaders' hardest
+    deceleration, so the driver brakes; ``idm_mask`` on the same frames speeds up."""
+    from agent.evaluate.drivers import InformedIdmDriver, make_driver
+
+    config = EnvConfig(perception="mpc", uncertainty_info=True)
+    informed, mask = InformedIdmDriver(config), make_driver("idm_mask", config)
+    layout = informed.layout
+    seen = np.zeros(layout.size, dtype=np.float32)
+    grid = layout.mask(seen)
+    grid[:] = 90
+    grid[19:21, 2] = 42  # the ego
+    grid[13:15, 2] = 42  # f1, its rear edge 10 m ahead of the ego's centre
+    seen[layout.at(layout.SPEED_KMH)] = 5.0 * 3.6
+    hidden = seen.copy()
+    layout.mask(hidden)[13:15, 2] = 90
+    hidden[layout.information] = [1, 0, 0, 0]  # told a
+    for driver in (informed, mask):
+        for _ in range(25):
+            driver(seen, {})
+    # seen at a constant 7.6 m gap while the ego drove 25 steps at 5 m/s: f1 at 5 m/s
+    assert informed._sighting == pytest.approx((25 * 0.25 + 7.6, 5.0))
+    told, untold = informed(hidden, {}), mask(hidden, {})
+    assert float(told[0]) < 0 < float(untold[0])  # brakes; idm_mask accelerates
+    assert informed._phantom == pytest.approx((25 * 0.25 + 7.6 + 4.85 * 0.05, 5.0 - 0.15))
+
+
+def test_blind_best_drives_a_constant_speed_whatever_it_sees(make_env):
+    from agent.evaluate.drivers import make_driver
+
+    env = make_env({"perception": "e"})
+    episode = run_episode(env, make_driver("blind_best", env.config, 2.0), seed=301)
+    speeds = episode.trace.column("speed")
+    assert speeds.max() <= 2.0 + 0.05
+    assert np.mean(np.abs(speeds[len(speeds) // 2:] - 2.0)) < 0.05
+    with pytest.raises(ValueError, match="searched speed"):
+        make_driver("blind_best", env.config)

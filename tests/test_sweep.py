@@ -26,7 +26,8 @@ def tiny_sweep(folder: Path, output: Path, extra: str = "") -> Path:
     study = folder / "study.yaml"
     study.write_text(
         f"experiments: [{CONFIGS / 'exp1.yaml'}]\n"
-        "test: {episodes: 1, cases: [a, e, blind], condition4: false, traces: 0}\n"
+        "test: {episodes: 1, cases: [a, e, blind], condition4: false, traces: 0,\n"
+        "       blind_search: {speeds: [2.0], episodes: 1}}\n"
         "redundancy: {episodes: 2}\n"
         "overrides:\n"
         "  total_steps: 256\n"

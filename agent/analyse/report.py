@@ -17,13 +17,12 @@ from agent.config import deviations
 from agent.run_folder import ExperimentFolder, StudyFolder, load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
 from agent.train.training import FINAL
+from agent.yardsticks import BY_NAME
 from sumo_scenario.cases import label as case_label
 from sumo_scenario.cases import ordered
 
 log = logging.getLogger("pudrive")
 OUTCOMES = ("success", "collision", "timeout", "stuck")
-DRIVER_TEXT = {"idm_true": "`idm_true` (IDM on the true gap)",
-               "idm_mask": "`idm_mask` (IDM on the gap it sees in the perceived mask)"}
 
 
 def make_figures(root: Path, names: list[str], condition_of: dict[str, int],
@@ -189,6 +188,7 @@ def write_report(root: Path) -> Path:
         "This run reproduces on SUMO the study of the paper (CARLA). "
         "All numbers below come from this run folder's tables.",
         "",
+        *_worth_section(root, episodes, experiments),
         *_information_section(root, episodes, experiments),
         *_redundancy_section(root),
         "## The value of perception: the blind control",
@@ -205,8 +205,9 @@ def write_report(root: Path) -> Path:
         + ("; condition 4 (the paper's scenario 4: correct perception, zero information) "
            "for the informed agent."
            if study.test.condition4 else ".")
-        + (" Reference drivers on the same episodes: "
-           + ", ".join(DRIVER_TEXT[d] for d in study.test.reference_drivers) + "."
+        + (" Scripted drivers on the same episodes: "
+           + "; ".join(f"`{d}` ({BY_NAME[d].text})" for d in study.test.reference_drivers)
+           + "."
            if study.test.reference_drivers else ""),
         "",
         "## Deviations from the paper",
@@ -257,6 +258,34 @@ def smoke_banner(experiments) -> list[str]:
             f"(the study's budget is 2,000,000). It checks the pipeline; nothing in it, "
             "the reference drivers' numbers included (a smoke run may cut the episodes "
             "short), is a result.", ""]
+
+
+def _worth_section(root: Path, episodes: pd.DataFrame, experiments) -> list[str]:
+    """The scripted bounds and the agents beside them, with ``blind_best``'s search."""
+    from agent.analyse import information, worth
+
+    lines = worth.section(episodes, {e.name: e.condition for e in experiments},
+                          information.step_length(experiments))
+    return [*lines, *blind_search_lines(root)]
+
+
+def blind_search_lines(root: Path) -> list[str]:
+    """Which constant speed ``blind_best`` drives and what the runners-up returned."""
+    from agent.evaluate.testing import chosen_speed
+
+    stem = StudyFolder(root).blind_search
+    if not with_suffix(stem, ".parquet").is_file():
+        return []
+    table = read_table(stem)
+    speed = chosen_speed(table)
+    top = table.sort_values("mean_return", ascending=False, kind="stable").head(3)
+    others = ", ".join(f"{r.speed:g} m/s {r.mean_return:.1f} ({r.success:.0%} success)"
+                       for r in top.itertuples())
+    return [f"`blind_best` holds **{speed:g} m/s**: the best mean return of "
+            f"{len(table)} constant speeds ({table['speed'].min():g}–"
+            f"{table['speed'].max():g} m/s) on {int(table['episodes'].iloc[0])} validation "
+            f"episodes each, blind (best three: {others}); `test/blind_search` has them all.",
+            ""]
 
 
 def _information_section(root: Path, episodes: pd.DataFrame, experiments) -> list[str]:

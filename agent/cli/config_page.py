@@ -19,6 +19,7 @@ from pydantic import BaseModel
 
 from agent.analyse.calibration import CriterionConfig
 from agent.config import (
+    BlindSearchConfig,
     ExperimentConfig,
     ExplorationConfig,
     PPOConfig,
@@ -50,6 +51,7 @@ from sumo_scenario.config import (
 SECTIONS: tuple[tuple[str, type[BaseModel], str], ...] = (
     ("Study (`configs/study.yaml`)", StudyConfig, ""),
     ("Test protocol", TestConfig, "test."),
+    ("The blind yardstick's search", BlindSearchConfig, "test.blind_search."),
     ("Redundancy diagnostic", RedundancyConfig, "redundancy."),
     ("Experiment (`configs/base.yaml`, `configs/expN.yaml`)", ExperimentConfig, ""),
     ("PPO", PPOConfig, "ppo."),

@@ -1,21 +1,27 @@
-"""Classical reference drivers: the Intelligent Driver Model (IDM) on the true state and
-on the perceived mask.
+"""Scripted drivers, the yardsticks an experiment is held to: the Intelligent Driver
+Model (IDM) on the true state, on the perceived mask and on the mask with the
+uncertainty one-hot, and a blind driver holding a constant speed.
 
-They run through the same test protocol as the agents, so a reader sees what perception
-failure does to a controller that was never trained. Both turn IDM's acceleration into
+They run through the same test protocol as the agents, on the same paired episodes, so a
+reader sees what perception and being told are worth to a controller that was never
+trained (the table :data:`agent.yardsticks.DRIVERS`). Each turns its acceleration into
 the env's throttle/brake action with the env's own longitudinal model.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
+from agent.yardsticks import NAMES
 from sumo_scenario.bev import VEHICLE
+from sumo_scenario.cases import HIDES_F1
 from sumo_scenario.config import EnvConfig
 from sumo_scenario.dynamics import pedals_for_acceleration
+from sumo_scenario.scenario_files import leader_envelope
 from sumo_scenario.spaces import ACTIONS, ObservationLayout
 
 
@@ -73,14 +79,26 @@ class IdmDriver:
         self._previous_gap = math.inf
 
     def __call__(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        speed = float(obs[self.layout.at(self.layout.SPEED_KMH)]) / 3.6
+        speed = self.speed(obs)
         gap = self._true_gap(info) if self.source == "true" else self.mask_gap(obs)
+        return self.act(speed, idm_acceleration(speed, gap, self.closing(gap), self.p))
+
+    def speed(self, obs: np.ndarray) -> float:
+        """The ego's speed [m/s] the observation gives."""
+        return float(obs[self.layout.at(self.layout.SPEED_KMH)]) / 3.6
+
+    def closing(self, gap: float) -> float:
+        """The closing speed [m/s] from this gap and the last step's (0 unless both are
+        finite); remembers ``gap``."""
         closing = 0.0
         if math.isfinite(gap) and math.isfinite(self._previous_gap):
             closing = (self._previous_gap - gap) / self.step_length
         self._previous_gap = gap
-        throttle, brake = pedals_for_acceleration(
-            idm_acceleration(speed, gap, closing, self.p), speed, self.dynamics)
+        return closing
+
+    def act(self, speed: float, acceleration: float) -> np.ndarray:
+        """The env's action that produces ``acceleration`` [m/s²] at ``speed`` [m/s]."""
+        throttle, brake = pedals_for_acceleration(acceleration, speed, self.dynamics)
         return self.action.encode(throttle - brake)
 
     @staticmethod
@@ -101,3 +119,138 @@ class IdmDriver:
 
     def _ego_column(self) -> int:
         return int(self.bev.left // self.bev.cell_size)
+
+
+class InformedIdmDriver(IdmDriver):
+    """IDM on the mask that reads the uncertainty one-hot (condition 3's information).
+
+    Told a case that hides f1 (:data:`sumo_scenario.cases.HIDES_F1`), it drives behind a
+    *phantom*: the leaders' worst case of where the unseen f1 may be. The phantom starts
+    where f1 was last seen, at the speed it was last seen driving (its position's change
+    over up to the last :attr:`TRACK` steps of one sighting, as the mask's 2 m cells give
+    it; its lowest speed below), and brakes at the leaders' hardest deceleration down to
+    their lowest braking speed (:func:`sumo_scenario.scenario_files.leader_envelope`). When the last
+    step told a case that shows f1 showed no vehicle ahead in the ego lane, the phantom
+    starts at the edge of what the mask shows, at that lowest speed; when no step has
+    shown the lane yet (an episode that starts with f1 hidden), right at the ego's front
+    bumper: it creeps behind it until it sees. (A phantom at the mask's edge there
+    collided in 4 of 20 MPC validation episodes of the uncertain traffic, each with f1
+    hidden from the first step and nearer than the edge.) It follows the nearer of the
+    phantom and what it sees. Told a case that does not hide f1, it is :class:`IdmDriver`
+    on the mask, step for step.
+
+    :param config: the env's config; it must carry the uncertainty information
+    """
+
+    #: Steps of one sighting over which f1's speed is estimated (1 s at 0.05 s steps).
+    TRACK = 20
+
+    def __init__(self, config: EnvConfig, parameters: IdmParameters = IdmParameters(),
+                 ego_length: float = 4.8):
+        if not config.uncertainty_info:
+            raise ValueError("idm_informed reads the uncertainty information: the env "
+                             "needs uncertainty_info")
+        super().__init__("mask", config, parameters, ego_length)
+        envelope = leader_envelope(config)
+        self.decel, self.floor = envelope.max_decel, envelope.min_speed  # [m/s²], [m/s]
+        self.hiding = np.array([c in HIDES_F1 for c in config.informed_cases])
+        self.view = self.bev.ahead - self.ego_half  # [m] the farthest gap the mask shows
+        self.reset()
+
+    def reset(self, seed: int | None = None) -> None:
+        super().reset(seed)
+        self._odometer = 0.0  # [m] the ego's distance so far, from its speeds
+        self._sighting: tuple[float, float] | None = None  # f1's position [m], speed [m/s]
+        self._track: deque[float] = deque(maxlen=self.TRACK + 1)  # f1's positions [m]
+        self._phantom: tuple[float, float] | None = None  # its position [m], speed [m/s]
+
+    def __call__(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        speed = self.speed(obs)
+        self._odometer += speed * self.step_length
+        seen = self.mask_gap(obs)
+        if not self.told_f1_hidden(obs):
+            self._phantom = None
+            self._remember(seen)
+            return self.act(speed, idm_acceleration(speed, seen, self.closing(seen), self.p))
+        position, phantom_speed = self._advance_phantom()
+        gap = position - self._odometer
+        if gap < seen:
+            self.closing(gap)  # keep the gap history continuous
+            return self.act(speed, idm_acceleration(speed, max(gap, 0.0),
+                                                    speed - phantom_speed, self.p))
+        return self.act(speed, idm_acceleration(speed, seen, self.closing(seen), self.p))
+
+    def told_f1_hidden(self, obs: np.ndarray) -> bool:
+        """Whether the one-hot says a case that hides f1 is in force."""
+        told = obs[self.layout.information]
+        return bool(np.any((told > 0.5) & self.hiding))
+
+    def _remember(self, gap: float) -> None:
+        """Where f1 is seen now (its rear, on the ego's odometer) and how fast it drives
+        (the leaders' lowest speed until it has been seen for two steps)."""
+        if not math.isfinite(gap):
+            self._track.clear()
+            self._sighting = (self._odometer + self.view, self.floor)
+            return
+        self._track.append(self._odometer + gap)
+        speed = self.floor
+        if len(self._track) > 1:
+            speed = (self._track[-1] - self._track[0]) / ((len(self._track) - 1)
+                                                          * self.step_length)
+        self._sighting = (self._track[-1], max(speed, self.floor))
+
+    def _advance_phantom(self) -> tuple[float, float]:
+        """The phantom's position [m] and speed [m/s] one step on (placed at the last
+        sighting on the first step told f1 hidden)."""
+        if self._phantom is None:
+            self._phantom = self._sighting or (self._odometer, self.floor)
+        position, speed = self._phantom
+        if speed > self.floor:
+            speed = max(speed - self.decel * self.step_length, self.floor)
+        self._phantom = (position + speed * self.step_length, speed)
+        return self._phantom
+
+
+class ConstantSpeedDriver:
+    """A blind driver: it accelerates to ``speed`` and holds it, whatever it sees.
+
+    :param speed: the target speed [m/s]
+    :param gain: how hard it corrects a speed error [1/s], within IDM's acceleration and
+        comfortable deceleration
+    """
+
+    def __init__(self, speed: float, config: EnvConfig | None = None,
+                 parameters: IdmParameters = IdmParameters(), gain: float = 1.0):
+        if not (math.isfinite(speed) and speed >= 0):
+            raise ValueError(f"speed must be a finite number >= 0, got {speed}")
+        config = config or EnvConfig()
+        self.target, self.gain, self.p = speed, gain, parameters
+        self.dynamics = config.dynamics
+        self.layout = ObservationLayout.of(config)
+        self.action = ACTIONS[config.action]
+
+    def reset(self, seed: int | None = None) -> None:
+        """Nothing to forget."""
+
+    def __call__(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        speed = float(obs[self.layout.at(self.layout.SPEED_KMH)]) / 3.6
+        acc = min(max(self.gain * (self.target - speed), -self.p.comfortable_decel),
+                  self.p.max_accel)
+        throttle, brake = pedals_for_acceleration(acc, speed, self.dynamics)
+        return self.action.encode(throttle - brake)
+
+
+def make_driver(name: str, config: EnvConfig, speed: float | None = None):
+    """The scripted driver ``name`` for the env of ``config`` (``speed`` [m/s]: a
+    searched driver's target speed)."""
+    if name == "idm_true":
+        return IdmDriver("true", config)
+    if name == "idm_mask":
+        return IdmDriver("mask", config)
+    if name == "idm_informed":
+        return InformedIdmDriver(config)
+    if name == "blind_best":
+        if speed is None:
+            raise ValueError("blind_best drives at a searched speed: give it")
+        return ConstantSpeedDriver(speed, config)
+    raise ValueError(f"no scripted driver {name!r}; have {', '.join(NAMES)}")

@@ -27,7 +27,8 @@ from agent.learners.acting import EVALUATIONS
 from agent.lifetime import WorkerInit
 from agent.run_folder import StudyFolder
 from agent.tables import atomic_write, read_table, write_table, write_text
-from sumo_scenario.cases import CONDITION4, HIDES_F1
+from agent.yardsticks import BLIND_BEST, BY_NAME
+from sumo_scenario.cases import BLIND, CONDITION4, HIDES_F1
 from sumo_scenario.config import CONDITIONS, EnvConfig
 from sumo_scenario.errors import UserError
 
@@ -72,21 +73,33 @@ def test_env_config(experiment: ExperimentConfig, case: str) -> dict[str, Any]:
     return experiment.env_config_dict(condition=None, perception=case, uncertainty_info=informed)
 
 
-def driver_env_config(experiments: list[ExperimentConfig], case: str) -> dict[str, Any]:
-    """The env config a reference driver is tested in on ``case``: the first experiment's
-    scenario files and settings, uninformed."""
-    return {**experiments[0].env, "perception": case, "uncertainty_info": False}
+def driver_env_config(experiments: list[ExperimentConfig], case: str,
+                      driver: str = "idm_mask") -> dict[str, Any]:
+    """The env config a scripted driver is tested in on ``case``: the first experiment's
+    scenario files and settings, with the uncertainty one-hot for an informed driver."""
+    return {**experiments[0].env, "perception": case,
+            "uncertainty_info": BY_NAME[driver].informed}
+
+
+def driver_model(driver: str, speed: float | None = None) -> str:
+    """A job's model string for a scripted driver (a searched one with its speed [m/s])."""
+    if BY_NAME[driver].searched:
+        if speed is None:
+            raise ValueError(f"{driver} needs its searched speed")
+        return f"{DRIVER}{driver}@{speed!r}"
+    return f"{DRIVER}{driver}"
 
 
 def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str, Path],
-         ) -> list[TestJob]:
-    """Every (model, case, chunk of episodes) of the protocol."""
+         blind_speed: float | None = None) -> list[TestJob]:
+    """Every (model, case, chunk of episodes) of the protocol (``blind_speed`` [m/s]:
+    ``blind_best``'s, from :func:`search_blind_speed`)."""
     jobs = []
     seeds = [test.seed + i for i in range(test.episodes)]
     for driver in test.reference_drivers:
         for case in test.cases:
-            jobs += _chunks(driver, f"{DRIVER}{driver}", case,
-                            driver_env_config(experiments, case), seeds, test.traces)
+            jobs += _chunks(driver, driver_model(driver, blind_speed), case,
+                            driver_env_config(experiments, case, driver), seeds, test.traces)
     for exp in experiments:
         cases = list(test.cases)
         if test.condition4 and CONDITIONS[exp.condition][1]:
@@ -120,9 +133,10 @@ def load_policy(model: str, config: EnvConfig, evaluation: str = "deterministic"
     """A trained model's policy acting as ``evaluation`` says (deterministic or sampled),
     or a reference driver (``driver:NAME``) built for the env of ``config``."""
     if model.startswith(DRIVER):
-        from agent.evaluate.drivers import IdmDriver
+        from agent.evaluate.drivers import make_driver
 
-        return IdmDriver(model.removeprefix(DRIVER).removeprefix("idm_"), config)
+        name, _, speed = model.removeprefix(DRIVER).partition("@")
+        return make_driver(name, config, float(speed) if speed else None)
     from agent.learners import learner_of_model, model_policy
 
     try:
@@ -191,9 +205,61 @@ def _saved(parts: Path, job: TestJob, key: str) -> bool:
             and marker.read_text(encoding="utf-8").strip() == key)
 
 
+def search_jobs(test: TestConfig, experiments: list[ExperimentConfig]) -> list[TestJob]:
+    """``blind_best``'s search: every speed of ``test.blind_search`` blind, on the
+    validation seeds (the first experiment's), never the test's."""
+    search = test.blind_search
+    first = experiments[0].validation.seed
+    seeds = [first + i for i in range(search.episodes)]
+    config = driver_env_config(experiments, BLIND, BLIND_BEST)
+    return [job for speed in search.speeds for job in _chunks(
+        f"{BLIND_BEST}@{speed!r}", driver_model(BLIND_BEST, speed), BLIND, config, seeds, 0)]
+
+
+def search_blind_speed(test: TestConfig, experiments: list[ExperimentConfig],
+                       folder: StudyFolder, workers: int) -> float | None:
+    """Run (or reuse) ``blind_best``'s search, write its table (:func:`blind_search_table`)
+    and return the chosen speed (None when the
+    protocol does not test ``blind_best``). Episode lengths are in steps."""
+    if BLIND_BEST not in test.reference_drivers:
+        return None
+    jobs = search_jobs(test, experiments)
+    run_jobs(jobs, folder, workers, "blind search")
+    rows = pd.concat([read_table(folder.test_parts / j.stem) for j in jobs], ignore_index=True)
+    table = blind_search_table(rows)
+    write_table(table, folder.blind_search)
+    return chosen_speed(table)
+
+
+def blind_search_table(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per searched speed [m/s]: its mean return, success and collision shares and mean
+    episode length [steps], from the search's episode rows (their ``experiment`` is
+    ``blind_best@SPEED``)."""
+    speed = rows["experiment"].str.partition("@")[2].astype(float)
+    return (rows.assign(speed=speed, success=rows["outcome"] == "success",
+                        collision=rows["outcome"] == "collision")
+            .groupby("speed", sort=True)
+            .agg(mean_return=("return", "mean"), success=("success", "mean"),
+                 collision=("collision", "mean"), steps=("steps", "mean"),
+                 episodes=("return", "size"))
+            .reset_index())
+
+
+def chosen_speed(table: pd.DataFrame) -> float:
+    """The speed of the highest mean return (the lowest such speed on a tie)."""
+    best = table["mean_return"].max()
+    return float(table.loc[table["mean_return"] == best, "speed"].min())
+
+
 def run_test(jobs: list[TestJob], folder: StudyFolder, workers: int) -> pd.DataFrame:
     """Run the jobs not yet saved in the study folder's test parts by what now produces
     them (see :func:`job_key`); gather all into its test tables."""
+    run_jobs(jobs, folder, workers, "test")
+    return gather(jobs, folder)
+
+
+def run_jobs(jobs: list[TestJob], folder: StudyFolder, workers: int, desc: str) -> None:
+    """Run the jobs not yet saved in the study folder's test parts under their keys."""
     parts = folder.test_parts
     digests = {m: file_digest(Path(m)) for m in {j.model for j in jobs}
                if not m.startswith(DRIVER) and Path(m).is_file()}
@@ -209,13 +275,12 @@ def run_test(jobs: list[TestJob], folder: StudyFolder, workers: int) -> pd.DataF
                     "running them again", len(stale))
     total = sum(len(j.seeds) for j in jobs)
     done = total - sum(len(j.seeds) for j in todo)
-    bar = tqdm(total=total, initial=done, desc="test", unit="episode", dynamic_ncols=True)
+    bar = tqdm(total=total, initial=done, desc=desc, unit="episode", dynamic_ncols=True)
     try:
         if todo:
             _run_jobs(todo, parts, keys, workers, bar)
     finally:
         bar.close()  # before any error line
-    return gather(jobs, folder)
 
 
 def _run_jobs(todo: list[TestJob], parts: Path, keys: dict[str, str], workers: int,

@@ -11,20 +11,27 @@ import os
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, get_args
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
-from agent.config import ExperimentConfig, ReferenceDriver, StudyConfig
-from agent.evaluate.testing import DRIVER, driver_env_config, load_policy, test_env_config
+from agent.config import ExperimentConfig, StudyConfig
+from agent.evaluate.testing import (
+    chosen_speed,
+    driver_env_config,
+    driver_model,
+    load_policy,
+    test_env_config,
+)
 from agent.run_folder import StudyFolder
-from agent.tables import atomic_write
+from agent.tables import atomic_write, read_table, with_suffix
+from agent.yardsticks import BY_NAME
 from sumo_scenario.cases import BY_LETTER, CONDITION4, MPC, label
 from sumo_scenario.config import CONDITIONS
 from sumo_scenario.errors import UserError
 
-DRIVERS = get_args(ReferenceDriver)
+DRIVERS = tuple(BY_NAME)
 
 
 @dataclass(frozen=True)
@@ -77,6 +84,15 @@ def has_display() -> bool:
     return bool(os.environ.get("DISPLAY")) and bool(Path(gui).exists() or shutil.which(gui))
 
 
+def searched_speed(root: Path) -> float:
+    """``blind_best``'s speed [m/s] as the run's search chose it."""
+    table = StudyFolder(root).blind_search
+    if not with_suffix(table, ".parquet").is_file():
+        raise UserError("this run has no blind_best search; run the study's test first",
+                        root, "experiment")
+    return chosen_speed(read_table(table))
+
+
 def choose(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
            name: str | None, case: str, number: int, seed: int | None) -> Episode:
     """The test episode ``number`` (or the episode ``seed``) of ``name`` on ``case``."""
@@ -84,7 +100,8 @@ def choose(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
     name = name or next((e.name for e in experiments if e.condition == 3), experiments[0].name)
     evaluation = "deterministic"
     if name in DRIVERS:
-        model, config = f"{DRIVER}{name}", driver_env_config(experiments, case)
+        model = driver_model(name, searched_speed(root) if BY_NAME[name].searched else None)
+        config = driver_env_config(experiments, case, name)
         if case == CONDITION4:
             raise UserError("condition 4 tests the informed agent, not a driver", root, "case")
     elif name in by_name:

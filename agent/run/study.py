@@ -20,7 +20,7 @@ from typing import Any
 from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.envs import START_METHOD
 from agent.evaluate import redundancy
-from agent.evaluate.testing import plan, run_test
+from agent.evaluate.testing import plan, run_test, search_blind_speed
 from agent.lifetime import WorkerInit
 from agent.provenance import commit, processor
 from agent.run_folder import (
@@ -144,8 +144,9 @@ def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: P
     models = train_all(study, experiments, root)
     timings["train_s"] = round(time.perf_counter() - started, 1)
     started = time.perf_counter()
-    episodes = run_test(plan(study.test, experiments, models), folder,
-                        study.test_workers or usable_cores())
+    workers = study.test_workers or usable_cores()
+    speed = search_blind_speed(study.test, experiments, folder, workers)
+    episodes = run_test(plan(study.test, experiments, models, speed), folder, workers)
     timings["test_s"] = round(time.perf_counter() - started, 1)
     if study.redundancy.episodes:
         started = time.perf_counter()

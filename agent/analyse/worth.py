@@ -1,0 +1,151 @@
+"""What seeing and being told are worth: the scripted yardsticks and the agents' share.
+
+Four differences of paired test episodes, each in mean return, success share and mean
+time to the goal [s] (over the successful episodes):
+
+- the scripted value of perception: ``idm_mask`` on e − ``blind_best`` on e;
+- the scripted value of information: ``idm_informed`` on MPC − the better (by mean
+  return) of ``idm_mask`` and ``blind_best`` on MPC, the best uninformed scripted driver;
+- the agents': experiment 1 on e − experiment 1 blind, and experiment 3 − experiment 2
+  on MPC, each with its share of the scripted figure's return.
+
+Every figure is also given as a share of ``idm_true``'s mean return on e, the task's
+scale (the calibration's criteria, ``docs/calibration.md``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import pandas as pd
+
+from agent.yardsticks import BLIND_BEST, IDM_INFORMED, IDM_MASK, IDM_TRUE
+from sumo_scenario.cases import BLIND, MPC
+
+
+@dataclass(frozen=True)
+class Driving:
+    """One model's or driver's episodes on one case, summarised."""
+
+    mean_return: float
+    success: float  # share
+    collision: float  # share
+    time_to_goal: float  # [s], mean over the successful episodes (NaN: none)
+
+
+@dataclass(frozen=True)
+class Worth:
+    """One difference ``better − reference`` of :class:`Driving` figures."""
+
+    name: str
+    better: str  # who, on which case
+    reference: str
+    mean_return: float
+    success: float  # points of share
+    time_to_goal: float  # [s], negative: sooner
+
+
+def driving(episodes: pd.DataFrame, who: str, case: str, step_length: float
+            ) -> Driving | None:
+    """``who`` on ``case`` (None when the table lacks it); ``step_length`` [s]."""
+    rows = episodes[(episodes["experiment"] == who) & (episodes["case"] == case)]
+    if rows.empty:
+        return None
+    done = rows[rows["outcome"] == "success"]
+    time = float(done["steps"].mean()) * step_length if not done.empty else math.nan
+    return Driving(float(rows["return"].mean()), float((rows["outcome"] == "success").mean()),
+                   float((rows["outcome"] == "collision").mean()), time)
+
+
+def difference(name: str, better: tuple[str, str], reference: tuple[str, str],
+               episodes: pd.DataFrame, step_length: float) -> Worth | None:
+    """``better`` − ``reference``, each ``(who, case)`` (None when either is missing)."""
+    a, b = (driving(episodes, *x, step_length) for x in (better, reference))
+    if a is None or b is None:
+        return None
+    return Worth(name, f"{better[0]} on {better[1]}", f"{reference[0]} on {reference[1]}",
+                 a.mean_return - b.mean_return, a.success - b.success,
+                 a.time_to_goal - b.time_to_goal)
+
+
+def best_uninformed(episodes: pd.DataFrame, step_length: float) -> str | None:
+    """The better of ``idm_mask`` and ``blind_best`` on MPC by mean return (None: neither
+    was tested)."""
+    found = {d: driving(episodes, d, MPC, step_length) for d in (IDM_MASK, BLIND_BEST)}
+    found = {d: v for d, v in found.items() if v is not None}
+    return max(found, key=lambda d: found[d].mean_return) if found else None
+
+
+def scripted(episodes: pd.DataFrame, step_length: float) -> list[Worth]:
+    """The scripted value of perception and of information (those the table allows)."""
+    out = [difference("scripted value of perception", (IDM_MASK, "e"), (BLIND_BEST, "e"),
+                      episodes, step_length)]
+    uninformed = best_uninformed(episodes, step_length)
+    if uninformed is not None:
+        out.append(difference("scripted value of information", (IDM_INFORMED, MPC),
+                              (uninformed, MPC), episodes, step_length))
+    return [w for w in out if w is not None]
+
+
+def agents(episodes: pd.DataFrame, condition_of: dict[str, int], step_length: float
+           ) -> list[Worth]:
+    """Experiment 1's value of perception (e − blind) and experiment 3 − 2 on MPC."""
+    by_condition = {c: n for n, c in sorted(condition_of.items(), reverse=True)}
+    out = []
+    if 1 in by_condition:
+        e1 = by_condition[1]
+        out.append(difference("agent's value of perception", (e1, "e"), (e1, BLIND),
+                              episodes, step_length))
+    if 2 in by_condition and 3 in by_condition:
+        out.append(difference("agent's value of information", (by_condition[3], MPC),
+                              (by_condition[2], MPC), episodes, step_length))
+    return [w for w in out if w is not None]
+
+
+def scale(episodes: pd.DataFrame, step_length: float) -> float | None:
+    """``idm_true``'s mean return on e: the task's scale (None when not tested)."""
+    found = driving(episodes, IDM_TRUE, "e", step_length)
+    return None if found is None else found.mean_return
+
+
+def share(part: float, whole: float | None) -> float:
+    """``part / whole`` (NaN when the whole is missing or zero)."""
+    return part / whole if whole else math.nan
+
+
+def section(episodes: pd.DataFrame, condition_of: dict[str, int], step_length: float,
+            ) -> list[str]:
+    """The report's first section: the scripted bounds, the agents' figures beside them
+    and their share of the bound."""
+    bounds = {w.name.removeprefix("scripted "): w for w in scripted(episodes, step_length)}
+    if not bounds:
+        return []
+    whole = scale(episodes, step_length)
+    lines = ["## What seeing and being told are worth", "",
+             "Scripted drivers bound what an agent can gain on these episodes: the value of "
+             "perception is what IDM on the perceived mask gains over the best blind "
+             "constant speed on e; the value of information, what IDM that reads the one-hot "
+             "gains on the MPC over the best uninformed scripted driver. The agents' figures "
+             "are experiment 1 on e − blind and experiment 3 − experiment 2 on MPC; *share* "
+             "is an agent's return difference over the scripted one. Time to goal: mean over "
+             "the successful episodes [s].", "",
+             "| figure | better | reference | return | success | time to goal [s] | "
+             "of `idm_true`'s return | share of the scripted |",
+             "|---|---|---|---|---|---|---|---|"]
+    for w in [*bounds.values(), *agents(episodes, condition_of, step_length)]:
+        bound = bounds.get(w.name.removeprefix("agent's "))
+        part = "" if w.name.startswith("scripted") or bound is None else \
+            _percent(share(w.mean_return, bound.mean_return))
+        lines.append(f"| {w.name} | {w.better} | {w.reference} | {w.mean_return:+.1f} | "
+                     f"{w.success:+.0%} | {_signed(w.time_to_goal)} | "
+                     f"{_percent(share(w.mean_return, whole))} | {part} |")
+    return [*lines, ""]
+
+
+def _percent(value: float) -> str:
+    return "–" if math.isnan(value) else f"{value:.0%}"
+
+
+def _signed(value: float) -> str:
+    return "–" if math.isnan(value) else f"{value:+.1f}"
