@@ -328,6 +328,17 @@ class StudyConfig(StrictModel):
     redundancy: RedundancyConfig = RedundancyConfig()
     #: Keys applied to every experiment (e.g. ``total_steps`` for a short study).
     overrides: dict[str, Any] = Field(default_factory=dict)
+    #: Test the scripted drivers only (no training, no agents, no redundancy
+    #: diagnostic): a task's yardsticks and its criteria (``docs/calibration.md``). The
+    #: experiments still give the scenario and the validation seeds.
+    scripted_only: StrictBool = False
+
+    @model_validator(mode="after")
+    def _scripted_drivers(self) -> StudyConfig:
+        if self.scripted_only and not self.test.reference_drivers:
+            raise ValueError("scripted_only tests the scripted drivers: list some in "
+                             "test.reference_drivers")
+        return self
 
 
 def deep_merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:

@@ -96,6 +96,8 @@ class StudyFolder:
         self.command = root / "command.txt"
         self.versions = root / "versions.json"
         self.timings = root / "timings.json"
+        #: A scripted-only study's task figures (``agent.analyse.worth.task_figures``).
+        self.yardsticks = root / "yardsticks.json"
         self.report = root / "report.md"
         self.figures = root / "figures"
         self.videos = root / "videos"
@@ -132,6 +134,7 @@ class StudyFolder:
         tables = (self.episodes, self.both_ways, self.information_controls,
                   self.blind_search, self.redundancy_table)
         return [self.report, self.config, self.command, self.versions, self.timings,
+                self.yardsticks,
                 *(with_suffix(s, x) for s in tables for x in (".parquet", ".csv")),
                 *sorted(self.gallery.glob("*.npz"))]
 

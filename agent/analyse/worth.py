@@ -149,3 +149,66 @@ def _percent(value: float) -> str:
 
 def _signed(value: float) -> str:
     return "–" if math.isnan(value) else f"{value:+.1f}"
+
+
+#: A task in which seeing and being told are worth something, by the scripted drivers
+#: alone (``docs/calibration.md``): each figure's bound.
+PERCEPTION_SHARE = 0.15  # scripted value of perception ≥ this of idm_true's return
+INFORMATION_SHARE = 0.05  # scripted value of information ≥ this of idm_true's return
+IDM_TRUE_SUCCESS = 0.97  # idm_true on e succeeds at least this often
+INFORMED_SUCCESS = 0.90  # idm_informed on MPC succeeds at least this often
+BLIND_COLLISIONS = 0.10  # blind_best on e collides at most this often
+
+
+def task_figures(episodes: pd.DataFrame, step_length: float) -> dict[str, float | bool]:
+    """The task criteria's figures on one run's scripted drivers, and whether each holds
+    (``passes``: all of them)."""
+    values = {w.name: w for w in scripted(episodes, step_length)}
+    whole = scale(episodes, step_length)
+    true = driving(episodes, IDM_TRUE, "e", step_length)
+    informed = driving(episodes, IDM_INFORMED, MPC, step_length)
+    blind = driving(episodes, BLIND_BEST, "e", step_length)
+    if whole is None or len(values) < 2 or None in (true, informed, blind):
+        raise ValueError("the task criteria need idm_true, idm_mask and blind_best on e "
+                         "and idm_informed on MPC")
+    perception = values["scripted value of perception"]
+    information = values["scripted value of information"]
+    out: dict[str, float | bool] = {
+        "idm_true_return": whole,
+        "perception_return": perception.mean_return,
+        "perception_share": share(perception.mean_return, whole),
+        "perception_success": perception.success,
+        "perception_time": perception.time_to_goal,
+        "information_return": information.mean_return,
+        "information_share": share(information.mean_return, whole),
+        "information_success": information.success,
+        "information_time": information.time_to_goal,
+        "idm_true_success": true.success,
+        "idm_informed_success": informed.success,
+        "blind_best_collision": blind.collision,
+    }
+    out["i"] = out["perception_share"] >= PERCEPTION_SHARE
+    out["ii"] = out["information_share"] >= INFORMATION_SHARE
+    out["iii"] = (true.success >= IDM_TRUE_SUCCESS and informed.success >= INFORMED_SUCCESS)
+    out["iv"] = blind.collision <= BLIND_COLLISIONS
+    out["passes"] = all(out[k] for k in ("i", "ii", "iii", "iv"))
+    return out
+
+
+def task_table(rows: list[tuple[str, dict]]) -> list[str]:
+    """Markdown: each run's (name, :func:`task_figures`) with the four criteria."""
+    lines = [f"| run | `idm_true` return | (i) perception ≥ {PERCEPTION_SHARE:.0%} (success, "
+             f"time [s]) | (ii) information ≥ {INFORMATION_SHARE:.0%} (success, time [s]) | "
+             f"(iii) `idm_true` ≥ {IDM_TRUE_SUCCESS:.0%}, `idm_informed` ≥ "
+             f"{INFORMED_SUCCESS:.0%} | (iv) `blind_best` collides ≤ {BLIND_COLLISIONS:.0%} "
+             "| all |", "|---|---|---|---|---|---|---|"]
+    mark = {True: "✓", False: "✗"}
+    for name, f in rows:
+        lines.append(
+            f"| {name} | {f['idm_true_return']:.1f} | {f['perception_share']:.1%} "
+            f"({f['perception_success']:+.0%}, {_signed(f['perception_time'])}) "
+            f"{mark[f['i']]} | {f['information_share']:.1%} ({f['information_success']:+.0%}, "
+            f"{_signed(f['information_time'])}) {mark[f['ii']]} | "
+            f"{f['idm_true_success']:.0%}, {f['idm_informed_success']:.0%} {mark[f['iii']]} | "
+            f"{f['blind_best_collision']:.0%} {mark[f['iv']]} | **{mark[f['passes']]}** |")
+    return lines

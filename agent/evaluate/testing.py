@@ -94,12 +94,8 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
          blind_speed: float | None = None) -> list[TestJob]:
     """Every (model, case, chunk of episodes) of the protocol (``blind_speed`` [m/s]:
     ``blind_best``'s, from :func:`search_blind_speed`)."""
-    jobs = []
+    jobs = driver_jobs(test, experiments, blind_speed)
     seeds = [test.seed + i for i in range(test.episodes)]
-    for driver in test.reference_drivers:
-        for case in test.cases:
-            jobs += _chunks(driver, driver_model(driver, blind_speed), case,
-                            driver_env_config(experiments, case, driver), seeds, test.traces)
     for exp in experiments:
         cases = list(test.cases)
         if test.condition4 and CONDITIONS[exp.condition][1]:
@@ -119,6 +115,18 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
         for case in (c for c in test.cases if c in test.both_ways):
             jobs += _chunks(exp.name, str(models[exp.name]), case, test_env_config(exp, case),
                             seeds, 0, other, protocol=False)
+    return jobs
+
+
+def driver_jobs(test: TestConfig, experiments: list[ExperimentConfig],
+                blind_speed: float | None = None) -> list[TestJob]:
+    """The scripted drivers' part of the protocol: each on every tested case."""
+    jobs = []
+    seeds = [test.seed + i for i in range(test.episodes)]
+    for driver in test.reference_drivers:
+        for case in test.cases:
+            jobs += _chunks(driver, driver_model(driver, blind_speed), case,
+                            driver_env_config(experiments, case, driver), seeds, test.traces)
     return jobs
 
 

@@ -20,7 +20,7 @@ from typing import Any
 from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.envs import START_METHOD
 from agent.evaluate import redundancy
-from agent.evaluate.testing import plan, run_test, search_blind_speed
+from agent.evaluate.testing import driver_jobs, plan, run_test, search_blind_speed
 from agent.lifetime import WorkerInit
 from agent.provenance import commit, processor
 from agent.run_folder import (
@@ -139,6 +139,8 @@ def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: P
 
     folder = StudyFolder(root)
     save_run_info(root, study, experiments, argv)
+    if study.scripted_only:
+        return _run_scripted(study, experiments, root)
     timings = {}
     started = time.perf_counter()
     models = train_all(study, experiments, root)
@@ -155,6 +157,22 @@ def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: P
         timings["redundancy_s"] = round(time.perf_counter() - started, 1)
     report = write_report(root)
     write_json(folder.timings, timings)
+    print(summary(root, episodes, report))
+    return report
+
+
+def _run_scripted(study: StudyConfig, experiments: list[ExperimentConfig], root: Path
+                  ) -> Path:
+    """A scripted-only study: the blind search, the drivers' test, their report."""
+    from agent.analyse.yardstick_report import write_scripted_report
+
+    folder = StudyFolder(root)
+    started = time.perf_counter()
+    workers = study.test_workers or usable_cores()
+    speed = search_blind_speed(study.test, experiments, folder, workers)
+    episodes = run_test(driver_jobs(study.test, experiments, speed), folder, workers)
+    report = write_scripted_report(root)
+    write_json(folder.timings, {"test_s": round(time.perf_counter() - started, 1)})
     print(summary(root, episodes, report))
     return report
 

@@ -41,6 +41,7 @@ from agent.tables import (
     write_text,
 )
 from agent.train.turns import usable_cores
+from agent.yardsticks import NAMES
 from sumo_scenario.config import StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError, one_line
 
@@ -381,7 +382,10 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
         values = ", ".join(f"{k}={_text(v)}" for k, v in point.items())
         lines.append(f"| {name} | {values} | {r['status']} | {_attempts(r)} | "
                      f"{r.get('error') or ''} |")
-    if not table.empty:
+    lines += _yardsticks_section(jobs, results)
+    if not table.empty and set(table["experiment"]) <= set(NAMES):
+        pass  # a sweep of scripted-only studies: its section above is the report
+    elif not table.empty:
         experiments = _seed_sweep_experiments(table, jobs, results)
         lines += ["", *_information_over_seeds(folder, table, jobs, results, experiments)][:-1]
         rates = (table.assign(success=table["outcome"] == "success")
@@ -404,6 +408,39 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
     path = folder.report
     write_text(path, "\n".join(lines) + "\n")
     return path
+
+
+def _yardsticks_section(jobs: list, results: list[dict[str, Any]]) -> list[str]:
+    """Each finished point's task figures (its scripted drivers, ``yardsticks.json``
+    of a scripted-only study, or computed from a study's test table)."""
+    from agent.analyse import worth
+
+    rows = []
+    for output, name, point in _finished_points(jobs, results):
+        folder = StudyFolder(output)
+        if folder.yardsticks.is_file():
+            figures = read_json(folder.yardsticks)
+        else:
+            try:
+                figures = worth.task_figures(read_table(folder.episodes),
+                                             _step_length(output))
+            except ValueError:
+                continue
+        values = ", ".join(f"{k}={_text(v)}" for k, v in point.items())
+        rows.append((f"{name} ({values})", figures))
+    if not rows:
+        return []
+    return ["", "## The scripted yardsticks by point", "",
+            "What seeing and being told are worth to the scripted drivers at each point, "
+            "against the criteria of a task in which they are worth something "
+            "(docs/calibration.md).", "", *worth.task_table(rows)]
+
+
+def _step_length(output: Path) -> float:
+    from agent.analyse.information import step_length
+    from agent.run_folder import load_resolved
+
+    return step_length(load_resolved(output)[1])
 
 
 def _criterion2_section(folder: SweepFolder, table: pd.DataFrame, c: CriterionConfig, jobs: list,

@@ -1,0 +1,16 @@
+# The paper's scene's yardsticks (configs/study.yaml's scenario and
+# protocol): the scripted drivers only, no training. What perception and being told are
+# worth to them, and whether the task meets the criteria of a task in which they are
+# worth something (docs/calibration.md). The sweep configs/task-calibration-paper.yaml runs it
+# over the reward and limit keys.
+# Run: pudrive study configs/task-paper.yaml
+output: runs/task-paper
+experiments: [exp1.yaml, exp2.yaml, exp3.yaml]   # the scenario and the validation seeds
+scripted_only: true
+test:
+  episodes: 60
+  cases: [e, mpc, blind]
+  condition4: false
+  seed: 200000
+  traces: 0
+overrides: {}
