@@ -18,7 +18,15 @@ from pydantic import Field, StrictBool, model_validator
 
 from agent import yardsticks
 from sumo_scenario import cases as case_table
-from sumo_scenario.config import EnvConfig, StrictModel, read_yaml, renamed, validate
+from sumo_scenario.config import (
+    EnvConfig,
+    LimitsConfig,
+    RewardConfig,
+    StrictModel,
+    read_yaml,
+    renamed,
+    validate,
+)
 from sumo_scenario.errors import UserError
 from sumo_scenario.scenario_files import DRAWN_BY_TRAFFIC, BrakingProfile, leader_profiles
 
@@ -49,6 +57,9 @@ PAPER = {
     "env.history": [],  # one frame: the current mask only
     "ppo.past_mask_features": 0,  # the paper's MLP reads its input whole
     "algorithm": "ppo",  # a feed-forward policy
+    **{f"env.reward.{k}": v for k, v in RewardConfig().model_dump().items()},
+    "env.limits.t_max": LimitsConfig().t_max,
+    "env.limits.t_bound": LimitsConfig().t_bound,
 }
 #: Values the paper does not state, against Stable-Baselines3's defaults.
 SB3_DEFAULTS = {
@@ -442,11 +453,15 @@ def drawn_per_episode(env: EnvConfig) -> tuple[str, ...]:
 
 
 def scenario_values(env: EnvConfig) -> dict[str, Any]:
-    """The action mode, the past masks and the leaders' braking values ``env`` uses (a
+    """The action mode, the past masks, the reward constants, the time limits and the
+    leaders' braking values ``env`` uses (a
     value the leaders do not share is listed as their sorted list; one that a traffic
     draw sets per episode, as its range)."""
     profiles = list(leader_profiles(env).values())
-    out: dict[str, Any] = {"env.action": env.action, "env.history": list(env.history)}
+    out: dict[str, Any] = {"env.action": env.action, "env.history": list(env.history),
+                           **{f"env.reward.{k}": v for k, v in env.reward.model_dump().items()},
+                           "env.limits.t_max": env.limits.t_max,
+                           "env.limits.t_bound": env.limits.t_bound}
     drawn = drawn_per_episode(env)
     for key in SPEC_SCENARIO:
         name = key.removeprefix("leaders.")

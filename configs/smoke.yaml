@@ -25,6 +25,8 @@ overrides:
     ppo.n_steps: A smoke run's tiny budget (see total_steps).
     ppo.batch_size: A smoke run's tiny budget (see total_steps).
     ppo.n_epochs: A smoke run's tiny budget (see total_steps).
+    env.limits.t_max: A smoke run's short episodes (see total_steps).
+    env.limits.t_bound: A smoke run's short episodes (see total_steps).
     evaluation: >-
       A smoke run's barely trained agents: acting by their mean they reach the leaders
       within its short episodes, so that every stage, the collision gallery too, has

@@ -96,3 +96,16 @@ def test_a_table_without_the_yardsticks_has_no_section():
     plain = TABLE[~TABLE["experiment"].isin(["blind_best", "idm_informed"])]
     assert worth.section(plain, {"exp1": 1}, 0.05) == []
     assert math.isnan(worth.share(1.0, None))
+
+
+def test_the_sweeps_rows_by_seed_and_their_mean_over_seeds():
+    conditions = {"exp1": 1, "exp2": 2, "exp3": 3}
+    better = TABLE.copy()
+    better.loc[better["experiment"] == "exp3", "return"] = 750.0  # E3 − E2: +150
+    table = worth.seed_rows([("s1", TABLE, conditions, 0.05), ("s2", better, conditions, 0.05)])
+    assert list(table["agent information"]) == [50.0, 150.0]
+    assert list(table["share of information"]) == [0.5, 1.5]
+    assert list(table["scripted perception"]) == [200.0, 200.0]
+    lines = worth.seeds_section(table)
+    assert lines[-2].startswith("| over seeds | +300.0 [+300.0, +300.0] |")
+    assert "| +100.0 [" in lines[-2]  # the mean of E3 − E2 over the two seeds

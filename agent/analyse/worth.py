@@ -212,3 +212,60 @@ def task_table(rows: list[tuple[str, dict]]) -> list[str]:
             f"{f['idm_true_success']:.0%}, {f['idm_informed_success']:.0%} {mark[f['iii']]} | "
             f"{f['blind_best_collision']:.0%} {mark[f['iv']]} | **{mark[f['passes']]}** |")
     return lines
+
+
+def seed_rows(runs: list[tuple[str, pd.DataFrame, dict[str, int], float]]) -> pd.DataFrame:
+    """Per run (name, test episodes, condition of each experiment, step length [s]): the
+    scripted values and the agents' beside them, in return, with the agents' shares."""
+    rows = []
+    for name, episodes, condition_of, step in runs:
+        row: dict[str, object] = {"point": name}
+        bounds = {w.name.removeprefix("scripted value of "): w.mean_return
+                  for w in scripted(episodes, step)}
+        for w in agents(episodes, condition_of, step):
+            kind = w.name.removeprefix("agent's value of ")
+            row[f"agent {kind}"] = w.mean_return
+            row[f"agent {kind} success"] = w.success
+            if kind in bounds:
+                row[f"scripted {kind}"] = bounds[kind]
+                row[f"share of {kind}"] = share(w.mean_return, bounds[kind])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def seeds_section(table: pd.DataFrame, rng_seed: int = 0) -> list[str]:
+    """Markdown: each seed's row of :func:`seed_rows`, then the mean and BCa 95 % CI
+    over the seeds of every column."""
+    import numpy as np
+
+    from agent.analyse.seed_stats import bootstrap_ci
+
+    columns = [c for c in table.columns if c != "point"]
+    if table.empty or not columns:
+        return []
+    lines = ["## What seeing and being told are worth, by seed", "",
+             "Return differences per seed (success in points), the scripted bound beside "
+             "the agents' figure where the point tested the scripted drivers; the last row "
+             "is the mean over the seeds with its BCa 95 % CI.", "",
+             "| point | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
+    for _, row in table.iterrows():
+        lines.append(f"| {row['point']} | " + " | ".join(_cell(c, row[c]) for c in columns)
+                     + " |")
+    summary = []
+    for c in columns:
+        values = pd.to_numeric(table[c], errors="coerce").dropna().to_numpy(float)
+        if not len(values):
+            summary.append("–")
+            continue
+        low, high = bootstrap_ci(values, np.random.default_rng(rng_seed))
+        summary.append(f"{_cell(c, values.mean())} [{_cell(c, low)}, {_cell(c, high)}]")
+    lines.append("| over seeds | " + " | ".join(summary) + " |")
+    return [*lines, ""]
+
+
+def _cell(column: str, value: object) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "–"
+    if column.startswith("share") or column.endswith("success"):
+        return f"{float(value):+.0%}" if column.endswith("success") else f"{float(value):.0%}"
+    return f"{float(value):+.1f}"

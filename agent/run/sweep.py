@@ -403,6 +403,7 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
             lines += _criterion_section(folder, table, criterion)
             lines += _criterion2_section(folder, table, criterion, jobs, results)
         lines += _both_ways_section(folder, jobs, results)
+        lines += ["", *_worth_by_seed(jobs, results)]
         lines += _seed_section(folder, table, experiments)
         lines += _value_section(folder, table, jobs)
     path = folder.report
@@ -434,6 +435,19 @@ def _yardsticks_section(jobs: list, results: list[dict[str, Any]]) -> list[str]:
             "What seeing and being told are worth to the scripted drivers at each point, "
             "against the criteria of a task in which they are worth something "
             "(docs/calibration.md).", "", *worth.task_table(rows)]
+
+
+def _worth_by_seed(jobs: list, results: list[dict[str, Any]]) -> list[str]:
+    """Every finished point's agents beside its scripted bounds (:mod:`agent.analyse.worth`)."""
+    from agent.analyse import worth
+    from agent.run_folder import load_resolved
+
+    runs = []
+    for output, name, _ in _finished_points(jobs, results):
+        _, experiments = load_resolved(output)
+        runs.append((name, read_table(StudyFolder(output).episodes),
+                     {e.name: e.condition for e in experiments}, _step_length(output)))
+    return worth.seeds_section(worth.seed_rows(runs))
 
 
 def _step_length(output: Path) -> float:
