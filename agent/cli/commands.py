@@ -60,7 +60,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_test(args: argparse.Namespace) -> int:
-    from agent.evaluate.testing import plan, run_test
+    from agent.evaluate.testing import run_test_stage
     from agent.run_folder import StudyFolder, load_resolved
     from agent.tables import folder_lock
     from agent.train.turns import usable_cores
@@ -74,8 +74,8 @@ def cmd_test(args: argparse.Namespace) -> int:
         raise UserError(f"no trained model for {', '.join(missing)}; run `pudrive study` first",
                         root)
     with folder_lock(root):
-        episodes = run_test(plan(study.test, experiments, models), StudyFolder(root),
-                            study.test_workers or usable_cores())
+        episodes = run_test_stage(study.test, experiments, models, StudyFolder(root),
+                              study.test_workers or usable_cores())
     print(f"tested {len(episodes)} episodes: {StudyFolder(root).episodes}.parquet")
     return 0
 

@@ -259,6 +259,18 @@ def chosen_speed(table: pd.DataFrame) -> float:
     return float(table.loc[table["mean_return"] == best, "speed"].min())
 
 
+def run_test_stage(test: TestConfig, experiments: list[ExperimentConfig],
+               models: dict[str, Path] | None, folder: StudyFolder, workers: int
+               ) -> pd.DataFrame:
+    """The whole test stage: ``blind_best``'s search, then the protocol (the scripted
+    drivers alone when ``models`` is None: a scripted-only study); returns the
+    protocol's episodes."""
+    speed = search_blind_speed(test, experiments, folder, workers)
+    jobs = (driver_jobs(test, experiments, speed) if models is None
+            else plan(test, experiments, models, speed))
+    return run_test(jobs, folder, workers)
+
+
 def run_test(jobs: list[TestJob], folder: StudyFolder, workers: int) -> pd.DataFrame:
     """Run the jobs not yet saved in the study folder's test parts by what now produces
     them (see :func:`job_key`); gather all into its test tables."""

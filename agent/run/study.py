@@ -20,7 +20,7 @@ from typing import Any
 from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.envs import START_METHOD
 from agent.evaluate import redundancy
-from agent.evaluate.testing import driver_jobs, plan, run_test, search_blind_speed
+from agent.evaluate.testing import run_test_stage
 from agent.lifetime import WorkerInit
 from agent.provenance import commit, processor
 from agent.run_folder import (
@@ -146,9 +146,8 @@ def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: P
     models = train_all(study, experiments, root)
     timings["train_s"] = round(time.perf_counter() - started, 1)
     started = time.perf_counter()
-    workers = study.test_workers or usable_cores()
-    speed = search_blind_speed(study.test, experiments, folder, workers)
-    episodes = run_test(plan(study.test, experiments, models, speed), folder, workers)
+    episodes = run_test_stage(study.test, experiments, models, folder,
+                          study.test_workers or usable_cores())
     timings["test_s"] = round(time.perf_counter() - started, 1)
     if study.redundancy.episodes:
         started = time.perf_counter()
@@ -168,9 +167,8 @@ def _run_scripted(study: StudyConfig, experiments: list[ExperimentConfig], root:
 
     folder = StudyFolder(root)
     started = time.perf_counter()
-    workers = study.test_workers or usable_cores()
-    speed = search_blind_speed(study.test, experiments, folder, workers)
-    episodes = run_test(driver_jobs(study.test, experiments, speed), folder, workers)
+    episodes = run_test_stage(study.test, experiments, None, folder,
+                          study.test_workers or usable_cores())
     report = write_scripted_report(root)
     write_json(folder.timings, {"test_s": round(time.perf_counter() - started, 1)})
     print(summary(root, episodes, report))
