@@ -87,8 +87,8 @@ reasons:
     policy changes from one update to the next.
   exploration.schedule: >-
     The paper's values ("reduced linearly") on a line instead of steps: with steps, one
-    seed's training collapsed at the 1.5e6-step drop from 0.05 to 0.025 (issue 9's
-    probes). Every calibration point used the line.
+    seed's training collapsed at the 1.5e6-step drop from 0.05 to 0.025 (a 2e6-step
+    probe of the default study). Every calibration point used the line.
   validation.validated_k: >-
     The paper validates every 100 episodes; the 3 best of those validated checkpoints are
     candidates beside the top-3 by training return, whose deterministic policies mostly

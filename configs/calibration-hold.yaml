@@ -1,6 +1,6 @@
-# Calibration after the leaders' hold was corrected to 1.5 s (issue 11): the shipped
+# Calibration after the leaders' hold was corrected to 1.5 s: the shipped
 # default (pedals) fails the criterion on seeds 1-2 at the full budget (acting by the mean,
-# git show 7a5e835:results/study-seeds/report.md: 7 % and 62 % success on e), although its stochastic training
+# 7 % and 62 % success on e), although its stochastic training
 # episodes succeed: the pedals' "larger of throttle and brake" is discontinuous where the
 # two are equal, so the mean action the protocol tests cannot do what its samples do.
 # This probe trains the one-value action (continuous in its mean) on the same two seeds;

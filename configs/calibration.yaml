@@ -3,7 +3,7 @@
 # paper's code drove them at about 2.1 m/s, the first decided default was 4 m/s) and the action
 # (one signed value, the paper's text; two pedals, the paper's code). Every point uses
 # the smooth std schedule and the periodically validated checkpoints as candidates.
-# The criterion (issue 9) never looks at H2-H6: success on e, the true front vehicle in
+# The criterion never looks at H2-H6: success on e, the true front vehicle in
 # the mask's reach, speed against idm_true. Run: pudrive sweep configs/calibration.yaml
 output: runs/calibration
 base: study-calibration.yaml
@@ -17,7 +17,7 @@ grid:
 executor: local
 workers: 2
 retries: 0
-criterion:          # agent/analyse/calibration.py; issue 9's thresholds
+criterion:          # agent/analyse/calibration.py (CriterionConfig's thresholds)
   experiment: exp1
   case: e
   reference: idm_true

@@ -10,7 +10,7 @@ grid:
 executor: local
 workers: 0
 retries: 1
-criterion:          # agent/analyse/calibration.py; issue 9's thresholds
+criterion:          # agent/analyse/calibration.py (CriterionConfig's thresholds)
   experiment: exp1
   case: e
   reference: idm_true

@@ -22,7 +22,7 @@ QUANTITIES = ("success", "reach", "speed_ratio")
 
 
 class CriterionConfig(StrictModel):
-    """Thresholds of the calibration criterion (issue 9's values as defaults)."""
+    """Thresholds of the calibration criterion (the first calibration's values as defaults)."""
 
     experiment: str = "exp1"
     case: str = "e"

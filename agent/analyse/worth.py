@@ -266,6 +266,6 @@ def seeds_section(table: pd.DataFrame, rng_seed: int = 0) -> list[str]:
 def _cell(column: str, value: object) -> str:
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return "–"
-    if column.startswith("share") or column.endswith("success"):
-        return f"{float(value):+.0%}" if column.endswith("success") else f"{float(value):.0%}"
-    return f"{float(value):+.1f}"
+    if column.endswith("success"):
+        return f"{float(value):+.0%}"
+    return f"{float(value):.0%}" if column.startswith("share") else f"{float(value):+.1f}"

@@ -48,7 +48,36 @@ def idm_acceleration(speed: float, gap: float, closing: float, p: IdmParameters)
     return p.max_accel * (free - (wanted / max(gap, 0.1)) ** 2)
 
 
-class IdmDriver:
+class ScriptedDriver:
+    """What every scripted driver shares: it reads the ego's speed from the observation
+    and turns an acceleration into the action of the env of ``config`` (its layout,
+    longitudinal model and action type).
+
+    :param config: the env's config (default: the default env's)
+    """
+
+    def __init__(self, config: EnvConfig | None = None,
+                 parameters: IdmParameters = IdmParameters()):
+        config = config or EnvConfig()
+        self.p = parameters
+        self.dynamics = config.dynamics
+        self.layout = ObservationLayout.of(config)
+        self.action = ACTIONS[config.action]
+
+    def reset(self, seed: int | None = None) -> None:
+        """Forget the last episode (``seed``: unused, the drivers draw nothing)."""
+
+    def speed(self, obs: np.ndarray) -> float:
+        """The ego's speed [m/s] the observation gives."""
+        return float(obs[self.layout.at(self.layout.SPEED_KMH)]) / 3.6
+
+    def act(self, speed: float, acceleration: float) -> np.ndarray:
+        """The env's action that produces ``acceleration`` [m/s²] at ``speed`` [m/s]."""
+        throttle, brake = pedals_for_acceleration(acceleration, speed, self.dynamics)
+        return self.action.encode(throttle - brake)
+
+
+class IdmDriver(ScriptedDriver):
     """IDM as a policy ``(obs, info) -> action`` in the env of ``config``: its mask, its
     observation layout, its longitudinal model, its step length and its action type.
 
@@ -64,13 +93,10 @@ class IdmDriver:
         if source not in ("true", "mask"):
             raise ValueError(f"source must be 'true' or 'mask', got {source!r}")
         config = config or EnvConfig()
+        super().__init__(config, parameters)
         self.source = source
-        self.p = parameters
-        self.dynamics = config.dynamics
         self.bev = config.bev
-        self.layout = ObservationLayout.of(config)
         self.step_length = config.sumo.step_length  # [s]: the closing speed from two gaps
-        self.action = ACTIONS[config.action]
         self.ego_half = ego_length / 2
         self._previous_gap = math.inf
 
@@ -83,10 +109,6 @@ class IdmDriver:
         gap = self._true_gap(info) if self.source == "true" else self.mask_gap(obs)
         return self.act(speed, idm_acceleration(speed, gap, self.closing(gap), self.p))
 
-    def speed(self, obs: np.ndarray) -> float:
-        """The ego's speed [m/s] the observation gives."""
-        return float(obs[self.layout.at(self.layout.SPEED_KMH)]) / 3.6
-
     def closing(self, gap: float) -> float:
         """The closing speed [m/s] from this gap and the last step's (0 unless both are
         finite); remembers ``gap``."""
@@ -95,11 +117,6 @@ class IdmDriver:
             closing = (self._previous_gap - gap) / self.step_length
         self._previous_gap = gap
         return closing
-
-    def act(self, speed: float, acceleration: float) -> np.ndarray:
-        """The env's action that produces ``acceleration`` [m/s²] at ``speed`` [m/s]."""
-        throttle, brake = pedals_for_acceleration(acceleration, speed, self.dynamics)
-        return self.action.encode(throttle - brake)
 
     @staticmethod
     def _true_gap(info: dict) -> float:
@@ -129,15 +146,15 @@ class InformedIdmDriver(IdmDriver):
     where f1 was last seen, at the speed it was last seen driving (its position's change
     over up to the last :attr:`TRACK` steps of one sighting, as the mask's 2 m cells give
     it; its lowest speed below), and brakes at the leaders' hardest deceleration down to
-    their lowest braking speed (:func:`sumo_scenario.scenario_files.leader_envelope`). When the last
-    step told a case that shows f1 showed no vehicle ahead in the ego lane, the phantom
-    starts at the edge of what the mask shows, at that lowest speed; when no step has
-    shown the lane yet (an episode that starts with f1 hidden), right at the ego's front
-    bumper: it creeps behind it until it sees. (A phantom at the mask's edge there
-    collided in 4 of 20 MPC validation episodes of the uncertain traffic, each with f1
-    hidden from the first step and nearer than the edge.) It follows the nearer of the
-    phantom and what it sees. Told a case that does not hide f1, it is :class:`IdmDriver`
-    on the mask, step for step.
+    their lowest braking speed (:func:`sumo_scenario.scenario_files.leader_envelope`). When
+    the last step told a case that shows f1 showed no vehicle ahead in the ego lane, the
+    phantom starts at the edge of what the mask shows, at that lowest speed; when no step
+    has shown the lane yet (an episode that starts with f1 hidden), right at the ego's front
+    bumper: it creeps behind it until it sees. (A phantom at the mask's edge there collided
+    in 4 of 20 MPC validation episodes of the uncertain traffic, each with f1 hidden from
+    the first step and nearer than the edge.) It follows the nearer of the phantom and what
+    it sees. Told a case that does not hide f1, it is :class:`IdmDriver` on the mask, step
+    for step.
 
     :param config: the env's config; it must carry the uncertainty information
     """
@@ -211,7 +228,7 @@ class InformedIdmDriver(IdmDriver):
         return self._phantom
 
 
-class ConstantSpeedDriver:
+class ConstantSpeedDriver(ScriptedDriver):
     """A blind driver: it accelerates to ``speed`` and holds it, whatever it sees.
 
     :param speed: the target speed [m/s]
@@ -223,21 +240,13 @@ class ConstantSpeedDriver:
                  parameters: IdmParameters = IdmParameters(), gain: float = 1.0):
         if not (math.isfinite(speed) and speed >= 0):
             raise ValueError(f"speed must be a finite number >= 0, got {speed}")
-        config = config or EnvConfig()
-        self.target, self.gain, self.p = speed, gain, parameters
-        self.dynamics = config.dynamics
-        self.layout = ObservationLayout.of(config)
-        self.action = ACTIONS[config.action]
-
-    def reset(self, seed: int | None = None) -> None:
-        """Nothing to forget."""
+        super().__init__(config, parameters)
+        self.target, self.gain = speed, gain
 
     def __call__(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        speed = float(obs[self.layout.at(self.layout.SPEED_KMH)]) / 3.6
-        acc = min(max(self.gain * (self.target - speed), -self.p.comfortable_decel),
-                  self.p.max_accel)
-        throttle, brake = pedals_for_acceleration(acc, speed, self.dynamics)
-        return self.action.encode(throttle - brake)
+        speed = self.speed(obs)
+        return self.act(speed, min(max(self.gain * (self.target - speed),
+                                       -self.p.comfortable_decel), self.p.max_accel))
 
 
 def make_driver(name: str, config: EnvConfig, speed: float | None = None):

@@ -227,8 +227,7 @@ def search_jobs(test: TestConfig, experiments: list[ExperimentConfig]) -> list[T
 def search_blind_speed(test: TestConfig, experiments: list[ExperimentConfig],
                        folder: StudyFolder, workers: int) -> float | None:
     """Run (or reuse) ``blind_best``'s search, write its table (:func:`blind_search_table`)
-    and return the chosen speed (None when the
-    protocol does not test ``blind_best``). Episode lengths are in steps."""
+    and return the chosen speed [m/s] (None when the protocol does not test it)."""
     if BLIND_BEST not in test.reference_drivers:
         return None
     jobs = search_jobs(test, experiments)
@@ -260,8 +259,8 @@ def chosen_speed(table: pd.DataFrame) -> float:
 
 
 def run_test_stage(test: TestConfig, experiments: list[ExperimentConfig],
-               models: dict[str, Path] | None, folder: StudyFolder, workers: int
-               ) -> pd.DataFrame:
+                   models: dict[str, Path] | None, folder: StudyFolder, workers: int
+                   ) -> pd.DataFrame:
     """The whole test stage: ``blind_best``'s search, then the protocol (the scripted
     drivers alone when ``models`` is None: a scripted-only study); returns the
     protocol's episodes."""

@@ -383,9 +383,8 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
         lines.append(f"| {name} | {values} | {r['status']} | {_attempts(r)} | "
                      f"{r.get('error') or ''} |")
     lines += _yardsticks_section(jobs, results)
-    if not table.empty and set(table["experiment"]) <= set(NAMES):
-        pass  # a sweep of scripted-only studies: its section above is the report
-    elif not table.empty:
+    # a sweep of scripted-only studies has no agents: the section above is its report
+    if not table.empty and not set(table["experiment"]) <= set(NAMES):
         experiments = _seed_sweep_experiments(table, jobs, results)
         lines += ["", *_information_over_seeds(folder, table, jobs, results, experiments)][:-1]
         rates = (table.assign(success=table["outcome"] == "success")
@@ -412,21 +411,17 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
 
 
 def _yardsticks_section(jobs: list, results: list[dict[str, Any]]) -> list[str]:
-    """Each finished point's task figures (its scripted drivers, ``yardsticks.json``
-    of a scripted-only study, or computed from a study's test table)."""
+    """Each finished point's task figures from its scripted drivers' test episodes
+    (points without them are left out)."""
     from agent.analyse import worth
 
     rows = []
     for output, name, point in _finished_points(jobs, results):
-        folder = StudyFolder(output)
-        if folder.yardsticks.is_file():
-            figures = read_json(folder.yardsticks)
-        else:
-            try:
-                figures = worth.task_figures(read_table(folder.episodes),
-                                             _step_length(output))
-            except ValueError:
-                continue
+        try:
+            figures = worth.task_figures(read_table(StudyFolder(output).episodes),
+                                         _step_length(output))
+        except ValueError:
+            continue
         values = ", ".join(f"{k}={_text(v)}" for k, v in point.items())
         rows.append((f"{name} ({values})", figures))
     if not rows:
