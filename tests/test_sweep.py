@@ -19,6 +19,7 @@ import pytest
 
 from agent.run.sweep import SweepConfig, _trainings, expand, local_share, nest, point_name
 from agent.run_folder import SweepFolder
+from agent.yardsticks import NAMES
 from tests.test_cli_study import CONFIGS, pudrive
 
 
@@ -203,8 +204,8 @@ def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lo
     assert all("runtime_resources" in p["code"] and p["host"] for p in points), points
     assert not list((tmp_path / "node-b").glob("pudrive-point-*"))  # scratch cleaned up
     a = pd.read_parquet(local / "episodes.parquet")
-    # 2 points × (1 model + 2 reference drivers) × 3 cases × 1 episode
-    assert len(a) == 2 * 3 * 3 and set(a["value:seed"]) == {"1", "2"}
+    # 2 points × (1 model + the scripted drivers) × 3 cases × 1 episode
+    assert len(a) == 2 * (1 + len(NAMES)) * 3 and set(a["value:seed"]) == {"1", "2"}
     assert (local / "figures" / "success_by_point.png").is_file()
     report = (local / "report.md").read_text()
     assert "p000__seed-1" in report
