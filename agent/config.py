@@ -70,6 +70,8 @@ SB3_DEFAULTS = {
     "ppo.max_grad_norm": 0.5,
     "ppo.lr_schedule": "constant",
     "ppo.target_kl": None,
+    "ppo.normalize_observations": False,  # SB3 trains on the raw observation
+    "ppo.normalize_rewards": False,  # (VecNormalize is opt-in)
 }
 
 
@@ -100,6 +102,17 @@ class PPOConfig(StrictModel):
     lr_schedule: Literal["constant", "linear"] = "constant"
     #: Stop a rollout's epochs early once the approximate KL exceeds 1.5 × this (SB3).
     target_kl: float | None = Field(None, gt=0)
+    #: Normalise the (scaled) observation inside the policy by running statistics of the
+    #: training observations (SB3's ``VecNormalize``: ``(x − mean)/√(var + 1e-8)``,
+    #: clipped to ±``observation_clip``), updated between rollouts, saved with the model
+    #: and applied wherever it acts (validation, test, watch, gallery).
+    normalize_observations: StrictBool = False
+    observation_clip: float = Field(10.0, gt=0)  # VecNormalize's clip_obs
+    #: Divide the training rewards by the running std of the discounted return (SB3's
+    #: ``VecNormalize(norm_reward=True)`` at ``gamma``), clipped to ±``reward_clip``. The
+    #: tables and validations keep the env's own rewards.
+    normalize_rewards: StrictBool = False
+    reward_clip: float = Field(10.0, gt=0)  # VecNormalize's clip_reward
 
 
 class ExplorationConfig(StrictModel):
@@ -153,7 +166,9 @@ class ValidationConfig(StrictModel):
 #: How validation and test episodes act (``ExperimentConfig.evaluation``).
 Evaluation = Literal["deterministic", "sampled"]
 #: The policy's action distribution (``ExperimentConfig.policy``).
-ActionDistribution = Literal["gaussian", "beta", "beta_learned"]
+ActionDistribution = Literal["gaussian", "gaussian_learned", "beta", "beta_learned"]
+#: The Gaussian policies (``ExperimentConfig.policy``), on either action axis.
+GAUSSIAN = ("gaussian", "gaussian_learned")
 #: The learner (``ExperimentConfig.algorithm``, ``agent.learners.LEARNERS``).
 Algorithm = Literal["ppo", "recurrent_ppo"]
 
@@ -198,13 +213,16 @@ class ExperimentConfig(StrictModel):
     #: checkpoint trained with (``agent.learners.acting.SampledPolicy``).
     evaluation: Evaluation = "deterministic"
     #: The action distribution: ``gaussian``, the paper's, a fixed std on the exploration
-    #: schedule; ``beta``, a Beta on the signed axis whose concentration follows the same
-    #: schedule (its std at the axis' centre is the schedule's); ``beta_learned``, a Beta
-    #: whose α and β the actor outputs (trained). Both Betas need ``env.action: signed``
-    #: and act deterministically with their mean (``agent.learners.beta``).
+    #: schedule; ``gaussian_learned``, a Gaussian whose state-independent log-std is
+    #: trained (from ``exploration.initial``, with ``ppo.ent_coef``'s entropy bonus; SB3's
+    #: default Gaussian, as RL Zoo and CleanRL train it); ``beta``, a Beta on the signed
+    #: axis whose concentration follows the same schedule (its std at the axis' centre
+    #: is the schedule's); ``beta_learned``, a Beta whose α and β the actor outputs
+    #: (trained). Both Betas need ``env.action: signed`` and act deterministically with
+    #: their mean (``agent.learners.beta``).
     policy: ActionDistribution = "gaussian"
     #: The learner: ``ppo``, the paper's (feed-forward policy); ``recurrent_ppo``,
-    #: sb3-contrib's RecurrentPPO (an LSTM before the layers, Gaussian policy only).
+    #: sb3-contrib's RecurrentPPO (an LSTM before the layers, a Gaussian policy).
     algorithm: Algorithm = "ppo"
     recurrent: RecurrentConfig = RecurrentConfig()
     #: A resumable checkpoint at the first rollout start after every this many steps.
@@ -228,10 +246,10 @@ class ExperimentConfig(StrictModel):
             raise ValueError(f"{exc.key}: {exc.message}") from None
         if self.ppo.past_mask_features and not env.history:
             raise ValueError("ppo.past_mask_features encodes past masks: set env.history")
-        if self.algorithm == "recurrent_ppo" and self.policy != "gaussian":
+        if self.algorithm == "recurrent_ppo" and self.policy not in GAUSSIAN:
             raise ValueError(f"algorithm recurrent_ppo has a Gaussian policy, not "
-                             f"{self.policy!r}: set policy: gaussian")
-        if self.policy != "gaussian" and env.action != "signed":
+                             f"{self.policy!r}: set policy: gaussian or gaussian_learned")
+        if self.policy not in GAUSSIAN and env.action != "signed":
             raise ValueError(f"policy {self.policy!r} acts on the signed axis: set "
                              "env.action: signed")
         return self

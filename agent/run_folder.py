@@ -52,6 +52,8 @@ class ExperimentFolder:
         self.top = root / "top"
         self.train_episodes = root / "train_episodes"
         self.validation = root / "validation"
+        #: One row per PPO update (``agent.train.diagnostics``).
+        self.updates = root / "updates"
         self.model = root / "model.zip"
         self.selection = root / "selection.json"
 
@@ -84,7 +86,9 @@ class ExperimentFolder:
         training bookkeeping; not the model, checkpoints or candidates."""
         return [self.config, self.selection,
                 *(with_suffix(s, x) for s in (self.validation, self.train_episodes)
-                  for x in (".csv", ".parquet"))]
+                  for x in (".csv", ".parquet")),
+                *(path for x in (".csv", ".parquet")
+                  if (path := with_suffix(self.updates, x)).is_file())]
 
 
 class StudyFolder:

@@ -266,9 +266,14 @@ def test_a_study_killed_in_training_and_in_testing_resumes_to_identical_tables(t
 
     rng = random.Random()
     extra = "  checkpoint_every: 256\n"  # a checkpoint at every rollout
+    # every stabiliser on: their running statistics must resume exactly too
+    extra += "  policy: gaussian_learned\n"
+    stabilised = ("ppo: {n_steps: 128, batch_size: 64, n_epochs: 2, normalize_observations: "
+                  "true, normalize_rewards: true, target_kl: 0.02, lr_schedule: linear}")
     whole, broken = tmp_path / "whole", tmp_path / "broken"
     config = tiny_study(tmp_path, whole)
     config.write_text(config.read_text().replace("total_steps: 1024", "total_steps: 2048")
+                      .replace("ppo: {n_steps: 128, batch_size: 64, n_epochs: 2}", stabilised)
                       + extra)
     done = pudrive("study", str(config))
     assert done.returncode == 0, done.stderr[-3000:]
@@ -282,7 +287,8 @@ def test_a_study_killed_in_training_and_in_testing_resumes_to_identical_tables(t
                rng.uniform(0, 1))
     last = pudrive("study", str(resumed))
     assert last.returncode == 0, last.stderr[-3000:]
-    for table in ("exp3/train_episodes", "exp3/validation", "test/episodes", "test/traces"):
+    for table in ("exp3/train_episodes", "exp3/validation", "exp3/updates", "test/episodes",
+                  "test/traces"):
         pd.testing.assert_frame_equal(pd.read_parquet(whole / f"{table}.parquet"),
                                       pd.read_parquet(broken / f"{table}.parquet"),
                                       check_exact=True, obj=table)

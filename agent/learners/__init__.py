@@ -9,10 +9,13 @@ deterministically or sampled; the report lists it. A new learner is one module w
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
+import warnings
 import zipfile
 from abc import ABC, abstractmethod
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -38,6 +41,16 @@ FORMER_MODULES = {
     "agent.policy": "agent.learners.policies",
     "agent.beta": "agent.learners.beta",
 }
+
+
+@contextlib.contextmanager
+def exact_parameters() -> Iterator[None]:
+    """Load a model only with every parameter and buffer its policy has: SB3 otherwise
+    retries a model that lacks some (written by SB3 < 1.7) without them, with a warning,
+    so a policy missing its normalisation statistics would act silently differently."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("error", message="You are probably loading")
+        yield
 
 
 def accept_former_modules() -> None:
@@ -75,8 +88,9 @@ class Learner(ABC):
         """Whether ``policy`` is one of this learner's."""
 
     def uses_schedule(self, config: ExperimentConfig) -> bool:
-        """Whether the exploration schedule sets the policy's spread."""
-        return config.policy != "beta_learned"
+        """Whether the exploration schedule sets the policy's spread (not when it is
+        trained)."""
+        return config.policy in ("gaussian", "beta")
 
     def rollout_state(self, model: BaseAlgorithm) -> dict[str, Any]:
         """What else a checkpoint needs to continue the interrupted rollout exactly."""

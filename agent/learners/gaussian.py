@@ -89,10 +89,12 @@ class FixedStdPolicy(ActorCriticPolicy):
             self.log_std.fill_(math.log(std))
 
     def std_and_inverse(self) -> tuple[torch.Tensor, torch.Tensor]:
-        """``exp(log_std)`` and ``exp(−log_std)``, recomputed when ``log_std`` changes."""
+        """``exp(log_std)`` and ``exp(−log_std)`` (no gradient: they serve the rollout),
+        recomputed when ``log_std`` changes (set, or trained: ``gaussian_learned``)."""
         version = self.log_std._version
         if self._std_terms is None or version != self._std_version:
-            self._std_terms = (self.log_std.exp(), torch.exp(-self.log_std))
+            with torch.no_grad():
+                self._std_terms = (self.log_std.exp(), torch.exp(-self.log_std))
             self._std_version = version
         return self._std_terms
 

@@ -14,7 +14,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import VecEnv
 from threadpoolctl import threadpool_limits
 
-from agent.config import ExperimentConfig, ExplorationConfig
+from agent.config import GAUSSIAN, ExperimentConfig, ExplorationConfig
 from agent.learners.beta import BetaPolicy
 from agent.learners.gaussian import DeferredValuePPO, FixedStdPolicy
 from agent.learners.numpy_layers import NumpyForward, numpy_layers
@@ -38,12 +38,17 @@ class ScaledObservation(BaseFeaturesExtractor):
     by ``MASK_HIGH``) by 1/255 and the speed in km/h by 1/50; everything else is already
     about [0, 1]. The env's space stays raw.
 
+    With ``normalize`` the scaled observation is then normalised by running statistics
+    of the training observations (buffers, so saved and loaded with the policy):
+    ``(x − mean)/√(var + 1e-8)`` clipped to ±``clip``, as SB3's ``VecNormalize``. They
+    start at mean 0, variance 1 and change only through :meth:`add_statistics`.
+
     With ``past_features`` > 0 each past mask (the trailing masks of the layout) goes
     through one linear layer and tanh, the same for all of them, to that many features;
     the rest of the observation passes as it is."""
 
     def __init__(self, observation_space: gym.spaces.Box, enabled: bool = True,
-                 past_features: int = 0):
+                 past_features: int = 0, normalize: bool = False, clip: float = 10.0):
         size = int(np.prod(observation_space.shape))
         is_mask = np.asarray(observation_space.high).reshape(-1) == MASK_HIGH
         cells = int(np.argmin(is_mask))  # the current mask: the leading cells
@@ -54,13 +59,50 @@ class ScaledObservation(BaseFeaturesExtractor):
             scale[is_mask] = 1.0 / 255.0
             scale[cells + ObservationLayout.SPEED_KMH] = 1.0 / SPEED_SCALE
         self.register_buffer("scale", torch.as_tensor(scale))
+        self.normalize, self.clip = normalize, clip
+        if normalize:
+            self.register_buffer("obs_count", torch.zeros((), dtype=torch.float64))
+            self.register_buffer("obs_mean", torch.zeros(size, dtype=torch.float64))
+            self.register_buffer("obs_var", torch.ones(size, dtype=torch.float64))
+            self.register_buffer("shift", torch.zeros(size))
+            self.register_buffer("inverse_std", torch.ones(size))
         self._whole, self._past, self._cells = size - past * cells, past, cells
         if past:
             self.encoder = torch.nn.Sequential(torch.nn.Linear(cells, past_features),
                                                torch.nn.Tanh())
 
+    def add_statistics(self, count: int, total: np.ndarray, squares: np.ndarray) -> None:
+        """Merge ``count`` scaled observations, given by their sum and sum of squares per
+        entry, into the running mean and variance (Chan et al.'s parallel update, as
+        SB3's ``RunningMeanStd``; its first batch replaces the initial mean 0, var 1)."""
+        if not self.normalize or count == 0:
+            return
+        mean = total / count
+        var = np.maximum(squares / count - mean * mean, 0.0)
+        old = float(self.obs_count)
+        if old == 0.0:
+            new_mean, new_var = mean, var
+        else:
+            delta = mean - self.obs_mean.numpy()
+            whole = old + count
+            new_mean = self.obs_mean.numpy() + delta * count / whole
+            new_var = (self.obs_var.numpy() * old + var * count
+                       + delta * delta * old * count / whole) / whole
+        with torch.no_grad():
+            self.obs_count.fill_(old + count)
+            self.obs_mean.copy_(torch.from_numpy(new_mean))
+            self.obs_var.copy_(torch.from_numpy(new_var))
+            self.shift.copy_(self.obs_mean.float())
+            self.inverse_std.copy_(torch.rsqrt(self.obs_var + 1e-8).float())
+
+    def scaled(self, observations: np.ndarray) -> np.ndarray:
+        """The observations as the statistics count them: flat and scaled (float64)."""
+        return observations.reshape(len(observations), -1) * self.scale.numpy().astype(np.float64)
+
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
         scaled = torch.flatten(observations, start_dim=1) * self.scale
+        if self.normalize:
+            scaled = torch.clamp((scaled - self.shift) * self.inverse_std, -self.clip, self.clip)
         if not self._past:
             return scaled
         masks = scaled[:, self._whole:].reshape(-1, self._past, self._cells)
@@ -70,18 +112,55 @@ class ScaledObservation(BaseFeaturesExtractor):
     def numpy_forward(self) -> NumpyForward:
         """:meth:`forward` on numpy arrays, with a copy of the current parameters."""
         scale = self.scale.numpy().copy()
+        if self.normalize:
+            shift, inverse, clip = self.shift.numpy().copy(), self.inverse_std.numpy().copy(), (
+                np.float32(self.clip))
+
+            def normalized(observations: np.ndarray) -> np.ndarray:
+                scaled = observations.reshape(len(observations), -1) * scale
+                return np.clip((scaled - shift) * inverse, -clip, clip)
+        else:
+            def normalized(observations: np.ndarray) -> np.ndarray:
+                return observations.reshape(len(observations), -1) * scale
         if not self._past:
-            return lambda observations: observations.reshape(len(observations), -1) * scale
+            return normalized
         encoder = numpy_layers(self.encoder)
         whole, past, cells = self._whole, self._past, self._cells
 
         def forward(observations: np.ndarray) -> np.ndarray:
-            scaled = observations.reshape(len(observations), -1) * scale
+            scaled = normalized(observations)
             masks = encoder(scaled[:, whole:].reshape(-1, cells))
             return np.concatenate([scaled[:, :whole], masks.reshape(-1, past * masks.shape[1])],
                                   axis=1)
 
         return forward
+
+
+class ObservationStatistics(BaseCallback):
+    """Feeds the training observations to the policy's :class:`ScaledObservation`
+    statistics: each step's new observations are summed, and the sums merged at the
+    start of the next rollout, so that a rollout and the update after it see one set of
+    statistics (as its parameters). Put it before the checkpointing callback: a
+    checkpoint then holds every observation counted so far."""
+
+    def _on_training_start(self) -> None:
+        self._extractor = self.model.policy.features_extractor
+        self._clear()
+
+    def _clear(self) -> None:
+        size = int(self._extractor.scale.numel())
+        self._count, self._sum, self._squares = 0, np.zeros(size), np.zeros(size)
+
+    def _on_step(self) -> bool:
+        scaled = self._extractor.scaled(np.asarray(self.locals["new_obs"]))
+        self._count += len(scaled)
+        self._sum += scaled.sum(axis=0)
+        self._squares += (scaled * scaled).sum(axis=0)
+        return True
+
+    def _on_rollout_start(self) -> None:
+        self._extractor.add_statistics(self._count, self._sum, self._squares)
+        self._clear()
 
 
 def exploration_std(config: ExplorationConfig, steps: int) -> float:
@@ -133,7 +212,7 @@ class ExplorationSchedule(BaseCallback):
 
 def model_class(config: ExperimentConfig) -> type[PPO]:
     """The PPO class that trains and loads this experiment's policy."""
-    return DeferredValuePPO if config.policy == "gaussian" else PPO
+    return DeferredValuePPO if config.policy in GAUSSIAN else PPO
 
 
 def policy_kwargs(config: ExperimentConfig) -> dict[str, Any]:
@@ -143,8 +222,11 @@ def policy_kwargs(config: ExperimentConfig) -> dict[str, Any]:
         "net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)},
         "activation_fn": {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[p.activation],
         "features_extractor_class": ScaledObservation,
-        "features_extractor_kwargs": {"enabled": config.observation_scale, **(
-            {"past_features": p.past_mask_features} if p.past_mask_features else {})},
+        "features_extractor_kwargs": {
+            "enabled": config.observation_scale,
+            **({"past_features": p.past_mask_features} if p.past_mask_features else {}),
+            **({"normalize": True, "clip": p.observation_clip}
+               if p.normalize_observations else {})},
         "share_features_extractor": True,
         "optimizer_kwargs": {"fused": True} if p.fused_adam else {},
     }
@@ -163,10 +245,11 @@ def ppo_kwargs(config: ExperimentConfig) -> dict[str, Any]:
 
 def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -> PPO:
     """A fresh PPO with the config's hyperparameters and policy: the paper's Gaussian
-    with a fixed, untrained std, or a Beta on the signed axis (:mod:`agent.learners.beta`)."""
+    with a fixed, untrained std, a Gaussian with a trained state-independent std, or a
+    Beta on the signed axis (:mod:`agent.learners.beta`)."""
     initial_std = exploration_std(config.exploration, 0)
     kwargs = policy_kwargs(config)
-    if config.policy == "gaussian":
+    if config.policy in GAUSSIAN:
         policy_class: type = FixedStdPolicy
         kwargs["log_std_init"] = math.log(initial_std)
     else:
@@ -176,14 +259,15 @@ def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -
     model = model_class(config)(policy_class, env, policy_kwargs=kwargs,
                                 tensorboard_log=tensorboard, device="cpu", verbose=0,
                                 **ppo_kwargs(config))
-    freeze_std(model)
+    freeze_std(model, config)
     return model
 
 
-def freeze_std(model: PPO) -> None:
-    """Keep the Gaussian's ``log_std`` out of training: with no gradient, the optimizer
-    never moves it. (Not saved with a model: call again after ``PPO.load``.) A Beta
-    policy's fixed concentration is a buffer, which no optimizer moves."""
+def freeze_std(model: PPO, config: ExperimentConfig | None = None) -> None:
+    """Keep the Gaussian's ``log_std`` out of training (unless ``config`` trains it,
+    ``policy: gaussian_learned``): with no gradient, the optimizer never moves it. (Not
+    saved with a model: call again after ``PPO.load``.) A Beta policy's fixed
+    concentration is a buffer, which no optimizer moves."""
     log_std = getattr(model.policy, "log_std", None)
     if log_std is not None:
-        log_std.requires_grad_(False)
+        log_std.requires_grad_(config is not None and config.policy == "gaussian_learned")

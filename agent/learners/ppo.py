@@ -25,13 +25,14 @@ class PpoLearner(Learner):
              ) -> BaseAlgorithm:
         from stable_baselines3 import PPO
 
-        from agent.learners import accept_former_modules
+        from agent.learners import accept_former_modules, exact_parameters
         from agent.learners.policies import freeze_std, model_class
 
         accept_former_modules()
         algorithm = PPO if config is None else model_class(config)
-        model = algorithm.load(path, env=env, device="cpu", tensorboard_log=tensorboard)
-        freeze_std(model)
+        with exact_parameters():
+            model = algorithm.load(path, env=env, device="cpu", tensorboard_log=tensorboard)
+        freeze_std(model, config)
         return model
 
     def acting(self, policy: Any, evaluation: str):

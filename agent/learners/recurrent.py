@@ -38,16 +38,17 @@ class RecurrentPpoLearner(Learner):
         model = RecurrentPPO(FixedStdRecurrentPolicy, env, policy_kwargs=kwargs,
                              tensorboard_log=tensorboard, device="cpu", verbose=0,
                              **ppo_kwargs(config))
-        freeze_std(model)
+        freeze_std(model, config)
         return model
 
     def load(self, path: Path | str, config=None, env=None, tensorboard=None):
-        from agent.learners import accept_former_modules
+        from agent.learners import accept_former_modules, exact_parameters
         from agent.learners.policies import freeze_std
 
         accept_former_modules()
-        model = RecurrentPPO.load(path, env=env, device="cpu", tensorboard_log=tensorboard)
-        freeze_std(model)
+        with exact_parameters():
+            model = RecurrentPPO.load(path, env=env, device="cpu", tensorboard_log=tensorboard)
+        freeze_std(model, config)
         return model
 
     def acting(self, policy: Any, evaluation: str):

@@ -8,6 +8,7 @@ and, when done, the chosen ``model.zip`` with ``selection.json``.
 
 from __future__ import annotations
 
+import copy
 import logging
 import math
 import pickle
@@ -22,15 +23,17 @@ import numpy as np
 import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from tqdm import tqdm
 
 from agent.config import ExperimentConfig
 from agent.envs import LOST, START_METHOD, training_env
 from agent.evaluate.episodes import Validator
 from agent.learners import Learner, learner_of
-from agent.learners.policies import ExplorationSchedule, configure_torch
+from agent.learners.policies import ExplorationSchedule, ObservationStatistics, configure_torch
 from agent.run_folder import ExperimentFolder, check_same_config
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
+from agent.train.diagnostics import UpdateLog
 from agent.train.selection import Candidate, choose, merge, update_top
 from agent.train.turns import TakeTurns, installed
 from sumo_scenario.errors import UserError
@@ -64,6 +67,7 @@ class TrainingMonitor(BaseCallback):
         self.top = [Candidate(**c) for c in state.get("top", [])]
         self.validated_top = [Candidate(**c) for c in state.get("validated_top", [])]
         self.lost_episodes = state.get("lost_episodes", 0)
+        self.updates = UpdateLog(state.get("updates"))
         self.generation = state.get("generation", 0)
         self.position = position
         self.schedule = schedule
@@ -79,6 +83,7 @@ class TrainingMonitor(BaseCallback):
             self._returns[:] = self._running["returns"]
             self._lengths[:] = self._running["lengths"]
         self._next_checkpoint = self.num_timesteps + self.config.checkpoint_every
+        self.updates.attach(self.model)
         self._bar = tqdm(total=self.config.total_steps, initial=self.num_timesteps,
                          desc=self.config.name, unit="step", position=self.position,
                          mininterval=1.0 if sys.stderr.isatty() else 30.0,
@@ -86,6 +91,8 @@ class TrainingMonitor(BaseCallback):
 
     def _on_step(self) -> bool:
         rewards, dones, infos = self.locals["rewards"], self.locals["dones"], self.locals["infos"]
+        if isinstance(self.training_env, VecNormalize):
+            rewards = self.training_env.get_original_reward()
         self._returns += rewards
         self._lengths += 1
         for i in np.flatnonzero(dones):
@@ -94,11 +101,14 @@ class TrainingMonitor(BaseCallback):
         return True
 
     def _on_rollout_start(self) -> None:
+        self.updates.collect(self.model, self.num_timesteps)
         if self.num_timesteps >= self._next_checkpoint:
             self.save_checkpoint()
             self._next_checkpoint = self.num_timesteps + self.config.checkpoint_every
 
     def _on_training_end(self) -> None:
+        self.updates.collect(self.model, self.num_timesteps)
+        self.updates.detach()
         self._bar.close()
 
     def _episode_done(self, env_index: int, info: dict[str, Any]) -> None:
@@ -166,7 +176,7 @@ class TrainingMonitor(BaseCallback):
                 "top": [asdict(c) for c in self.top],
                 "validated_top": [asdict(c) for c in self.validated_top],
                 "lost_episodes": self.lost_episodes,
-                "timesteps": self.num_timesteps}
+                "timesteps": self.num_timesteps, "updates": self.updates.rows}
 
     def save_checkpoint(self) -> None:
         """The model (with optimizer) under a new generation number, then the bookkeeping
@@ -196,6 +206,7 @@ class TrainingMonitor(BaseCallback):
             "returns": self._returns.copy(), "lengths": self._lengths.copy(),
             "episode_starts": np.array(self.model._last_episode_starts, copy=True),
             "learner": self.learner.rollout_state(self.model),
+            "reward_scaling": reward_scaling_state(self.training_env),
         }
 
     def _remove_unreferenced(self, model: Path, resume: Path) -> None:
@@ -213,6 +224,8 @@ class TrainingMonitor(BaseCallback):
             write_table(self.episodes, self.paths.train_episodes)
         if self.validations:
             write_table(self.validations, self.paths.validation)
+        if self.updates.rows:
+            write_table(self.updates.rows, self.paths.updates)
 
 
 def save_model(learner: Learner, model: BaseAlgorithm, path: Path) -> None:
@@ -223,6 +236,24 @@ def save_model(learner: Learner, model: BaseAlgorithm, path: Path) -> None:
             learner.save(model, handle)
 
     atomic_write(path, write)
+
+
+def reward_scaling(config: ExperimentConfig, venv: VecEnv) -> VecEnv:
+    """The training envs, their rewards normalised if the config says so
+    (``ppo.normalize_rewards``: SB3's ``VecNormalize`` on the rewards only)."""
+    p = config.ppo
+    if not p.normalize_rewards:
+        return venv
+    return VecNormalize(venv, training=True, norm_obs=False, norm_reward=True,
+                        clip_reward=p.reward_clip, gamma=p.gamma)
+
+
+def reward_scaling_state(venv: VecEnv) -> dict[str, Any] | None:
+    """What continues the reward normalisation exactly: the running statistics of the
+    discounted return and each env's return so far (None without normalisation)."""
+    if not isinstance(venv, VecNormalize):
+        return None
+    return {"ret_rms": copy.deepcopy(venv.ret_rms), "returns": venv.returns.copy()}
 
 
 def validation_seeds(config: ExperimentConfig) -> list[int]:
@@ -248,7 +279,7 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
     root.mkdir(parents=True, exist_ok=True)
     write_text(paths.config, yaml.safe_dump(resolved, sort_keys=False))
     env_config = config.env_config_dict()
-    venv = training_env(env_config, config.n_envs, config.seed)
+    venv = reward_scaling(config, training_env(env_config, config.n_envs, config.seed))
     validator = Validator(env_config, START_METHOD)
     try:
         model, state = _model(config, paths, venv)
@@ -265,7 +296,9 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
             started = time.perf_counter()
             turns = installed()
             taking = TakeTurns(turns) if turns is not None else None
-            callbacks = [c for c in (taking, schedule, monitor) if c is not None]
+            statistics = (ObservationStatistics() if config.ppo.normalize_observations
+                          else None)
+            callbacks = [c for c in (taking, schedule, statistics, monitor) if c is not None]
             try:
                 model.learn(remaining, callback=CallbackList(callbacks),
                             reset_num_timesteps=state is None, tb_log_name=config.name,
@@ -323,6 +356,9 @@ def _continue_where_stopped(learner: Learner, model: BaseAlgorithm, venv,
     model._last_obs = np.stack(observations)
     model._last_episode_starts = resume["episode_starts"]
     learner.restore_rollout_state(model, resume.get("learner", {}))
+    if resume.get("reward_scaling") is not None:
+        venv.ret_rms = resume["reward_scaling"]["ret_rms"]
+        venv.returns = resume["reward_scaling"]["returns"]
     torch.set_rng_state(resume["torch"])
     np.random.set_state(resume["numpy"])
     random.setstate(resume["random"])
