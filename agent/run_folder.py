@@ -55,6 +55,8 @@ class ExperimentFolder:
         #: One row per PPO update (``agent.train.diagnostics``).
         self.updates = root / "updates"
         self.model = root / "model.zip"
+        #: The policy as training left it (tested beside the chosen ``model``).
+        self.final = root / "final.zip"
         self.selection = root / "selection.json"
 
     def candidate(self, name: str) -> str:

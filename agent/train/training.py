@@ -368,7 +368,8 @@ def _select(config: ExperimentConfig, paths: ExperimentFolder, model: BaseAlgori
             monitor: TrainingMonitor,
             validator: Validator) -> None:
     """Validate each candidate (the top-k checkpoints by training return, the best
-    periodically validated ones, the final policy) and save the best as ``model.zip``."""
+    periodically validated ones, the final policy) and save the best as ``model.zip``,
+    the final policy as ``final.zip``."""
     final_candidate = Candidate(FINAL, float("-inf"), "")  # path "": the policy in memory
     candidates = merge(monitor.top, monitor.validated_top)
     if not candidates or config.validation.include_final:
@@ -384,6 +385,8 @@ def _select(config: ExperimentConfig, paths: ExperimentFolder, model: BaseAlgori
                                                         config.evaluation)
         validated[candidate.episode] = results[candidate.episode]["mean_return"]
     best = choose(validated, candidates)
+    model.policy.load_state_dict(final)
+    save_model(learner_of(config), model, paths.final)
     model.policy.load_state_dict(torch.load(paths.candidate_file(best.path), weights_only=True)
                                  if best.path else final)
     save_model(learner_of(config), model, paths.model)
