@@ -114,6 +114,8 @@ class StudyFolder:
         self.episodes = self.test / "episodes"
         self.traces = self.test / "traces"
         self.both_ways = self.test / "both_ways"
+        #: Each agent's final policy beside its chosen one, on its own training case.
+        self.final_policy = self.test / "final_policy"
         self.information_controls = self.test / "information_controls"
         #: ``blind_best``'s search on the validation seeds (``testing.blind_search_table``).
         self.blind_search = self.test / "blind_search"
@@ -137,8 +139,8 @@ class StudyFolder:
         """What a reader needs to check the run's numbers (``pudrive export``): the
         report, the configs and run info, the tables, the gallery's snapshots; not models,
         checkpoints or per-step traces. Figures: :attr:`figures`."""
-        tables = (self.episodes, self.both_ways, self.information_controls,
-                  self.blind_search, self.redundancy_table)
+        tables = (self.episodes, self.both_ways, self.final_policy,
+                  self.information_controls, self.blind_search, self.redundancy_table)
         return [self.report, self.config, self.command, self.versions, self.timings,
                 self.yardsticks,
                 *(with_suffix(s, x) for s in tables for x in (".parquet", ".csv")),

@@ -61,6 +61,17 @@ def test_smoke_study_end_to_end(tmp_path):
         assert row in worth, worth
     assert "`blind_best` holds **" in worth
     assert set(pd.read_parquet(out / "test" / "blind_search.parquet")["speed"]) == {1, 2, 4}
+    # how training went: quarters, collapse flag and criterion 3 with the final policy,
+    # which is tested beside the chosen one on each experiment's training case
+    training = report[report.index("## How training went"):report.index("## What was run")]
+    for name, case, driver in (("exp1", "e", "idm_mask"), ("exp3", "mpc", "idm_informed")):
+        assert f"| {name} | {case} | `{driver}` | " in training
+        assert (out / name / "final.zip").is_file() and (out / name / "updates.csv").is_file()
+    assert "final policy's success" in training and "| collapsed |" in training
+    final = pd.read_parquet(out / "test" / "final_policy.parquet")
+    assert set(final.groupby(["experiment", "case", "policy"]).size().index) == {
+        (name, case, policy) for name, case in (("exp1", "e"), ("exp2", "mpc"), ("exp3", "mpc"))
+        for policy in ("chosen", "final")}
     # the blind control's table comes first, one row per agent and driver
     first = report.index("## The value of perception")
     assert first < report.index("## What was run")

@@ -22,13 +22,14 @@ import pandas as pd
 from agent.run_folder import ExperimentFolder, StudyFolder
 from agent.tables import read_json, read_table, with_suffix
 from agent.train.training import FINAL
+from sumo_scenario.config import CONDITIONS
 
 #: Training episodes before the chosen checkpoint whose success is compared.
 WINDOW = 100
 #: Largest difference [share] between test and training success that passes.
 MAX_GAP = 0.15
-#: The test case of each paper training scenario.
-OWN_CASE = {1: "e", 2: "mpc", 3: "mpc"}
+#: The test case of each paper training scenario (its perception in training).
+OWN_CASE = {condition: CONDITIONS[condition][0] for condition in (1, 2, 3)}
 QUANTITIES = ("success", "collision", "mean_speed")
 
 

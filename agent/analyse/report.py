@@ -194,6 +194,7 @@ def write_report(root: Path) -> Path:
         "## The value of perception: the blind control",
         "",
         *perception_section(episodes, names),
+        *_learning_section(root, episodes, experiments),
         *as_trained.report_section(root, experiments, episodes),
         "## What was run",
         "",
@@ -267,6 +268,13 @@ def _worth_section(root: Path, episodes: pd.DataFrame, experiments) -> list[str]
     lines = worth.section(episodes, {e.name: e.condition for e in experiments},
                           information.step_length(experiments))
     return [*lines, *blind_search_lines(root)]
+
+
+def _learning_section(root: Path, episodes: pd.DataFrame, experiments) -> list[str]:
+    """How training went and criterion 3."""
+    from agent.analyse import information, learning
+
+    return learning.section(root, experiments, episodes, information.step_length(experiments))
 
 
 def blind_search_lines(root: Path) -> list[str]:

@@ -25,7 +25,7 @@ from agent.config import ExperimentConfig, TestConfig, deep_merge
 from agent.envs import START_METHOD
 from agent.learners.acting import EVALUATIONS
 from agent.lifetime import WorkerInit
-from agent.run_folder import StudyFolder
+from agent.run_folder import ExperimentFolder, StudyFolder
 from agent.tables import atomic_write, read_table, write_table, write_text
 from agent.yardsticks import BLIND_BEST, BY_NAME
 from sumo_scenario.cases import BLIND, CONDITION4, HIDES_F1
@@ -56,10 +56,14 @@ class TestJob:
     told: str = "truth"
     #: Keep the last step of the chunk's first collision (the report's gallery)
     frame: bool = False
+    #: ``final``: the policy as training left it (``final.zip``), not the chosen one
+    final: bool = False
 
     @property
     def stem(self) -> str:
         name = f"{self.experiment}__{self.case}__{self.first_episode:04d}"
+        if self.final:
+            return f"{name}__final"
         if self.told != "truth":
             return f"{name}__told-{self.told}"
         return name if self.protocol else f"{name}__{self.evaluation}"
@@ -115,6 +119,22 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
         for case in (c for c in test.cases if c in test.both_ways):
             jobs += _chunks(exp.name, str(models[exp.name]), case, test_env_config(exp, case),
                             seeds, 0, other, protocol=False)
+    return jobs + final_jobs(test, experiments, models)
+
+
+def final_jobs(test: TestConfig, experiments: list[ExperimentConfig],
+               models: dict[str, Path]) -> list[TestJob]:
+    """Each agent's final policy (``final.zip`` beside its chosen model, where training
+    saved one) on its own training case, acting as the protocol does."""
+    jobs = []
+    seeds = [test.seed + i for i in range(test.episodes)]
+    for exp in experiments:
+        final = ExperimentFolder(Path(models[exp.name]).parent).final
+        case = CONDITIONS[exp.condition][0]  # its training case
+        if final.is_file() and case in test.cases:
+            jobs += [dataclasses.replace(j, protocol=False, final=True) for j in _chunks(
+                exp.name, str(final), case, test_env_config(exp, case), seeds, 0,
+                exp.evaluation)]
     return jobs
 
 
@@ -344,8 +364,9 @@ def gather(jobs: list[TestJob], folder: StudyFolder) -> pd.DataFrame:
                     .sort_values(["experiment", "told", "episode"], kind="stable")
                     .reset_index(drop=True), folder.information_controls)
     _keep_gallery_frames([j for j in protocol if j.frame], episodes, folder)
+    _gather_final([j for j in jobs if j.final], protocol, folder)
     both = [(j, read_table(parts / j.stem)) for j in jobs
-            if not j.protocol and j.told == "truth"]
+            if not j.protocol and j.told == "truth" and not j.final]
     if both:
         other = {(j.experiment, j.case) for j, _ in both}
         rows = [frame.assign(evaluation=j.evaluation) for j, frame in both]
@@ -355,6 +376,21 @@ def gather(jobs: list[TestJob], folder: StudyFolder) -> pd.DataFrame:
                     .sort_values(["experiment", "case", "evaluation", "episode"], kind="stable")
                     .reset_index(drop=True), folder.both_ways)
     return episodes
+
+
+def _gather_final(finals: list[TestJob], protocol: list[TestJob], folder: StudyFolder
+                  ) -> None:
+    """The ``final_policy`` table: the final policies' episodes and the chosen ones' on
+    the same cases (a ``policy`` column: ``chosen`` or ``final``)."""
+    if not finals:
+        return
+    tested = {(j.experiment, j.case) for j in finals}
+    rows = [read_table(folder.test_parts / j.stem).assign(policy="final") for j in finals]
+    rows += [read_table(folder.test_parts / j.stem).assign(policy="chosen") for j in protocol
+             if (j.experiment, j.case) in tested]
+    write_table(pd.concat(rows, ignore_index=True)
+                .sort_values(["experiment", "policy", "episode"], kind="stable")
+                .reset_index(drop=True), folder.final_policy)
 
 
 def first_collision(episodes: pd.DataFrame, name: str) -> pd.Series | None:

@@ -402,6 +402,7 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
             lines += _criterion_section(folder, table, criterion)
             lines += _criterion2_section(folder, table, criterion, jobs, results)
         lines += _both_ways_section(folder, jobs, results)
+        lines += ["", *_criterion3_by_seed(jobs, results)]
         lines += ["", *_worth_by_seed(jobs, results)]
         lines += _seed_section(folder, table, experiments)
         lines += _value_section(folder, table, jobs)
@@ -443,6 +444,20 @@ def _worth_by_seed(jobs: list, results: list[dict[str, Any]]) -> list[str]:
         runs.append((name, read_table(StudyFolder(output).episodes),
                      {e.name: e.condition for e in experiments}, _step_length(output)))
     return worth.seeds_section(worth.seed_rows(runs))
+
+
+def _criterion3_by_seed(jobs: list, results: list[dict[str, Any]]) -> list[str]:
+    """Every finished point's criterion 3 per experiment (:mod:`agent.analyse.learning`)."""
+    from agent.analyse import learning
+    from agent.run_folder import load_resolved
+
+    runs = []
+    for output, name, point in _finished_points(jobs, results):
+        _, experiments = load_resolved(output)
+        runs.append((name, point, learning.study_criterion3(
+            output, experiments, read_table(StudyFolder(output).episodes),
+            _step_length(output))))
+    return learning.sweep_section(learning.sweep_table(runs))
 
 
 def _step_length(output: Path) -> float:
