@@ -51,6 +51,10 @@ def test_a_learned_std_trains_and_the_paper_std_does_not(venv):
         model.learn(128)
         moved = model.policy.log_std.item() != pytest.approx(math.log(0.3), abs=1e-7)
         assert moved is trained, policy
+        # the rollout samples with the std as trained (the fused Adam moves log_std
+        # without bumping its version: the rollout's cache must notice all the same)
+        with torch.no_grad():
+            assert torch.equal(model.policy.std_and_inverse()[0], model.policy.log_std.exp())
 
 
 def test_normalisation_statistics_travel_with_the_model(venv, tmp_path):

@@ -44,7 +44,7 @@ class FixedStdPolicy(ActorCriticPolicy):
     is SB3's.
     """
 
-    _std_version: int = -1
+    _std_of: torch.Tensor | None = None  # the log_std the cached terms are of
     _std_terms: tuple[torch.Tensor, torch.Tensor] | None = None
 
     def forward(self, obs: torch.Tensor, deterministic: bool = False
@@ -90,12 +90,12 @@ class FixedStdPolicy(ActorCriticPolicy):
 
     def std_and_inverse(self) -> tuple[torch.Tensor, torch.Tensor]:
         """``exp(log_std)`` and ``exp(−log_std)`` (no gradient: they serve the rollout),
-        recomputed when ``log_std`` changes (set, or trained: ``gaussian_learned``)."""
-        version = self.log_std._version
-        if self._std_terms is None or version != self._std_version:
-            with torch.no_grad():
+        recomputed when ``log_std``'s value changes (set, or trained: ``gaussian_learned``;
+        compared by value, since the fused Adam updates it without bumping its version)."""
+        with torch.no_grad():
+            if self._std_terms is None or not torch.equal(self._std_of, self.log_std):
                 self._std_terms = (self.log_std.exp(), torch.exp(-self.log_std))
-            self._std_version = version
+                self._std_of = self.log_std.detach().clone()
         return self._std_terms
 
 
