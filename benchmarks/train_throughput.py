@@ -39,7 +39,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
-from agent.config import load_experiment
+from agent.config import load_experiment, load_study
 from agent.envs import START_METHOD, EnvFactory, vectorize
 from agent.learners.policies import configure_torch, make_model
 from agent.tables import read_table
@@ -301,6 +301,20 @@ def matmul_gflops(batch: int, width: int = 500, repeats: int = 200) -> float:
     return 2.0 * batch * width * width / statistics.median(times) / 1e9
 
 
+#: The study whose learner the stabilised row trains (its learner keys only: the env
+#: stays the benchmark config's, so that the row's episodes are the real row's kind).
+STABILISED_STUDY = Path("configs/study-priced-calibration.yaml")
+LEARNER_KEYS = ("policy", "exploration", "ppo", "evaluation")
+
+
+def stabilised_overrides(study: Path = STABILISED_STUDY) -> dict:
+    """The learner keys of ``study``'s overrides, with its action axis."""
+    overrides = load_study(study)[0].overrides
+    picked = {k: v for k, v in overrides.items() if k in LEARNER_KEYS}
+    action = overrides.get("env", {}).get("action")
+    return {**picked, **({"env": {"action": action}} if action else {})}
+
+
 #: The past masks of the history rows: Roach's offsets (steps back).
 HISTORY = (16, 11, 6, 1)
 #: Features per past mask of the encoded history row (``ppo.past_mask_features``).
@@ -333,10 +347,13 @@ def main() -> None:
     history_null = SpacesFactory(NullEnv, *env_spaces(real_history))
     current_frame = CurrentFrameFactory(history.env_config_dict())
     beta = load_experiment(args.config, {"policy": "beta", "env": {"action": "signed"}})
+    stabilised = load_experiment(args.config, stabilised_overrides())
+    real_stabilised = EnvFactory(stabilised.env_config_dict())
     real_beta = EnvFactory(beta.env_config_dict())
     runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "bare": [],
                                                "bare_episodes": [], "worker": [],
                                                "history": [], "encoded": [], "beta": [],
+                                               "stabilised": [],
                                                "history_env": [], "history_null": [],
                                                "encoded_null": []}
     if whole is not None:
@@ -354,6 +371,7 @@ def main() -> None:
         runs["history"].append(measure(history, real_history, args.steps))
         runs["encoded"].append(measure(encoded, real_history, args.steps))
         runs["beta"].append(measure(beta, real_beta, args.steps))
+        runs["stabilised"].append(measure(stabilised, real_stabilised, args.steps))
         runs["history_env"].append(measure(config, current_frame, args.steps))
         runs["history_null"].append(measure(history, history_null, args.steps))
         runs["encoded_null"].append(measure(encoded, history_null, args.steps))
@@ -372,13 +390,16 @@ def main() -> None:
     figures["encoded_over_real"] = (figures["encoded"]["steps_per_s"]
                                     / figures["real"]["steps_per_s"])
     figures["beta_over_real"] = figures["beta"]["steps_per_s"] / figures["real"]["steps_per_s"]
+    figures["stabilised_over_real"] = (figures["stabilised"]["steps_per_s"]
+                                       / figures["real"]["steps_per_s"])
     figures["history_own_cost"] = history_own_cost(figures)
     if whole is not None:
         figures["study_steps_per_episode"] = whole
         figures["bare_training_over_null"] = (figures["bare_training"]["steps_per_s"]
                                               / figures["null"]["steps_per_s"])
     same_update = [env for env in runs if env not in ("history", "encoded", "beta",
-                                                      "history_null", "encoded_null")]
+                                                      "stabilised", "history_null",
+                                                      "encoded_null")]
     figures["one_update_us"], figures["over_null_one_update"] = over_null_with_one_update(
         {env: figures[env] for env in same_update})
     ceiling = figures["bare_episodes"]["steps_per_s"]  # in-process, these episodes
@@ -403,6 +424,7 @@ def main() -> None:
              "encoded": f"the same, each past mask encoded to {PAST_FEATURES} features "
                         "(ppo.past_mask_features)",
              "beta": "the real env, signed axis, Beta policy (SB3's PPO loop)",
+             "stabilised": f"the real env, the stabilised learner of {STABILISED_STUDY}",
              "history_env": "the real env keeping the past masks, the policy fed the current "
                             "frame only (the one-frame row's episodes)",
              "history_null": "the null env with the past masks' observation, fed whole",
@@ -426,6 +448,8 @@ def main() -> None:
     rows.append(("ratio history with encoded past masks / real (aim >= 0.9)",
                  f"{figures['encoded_over_real']:.2f}"))
     rows.append(("ratio Beta policy / real", f"{figures['beta_over_real']:.2f}"))
+    rows.append(("ratio stabilised learner / real (aim >= 0.95)",
+                 f"{figures['stabilised_over_real']:.2f}"))
     own = figures["history_own_cost"]
     rows.append(("the history's own cost on identical episodes: env [us per step]; learner's "
                  "ratio whole / encoded to one frame (null env); both together, whole / "

@@ -68,6 +68,10 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
     assert figures["encoded_over_real"] == (figures["encoded"]["steps_per_s"]
                                             / figures["real"]["steps_per_s"])
     assert "actor forward at batch 1" in stdout
+    # the stabilised learner's row: the calibration study's learner keys on the same env
+    assert "ratio stabilised learner / real (aim >= 0.95)" in stdout
+    assert figures["stabilised_over_real"] == (figures["stabilised"]["steps_per_s"]
+                                               / figures["real"]["steps_per_s"])
     # the history's own cost: the env's row drives the one-frame row's very episodes
     own = figures["history_own_cost"]
     assert own["same_episodes"] is True
