@@ -226,6 +226,11 @@ def _legacy(root: Path, kind: str) -> bool:
     return True
 
 
+def _a(word: str) -> str:
+    """``word`` with its indefinite article."""
+    return f"{'an' if word[0] in 'aeiou' else 'a'} {word}"
+
+
 def check_owner(root: Path, kind: str, source: str | Path | None = None,
                 key: str | None = "output") -> None:
     """Refuse ``root`` unless it is new, empty, or a pudrive run folder of ``kind``
@@ -241,7 +246,7 @@ def check_owner(root: Path, kind: str, source: str | Path | None = None,
         return  # an exported sweep: a sweep run into it skips the points it holds
     if found is not None:
         if found != kind:
-            raise UserError(f"{root} is a pudrive {found} folder, not a {kind} folder; "
+            raise UserError(f"{root} is a pudrive {found} folder, not {_a(kind)} folder; "
                             "use another output folder", source, key)
         return
     contents = {p.name for p in root.iterdir()} - HARMLESS

@@ -36,10 +36,12 @@ class ActionType(ABC):
     def to_signed(self, action) -> float:
         """The action as ``ã``.
 
-        :raises ValueError: an action of the wrong shape, or not finite numbers
+        :raises ValueError: an action of the wrong shape, or not finite real numbers
         """
         values = action if type(action) is np.ndarray and action.ndim == 1 else (
             _vector(action))
+        if values.dtype.kind not in "fiu":
+            raise ValueError(f"the action must be real numbers, got {action!r}")
         if values.shape[0] != self.size:
             raise ValueError(f"a {self.name!r} action has shape ({self.size},), got "
                              f"{np.shape(action)}")
@@ -97,6 +99,8 @@ ACTIONS: dict[str, ActionType] = {t.name: t for t in (SignedAction(), PedalsActi
 
 def _vector(action) -> np.ndarray:
     """``action`` as a 1-D float array (a list or a 1-D array of another type)."""
+    if np.iscomplexobj(action):
+        raise ValueError(f"the action must be real numbers, got {action!r}")
     try:
         values = np.asarray(action, dtype=float)
     except (TypeError, ValueError):

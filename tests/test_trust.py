@@ -87,7 +87,7 @@ def test_an_empty_output_and_a_foreign_folder_are_refused(tmp_path):
     (tmp_path / "study").mkdir()
     (tmp_path / "study" / ".pudrive").write_text('{"kind": "study"}\n')
     one_line(pudrive("train", str(CONFIGS / "exp1.yaml"), "--output", str(tmp_path / "study"),
-                     timeout=120), "study folder, not a experiment folder")
+                     timeout=120), "study folder, not an experiment folder")
 
 
 def _session(pid: int) -> list[int]:
@@ -214,11 +214,15 @@ def test_sweeps_are_validated_before_they_run_and_fail_loudly(tmp_path):
     one_line(pudrive("sweep", str(sweep), timeout=120), "sede", "unknown key")
     sweep.write_text(base + "grid: {seed: [1, 1]}\n")
     one_line(pudrive("sweep", str(sweep), timeout=120), "points 0 and 1 are the same")
+    # the same value written two ways is the same point: compared as the study reads it
+    sweep.write_text(base + "grid: {seed: [1, 1.0]}\n")
+    one_line(pudrive("sweep", str(sweep), timeout=120), "points 0 and 1 are the same")
     assert not (tmp_path / "sweep" / "points").exists()
     sweep.write_text(base + "grid: {env.sumo.route_files: [[" + str(tmp_path / "no.rou.xml")
                      + "]]}\n")
     done = pudrive("sweep", str(sweep), timeout=300)
     assert done.returncode == 1 and "1 point(s) failed" in done.stderr, done.stderr[-2000:]
+    assert "retrying" not in done.stderr  # retries: 0
 
 
 def test_the_env_refuses_nan_and_wrong_shaped_actions(make_env):
@@ -227,7 +231,8 @@ def test_the_env_refuses_nan_and_wrong_shaped_actions(make_env):
     env = make_env({"condition": 1, "action": "pedals"})
     env.reset(seed=1)
     for bad in (np.array([np.nan, np.nan]), np.zeros((2, 2)), [None, None], np.zeros(3),
-                np.array([np.inf, 0.0])):
+                np.array([np.inf, 0.0]), np.array([1 + 2j, 0.0]), [0.5j, 0.0],
+                np.array(["a", "b"])):
         with pytest.raises(ValueError, match="action"):
             env.step(bad)
     obs, *_ = env.step(np.array([0.5, -1.0]))

@@ -31,7 +31,7 @@ from agent.config import deep_merge
 from agent.envs import START_METHOD
 from agent.lifetime import WorkerInit
 from agent.run.ray_executor import RayConfig
-from agent.run_folder import StudyFolder, SweepFolder, claimed
+from agent.run_folder import StudyFolder, SweepFolder, claimed, resolved_study
 from agent.tables import (
     read_json,
     read_table,
@@ -92,16 +92,17 @@ def check_points(points: list[dict[str, Any]], base: Path, path: Path) -> None:
     seen: dict[str, int] = {}
     for i, point in enumerate(points):
         text = json.dumps(point, sort_keys=True, default=str)
-        if text in seen:
-            raise UserError(f"points {seen[text]} and {i} are the same ({text}); each point "
-                            "must differ", path, "grid")
-        seen[text] = i
         try:
-            load_study(base, nest(point))
+            study, experiments = load_study(base, nest(point))
         except UserError as exc:
             raise UserError(f"point {i} ({text}): {exc.key or ''}: {exc.message}", path,
                             "grid" if config_key_in_grid(point, exc.key) else "points"
                             ) from None
+        resolved = json.dumps(resolved_study(study, experiments), sort_keys=True, default=str)
+        if resolved in seen:
+            raise UserError(f"points {seen[resolved]} and {i} are the same ({text}); each "
+                            "point must differ", path, "grid")
+        seen[resolved] = i
 
 
 def config_key_in_grid(point: dict[str, Any], key: str | None) -> bool:
@@ -242,7 +243,7 @@ def _run_local(jobs: list, config: SweepConfig, workers: int) -> list[dict[str, 
                 results[result["point"]] = (result if result["skipped"]
                                             else {**result, "attempts": attempt + 1})
         pending = [j for j in jobs if results[j[2]]["status"] == "failed"]
-        if not pending:
+        if not pending or attempt == config.retries:
             break
         log.warning("retrying %d failed point(s)", len(pending))
     return [results[n] for _, _, n, _ in jobs]
