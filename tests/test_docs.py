@@ -74,3 +74,23 @@ def test_readme_and_docs_link_nowhere_outside_the_repository():
             path = (page.parent / target.split("#")[0]).resolve()
             assert path.is_relative_to(root), f"{page.name}: {target} leaves the repository"
             assert path.exists(), f"{page.name}: {target} does not exist"
+
+
+def test_no_commit_hash_or_issue_number_in_the_text_a_user_reads():
+    """README, docs, configs and the code's text say what is: no commit a clone may not
+    have, no issue of a tracker it cannot open (provenance: each run folder's
+    ``versions.json``)."""
+    import re
+
+    root = DOCS.parent
+    commit = re.compile(r"\b(?=[0-9a-f]*[a-f])(?=[0-9a-f]*[0-9])[0-9a-f]{7,40}\b")
+    issue = re.compile(r"\bissues?\s*#?\d+|\bgit show\b", re.IGNORECASE)
+    files = [root / "README.md", *DOCS.glob("*.md"), *(root / "configs").glob("*.yaml"),
+             *(p for folder in ("agent", "sumo_scenario", "benchmarks", "docker")
+               for p in (root / folder).rglob("*") if p.suffix in (".py", ".yaml", ".md")
+               or p.name == "Dockerfile")]
+    found = [f"{path.relative_to(root)}:{number}: {line.strip()}"
+             for path in files
+             for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
+             if commit.search(line) or issue.search(line)]
+    assert not found, "\n".join(found[:10])
