@@ -9,6 +9,7 @@ overrides single keys; every resolved config is saved with its run.
 from __future__ import annotations
 
 import contextlib
+import math
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any, Literal, get_args
@@ -136,6 +137,11 @@ class ExplorationConfig(StrictModel):
     #: log-probability gradients changes with it).
     reset_optimizer: StrictBool = False
 
+    @property
+    def initial_std(self) -> float:
+        """The std at step 0 (``initial``, or its square root when it is a variance)."""
+        return math.sqrt(self.initial) if self.reading == "variance" else self.initial
+
     @model_validator(mode="after")
     def _reset_with_steps(self) -> ExplorationConfig:
         if self.reset_optimizer and self.schedule != "steps":
@@ -183,6 +189,13 @@ class RecurrentConfig(StrictModel):
     shared_lstm: StrictBool = False
     #: The critic's own LSTM (when not shared); without it the critic is feed-forward.
     enable_critic_lstm: StrictBool = True
+
+    @model_validator(mode="after")
+    def _one_critic(self) -> RecurrentConfig:
+        if self.shared_lstm and self.enable_critic_lstm:
+            raise ValueError("shared_lstm gives the critic the actor's LSTM: set "
+                             "recurrent.enable_critic_lstm: false")
+        return self
 
 
 class ExperimentConfig(StrictModel):
@@ -252,6 +265,9 @@ class ExperimentConfig(StrictModel):
         if self.policy not in GAUSSIAN and env.action != "signed":
             raise ValueError(f"policy {self.policy!r} acts on the signed axis: set "
                              "env.action: signed")
+        if self.policy not in GAUSSIAN and self.exploration.initial_std >= 1.0:
+            raise ValueError(f"exploration.initial: a Beta policy's std on [-1, 1] is below "
+                             f"1, got {self.exploration.initial_std:g}")
         return self
 
     def env_config_dict(self, **overrides: Any) -> dict[str, Any]:

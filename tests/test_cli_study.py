@@ -314,6 +314,11 @@ def test_a_study_killed_in_training_and_in_testing_resumes_to_identical_tables(t
     ("name: x\ncondition: 1\nppo: {batch_size: many}\n", "ppo.batch_size"),
     ("name: x\ncondition: 1\nppo: [1, 2\n", "malformed YAML"),
     ("name: x\ncondition: 1\nenv: {limits: {t_max: -1}}\n", "env.limits.t_max"),
+    # combinations the learners cannot build, refused by the config
+    ("name: x\ncondition: 1\nalgorithm: recurrent_ppo\nrecurrent: {shared_lstm: true}\n",
+     "recurrent.enable_critic_lstm: false"),
+    ("name: x\ncondition: 1\npolicy: beta\nenv: {action: signed}\nexploration: {initial: 5}\n",
+     "exploration.initial: a Beta policy's std"),
 ])
 def test_bad_experiment_config_is_one_line(tmp_path, content, expected):
     path = tmp_path / "bad.yaml"
@@ -322,6 +327,7 @@ def test_bad_experiment_config_is_one_line(tmp_path, content, expected):
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and str(path) in lines[0] and expected in lines[0], done.stderr
+    assert not (tmp_path / "out").exists()  # refused before the folder is claimed
 
 
 def one_line(done: subprocess.CompletedProcess, *parts: str) -> None:
