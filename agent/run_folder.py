@@ -323,18 +323,32 @@ def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
     try:
         saved = yaml.safe_load(path.read_text(encoding="utf-8"))
     except yaml.YAMLError:
-        raise UserError("unreadable saved config; delete the run folder", path) from None
-    with contextlib.suppress(ValueError, TypeError):  # keys added since: their defaults
+        raise UserError("the saved config is damaged (not YAML); use another output folder "
+                        "or delete this one", path) from None
+    try:  # keys added since count at their defaults
         saved = ExperimentConfig.model_validate(saved).model_dump(mode="json")
+    except (ValueError, TypeError) as exc:
+        raise UserError(f"the saved config is damaged or not this version's "
+                        f"({type(exc).__name__}); use another output folder or delete this "
+                        "one", path) from None
     saved = {k: v for k, v in (saved or {}).items() if k != "reasons"}  # prose, not results
     resolved = {k: v for k, v in resolved.items() if k != "reasons"}
     if saved != resolved:
         flat_saved, flat_now = flatten(saved or {}), flatten(resolved)
         key = next((k for k in sorted(set(flat_saved) | set(flat_now))
                     if flat_saved.get(k) != flat_now.get(k)), "?")
-        raise UserError(f"this folder holds a training with another config ({key}: "
-                        f"{flat_saved.get(key)!r} there, {flat_now.get(key)!r} now); use "
-                        "another output folder or delete this one", path, key)
+        raise UserError(f"this folder holds a training with another config "
+                        f"({_difference(key, flat_saved, flat_now)}); use another output "
+                        "folder or delete this one", path, key)
+
+
+def _difference(key: str, saved: dict[str, Any], now: dict[str, Any]) -> str:
+    """How the saved config's ``key`` differs from now (a key it lacks: it is damaged,
+    cut short, or older than the key)."""
+    if key not in saved:
+        return (f"{key} missing there, {now.get(key)!r} now: the saved config is damaged or "
+                "older than the key")
+    return f"{key}: {saved.get(key)!r} there, {now.get(key)!r} now"
 
 
 def check_same_study(root: Path, resolved: dict[str, Any]) -> None:
@@ -344,18 +358,23 @@ def check_same_study(root: Path, resolved: dict[str, Any]) -> None:
     if not path.is_file():
         return
     try:
-        saved = yaml.safe_load(path.read_text(encoding="utf-8"))
-        saved = _comparable_study(saved)
-    except (yaml.YAMLError, AttributeError, KeyError, TypeError, UnicodeDecodeError):
-        raise UserError("unreadable saved config; use another output folder", path) from None
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError):
+        raise UserError("the saved config is damaged (not YAML); use another output folder "
+                        "or delete this one", path) from None
+    try:
+        saved = _comparable_study(resolved_study(*_saved_study(data, path)))
+    except UserError as exc:
+        raise UserError(f"the saved config is damaged or not this version's: {exc.message}; "
+                        "use another output folder or delete this one", path) from None
     now = _comparable_study(resolved)
     if saved != now:
         flat_saved, flat_now = flatten(saved), flatten(now)
         key = next((k for k in sorted(set(flat_saved) | set(flat_now))
                     if flat_saved.get(k) != flat_now.get(k)), "?")
-        raise UserError(f"this folder holds a study with another config ({key}: "
-                        f"{flat_saved.get(key)!r} there, {flat_now.get(key)!r} now); use "
-                        "another output folder or delete this one", path, key)
+        raise UserError(f"this folder holds a study with another config "
+                        f"({_difference(key, flat_saved, flat_now)}); use another output "
+                        "folder or delete this one", path, key)
 
 
 def require_study(root: Path) -> Path:
@@ -376,10 +395,20 @@ def load_resolved(root: Path) -> tuple[StudyConfig, list[ExperimentConfig]]:
         raise UserError("not a study run folder (no config.yaml)", root)
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise UserError(f"not a run folder of this version ({type(exc).__name__}); run "
+                        "the study again into a new folder", path) from None
+    return _saved_study(data, path)
+
+
+def _saved_study(data: Any, path: Path) -> tuple[StudyConfig, list[ExperimentConfig]]:
+    """The study and experiments of a study run folder's ``config.yaml`` as read
+    (``data``); one that does not validate, or names more experiments than it holds (cut
+    short), is refused."""
+    try:
         study = StudyConfig.model_validate(data["study"])
         experiments = [ExperimentConfig.model_validate(e) for e in data["experiments"].values()]
-    except (yaml.YAMLError, KeyError, TypeError, ValueError, AttributeError,
-            UnicodeDecodeError) as exc:
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise UserError(f"not a run folder of this version ({type(exc).__name__}); run "
                         "the study again into a new folder", path) from None
     if len(experiments) != len(study.experiments):

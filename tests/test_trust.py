@@ -14,7 +14,10 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
 from test_cli_study import CONFIGS, ROOT, one_line, pudrive, read_state, tiny_study
+
+from sumo_scenario.errors import UserError
 
 
 @pytest.fixture(scope="module")
@@ -58,6 +61,25 @@ def test_a_changed_config_with_a_model_deleted_leaves_the_record(finished, tmp_p
     one_line(pudrive("study", str(config), "--set", "total_steps=2048", timeout=120),
              "another config", "total_steps")
     assert _snapshot(run) == before
+
+
+def test_a_half_cut_saved_config_is_damaged_not_another(finished, tmp_path):
+    run, config = _copy(finished, tmp_path)
+    saved = run / "config.yaml"
+    text = saved.read_text()
+    saved.write_text(text[: len(text) // 2])
+    before = _snapshot(run)
+    one_line(pudrive("study", str(config), timeout=120), str(saved), "damaged")
+    assert _snapshot(run) == before
+    # an experiment's saved config, as the trainer checks it
+    from agent.run_folder import check_same_config
+
+    experiment = run / "exp3" / "config.yaml"
+    whole = experiment.read_text()
+    for kept in (whole[:3], whole[: whole.index("total_steps")]):  # not a mapping; too short
+        experiment.write_text(kept)
+        with pytest.raises(UserError, match="damaged"):
+            check_same_config(experiment, yaml.safe_load(whole))
 
 
 def test_the_same_config_resumes_and_changes_nothing(finished, tmp_path):
@@ -296,6 +318,10 @@ def test_damaged_and_impossible_inputs_to_the_other_commands_are_one_line(finish
     text = config.read_text()
     config.write_text(text[: text.index("  exp3:") + len("  exp3:")] + " {}\n")
     one_line(pudrive("report", str(run), timeout=120), "config.yaml")
+    # export reads a run folder by the same rule as report and watch
+    one_line(pudrive("export", str(run), str(tmp_path / "exported"), timeout=120),
+             "config.yaml")
+    assert not (tmp_path / "exported").exists()
 
 
 def test_a_deleted_training_table_is_reported_as_missing(finished, tmp_path):

@@ -16,7 +16,7 @@ import shutil
 from pathlib import Path
 
 from agent.provenance import checkout
-from agent.run_folder import ExperimentFolder, StudyFolder, SweepFolder, claim
+from agent.run_folder import ExperimentFolder, StudyFolder, SweepFolder, claim, load_resolved
 from sumo_scenario.errors import UserError
 
 
@@ -30,6 +30,8 @@ def export_run(source: Path, dest: Path) -> list[Path]:
     there, here = dest.resolve(), source.resolve()
     if there == here or here in there.parents:
         raise UserError(f"is the run folder {source} or inside it; export elsewhere", dest)
+    for study in _studies(source) if sweep else [source]:
+        load_resolved(study)  # the rule of report and watch: a damaged config is refused
     claim(dest, "export", dest, None)
     return _export_sweep(source, dest) if sweep else _export_study(source, dest)
 
@@ -42,12 +44,18 @@ def _export_study(source: Path, dest: Path) -> list[Path]:
     return written
 
 
+def _studies(sweep: Path) -> list[Path]:
+    """The finished points (those with a report) of the sweep run folder ``sweep``."""
+    points = SweepFolder(sweep).points
+    return [p for p in sorted(points.iterdir()) if StudyFolder(p).report.is_file()
+            ] if points.is_dir() else []
+
+
 def _export_sweep(source: Path, dest: Path) -> list[Path]:
     src, out = SweepFolder(source), SweepFolder(dest)
     written = _copy(src.results(), source, dest) + _copy_pngs(src.figures, out.figures)
-    for point in sorted(src.points.iterdir()) if src.points.is_dir() else []:
-        if StudyFolder(point).report.is_file():
-            written += _export_study(point, out.point(point.name))
+    for point in _studies(source):
+        written += _export_study(point, out.point(point.name))
     return written
 
 
