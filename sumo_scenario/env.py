@@ -280,9 +280,7 @@ class UncertainPerceptionEnv(gym.Env):
         k = self.kernel
         k.step()  # SUMO inserts the vehicles that depart at 0
         states = k.states()
-        if self.ego_id not in states.ids:
-            raise UserError(f"the ego '{self.ego_id}' was not inserted at time 0 (check its "
-                            "depart, departPos and route)", self.scenario.route_files[0])
+        self._check_inserted(states)
         ego = states.index(self.ego_id)
         for vid, shift in self._gap_shifts(states, ego, rng).items():
             i = states.index(vid)
@@ -297,6 +295,7 @@ class UncertainPerceptionEnv(gym.Env):
         if self.config.ego_driver == "agent":
             k.take_control(self.ego_id)
         k.step()  # apply the moves
+        self._check_still_there(k.states(), role_ids)
         for vid in role_ids:
             if vid != self.ego_id and vid not in self.controller.profiles:
                 k.release(vid)
@@ -305,6 +304,33 @@ class UncertainPerceptionEnv(gym.Env):
         k.watch(self.ego_id, self.config.sumo.observe_range)
         k.step()  # the first step the context subscription reports
         return k.states(states.lane[ego]), profiles  # the ego keeps its lane
+
+    def _check_inserted(self, states: VehicleStates) -> None:
+        """Refuse route files whose episodes would differ from what they say: a role
+        vehicle SUMO did not insert at time 0, or a leader or follower off the ego's lane
+        (an ego routed elsewhere drives alone)."""
+        where = self.scenario.route_files[0]
+        for spec in self.scenario.vehicles:
+            if spec.id not in states.ids:
+                raise UserError(f"the {spec.role} '{spec.id}' was not inserted at time 0 "
+                                "(check its depart, departPos against its route's length, "
+                                "and route)", where)
+        lane = states.lane[states.index(self.ego_id)]
+        for spec in self.scenario.vehicles:
+            found = states.lane[states.index(spec.id)]
+            if spec.role != "ego" and found != lane:
+                raise UserError(f"the {spec.role} '{spec.id}' starts on lane {found}, not on "
+                                f"the ego's lane {lane}", where)
+
+    def _check_still_there(self, states: VehicleStates, role_ids: list[str]) -> None:
+        """Refuse a role vehicle that left the simulation at its first step (inserted past
+        the end of its route)."""
+        roles = {v.id: v.role for v in self.scenario.vehicles}
+        for vid in role_ids:
+            if vid not in states.ids:
+                raise UserError(f"the {roles[vid]} '{vid}' left the simulation at its first "
+                                "step (check its departPos against its route's length)",
+                                self.scenario.route_files[0])
 
     def _draw_traffic(self, states: VehicleStates, ego: int, rng: np.random.Generator
                       ) -> tuple[dict, set[str]]:

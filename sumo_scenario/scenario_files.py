@@ -7,6 +7,7 @@ braking profile as ``brake.*`` parameters (see :class:`BrakingProfile`).
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
@@ -149,7 +150,7 @@ def _braking(params: dict[str, str], path: Path, vid: str) -> BrakingProfile | N
         if key in params:
             number = float_or_none(params[key])
             if number is None or number < 0:
-                raise UserError(f"must be a non-negative number, got {params[key]!r}",
+                raise UserError(f"must be a finite, non-negative number, got {params[key]!r}",
                                 path, f"vehicle {vid}: {key}")
             values[name] = number
     profile = BrakingProfile(**values)
@@ -160,10 +161,12 @@ def _braking(params: dict[str, str], path: Path, vid: str) -> BrakingProfile | N
 
 
 def float_or_none(text: str | None) -> float | None:
+    """``text`` as a finite number (None: absent, not a number, nan or infinite)."""
     try:
-        return float(text) if text is not None else None
+        number = float(text) if text is not None else None
     except ValueError:
         return None
+    return number if number is None or math.isfinite(number) else None
 
 
 @dataclass(frozen=True)

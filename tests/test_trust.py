@@ -276,9 +276,18 @@ def test_scenario_check_is_as_strict_as_the_env(tmp_path):
         "two": [ego, vehicle("ego2", 10, "ego", vtype="ego_car")],
         "late": [ego.replace('depart="0"', 'depart="5000"')],
         "far": [vehicle("ego", 900, "ego", vtype="ego_car")],
+        "beyond": [vehicle("ego", 5000, "ego", vtype="ego_car")],
+        # files whose episodes would differ from what they say
+        "leader beyond": [ego, vehicle("f2", 5000, "leader")],
+        "leader before the road": [ego, vehicle("f2", -5000, "leader")],
+        "not a number": [ego, vehicle("f2", 70, "leader", extra=(
+            '<param key="brake.cruise_speed" value="nan"/>'
+            '<param key="brake.period" value="6"/>'))],
+        "ego elsewhere": [vehicle("ego", 30, "ego", edge="oncoming_road", vtype="ego_car")],
     }
     for name, cars in files.items():
-        path = write_routes(tmp_path / f"{name}.rou.xml", [*cars, vehicle("f1", 45, "leader")])
+        path = write_routes(tmp_path / f"{name.replace(' ', '_')}.rou.xml",
+                            [*cars, vehicle("f1", 45, "leader")])
         done = pudrive("scenario", "check", str(path), timeout=120)
         assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, \
             (name, done.stderr)
