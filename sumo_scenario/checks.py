@@ -122,12 +122,13 @@ def check_net(path: Path) -> int:
     return lanes
 
 
-def start_episode(config: SumoConfig, path: Path) -> None:
-    """Start an episode of the env on these files, as a training would (place the
-    vehicles, take the ego's control, find the route's end) and take one step: what the
-    env refuses, the check refuses."""
-
-    env = UncertainPerceptionEnv({"sumo": config.model_dump(), "perception": "e"})
+def start_episode(config: SumoConfig | dict, path: Path | None = None) -> None:
+    """Start an episode of the env on these files (or on a whole env config), as a
+    training would (place the vehicles, draw the traffic, take the ego's control, find the
+    route's end) and take one step: what the env refuses, the check refuses."""
+    env_config = config if isinstance(config, dict) else {
+        "sumo": config.model_dump(), "perception": "e"}
+    env = UncertainPerceptionEnv(env_config)
     try:
         env.reset(seed=0)
         env.step(env.action_space.sample() * 0.0)

@@ -300,6 +300,21 @@ def test_scenario_check_is_as_strict_as_the_env(tmp_path):
     one_line(pudrive("scenario", "check", str(empty), timeout=120), str(empty))
 
 
+def test_a_study_on_files_the_env_refuses_writes_nothing(tmp_path):
+    from conftest import vehicle, write_routes
+
+    beyond = write_routes(tmp_path / "beyond.rou.xml",
+                          [vehicle("ego", 5000, "ego", vtype="ego_car"),
+                           vehicle("f1", 45, "leader")])
+    for routes, says in ((tmp_path / "missing.rou.xml", "file not found"),
+                         (beyond, "left the simulation at its first step")):
+        out = tmp_path / "out"
+        one_line(pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", f"output={out}",
+                         "--set", f"env.sumo.route_files=[{routes}]", timeout=120),
+                 str(routes), says)
+        assert not out.exists()
+
+
 def test_damaged_and_impossible_inputs_to_the_other_commands_are_one_line(finished, tmp_path):
     run, _ = _copy(finished, tmp_path)
     one_line(pudrive("watch", str(run), "--seed", "-4", timeout=120), "--seed")

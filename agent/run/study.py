@@ -8,6 +8,7 @@ saved chunk.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import json
 import logging
 import multiprocessing as mp
 import platform
@@ -110,7 +111,23 @@ def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Pat
 def run_study(config_path: Path, sets: dict[str, Any], argv: list[str]) -> Path:
     """Run (or resume) the whole study; returns the report's path."""
     study, experiments = load_study(config_path, sets)
+    check_scenarios(experiments)
     return run_resolved(study, experiments, argv, config_path)
+
+
+def check_scenarios(experiments: list[ExperimentConfig]) -> None:
+    """Start one episode of each experiment's training env before the output folder is
+    claimed: SUMO files the env refuses (missing, malformed, vehicles that would not
+    drive) are refused before anything is written."""
+    from sumo_scenario.checks import start_episode
+
+    seen = set()
+    for exp in experiments:
+        config = exp.env_config_dict()
+        key = json.dumps(config, sort_keys=True, default=str)
+        if key not in seen:
+            seen.add(key)
+            start_episode(config)
 
 
 def run_resolved(study: StudyConfig, experiments: list[ExperimentConfig], argv: list[str],
