@@ -13,12 +13,18 @@ atomically), so a rerun resumes.
 
 from __future__ import annotations
 
+import functools
 import os
+import pickle
 import select
 import signal
 import threading
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar
+
+from sumo_scenario.errors import one_line
+
+Function = TypeVar("Function", bound=Callable[..., Any])
 
 #: Exit status of a worker whose owner died.
 ORPHANED = 137
@@ -76,3 +82,27 @@ class WorkerInit:
         die_with(self.owner)
         if self.then is not None:
             self.then(*self.args)
+
+
+class WorkerError(Exception):
+    """An error raised in a worker process that could not travel back as itself (its
+    pickle failed, as libsumo's exceptions' do): its type's name and message."""
+
+
+def portable_errors(function: Function) -> Function:
+    """``function`` as a worker runs it: an exception it raises that would not pickle
+    (and so would reach the pool's owner as a ``TypeError`` about pickling) is raised as
+    a :class:`WorkerError` with the original's type and message instead."""
+
+    @functools.wraps(function)
+    def call(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return function(*args, **kwargs)
+        except Exception as exc:
+            try:
+                pickle.loads(pickle.dumps(exc))
+            except Exception:
+                raise WorkerError(one_line(exc)) from None
+            raise
+
+    return call  # type: ignore[return-value]

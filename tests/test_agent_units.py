@@ -13,6 +13,7 @@ import pytest
 from agent.config import ExperimentConfig, ExplorationConfig, TestConfig, deviations, parse_sets
 from agent.evaluate.metrics import Trace, episode_metrics
 from agent.learners.policies import exploration_std
+from agent.lifetime import WorkerError, portable_errors
 from agent.train.selection import Candidate, choose, merge, update_top
 from sumo_scenario.config import EnvConfig
 from sumo_scenario.errors import UserError
@@ -362,3 +363,29 @@ def test_resuming_with_other_versions_warns_and_keeps_the_earlier_record(tmp_pat
     third = {**second, "processor": "Intel Xeon"}
     record_versions(path, third)
     assert json.loads(path.read_text()) == {**third, "earlier": [first, second]}
+
+
+@portable_errors
+def _ask_libsumo_without_a_simulation() -> float:
+    import libsumo
+
+    return libsumo.vehicle.getSpeed("ego")
+
+
+@portable_errors
+def _refuse(message: str) -> None:
+    raise UserError(message, "road.rou.xml", "departPos")
+
+
+def test_an_error_raised_by_libsumo_in_a_worker_arrives_as_its_own_message():
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    with cf.ProcessPoolExecutor(1, mp_context=mp.get_context("forkserver")) as pool:
+        # libsumo's exceptions do not pickle: without the guard a TypeError about pickling
+        with pytest.raises(WorkerError, match="FatalTraCIError: A network was not yet"):
+            pool.submit(_ask_libsumo_without_a_simulation).result()
+        with pytest.raises(UserError) as refused:  # one that pickles travels as itself
+            pool.submit(_refuse, "past the road's end").result()
+    assert refused.value.key == "departPos" and str(refused.value) == (
+        "road.rou.xml: departPos: past the road's end")

@@ -14,7 +14,7 @@ import numpy as np
 from agent.evaluate.metrics import Trace, episode_metrics
 from agent.learners import evaluation_policy
 from agent.learners.acting import Policy
-from agent.lifetime import WorkerInit
+from agent.lifetime import WorkerInit, portable_errors
 
 
 class EpisodeEnv(Protocol):
@@ -99,6 +99,7 @@ def _open_worker_env(env_config: dict[str, Any]) -> None:
     _worker_env = gym.make(sumo_scenario.ENV_ID, config=env_config)
 
 
+@portable_errors
 def _validate_in_worker(policy: bytes, seeds: list[int], evaluation: str,
                         ) -> dict[str, float]:
     return validate_policy(_worker_env, evaluation_policy(pickle.loads(policy), evaluation),

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from agent.lifetime import portable_errors
 from sumo_scenario.cases import HIDES_F1
 from sumo_scenario.spaces import ObservationLayout
 
@@ -158,6 +159,7 @@ def summary_lines(table: pd.DataFrame) -> list[str]:
     return [*lines, ""]
 
 
+@portable_errors
 def job_result(job, every: int, train_share: float, seed: int) -> list[dict[str, Any]]:
     """One driver's diagnostic in this process: record its MPC episodes, classify."""
     import gymnasium as gym

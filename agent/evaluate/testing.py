@@ -24,7 +24,7 @@ from tqdm import tqdm
 from agent.config import ExperimentConfig, TestConfig, deep_merge
 from agent.envs import START_METHOD
 from agent.learners.acting import EVALUATIONS
-from agent.lifetime import WorkerInit
+from agent.lifetime import WorkerInit, portable_errors
 from agent.run_folder import ExperimentFolder, StudyFolder
 from agent.tables import atomic_write, read_table, write_table, write_text
 from agent.yardsticks import BLIND_BEST, BY_NAME
@@ -176,6 +176,7 @@ def load_policy(model: str, config: EnvConfig, evaluation: str = "deterministic"
     return model_policy(loaded, evaluation)
 
 
+@portable_errors
 def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]], Any]:
     """Run one chunk in this process: its metric rows, its kept trace rows, and for a
     ``frame`` job the snapshot of the last step of its first collision (or None)."""

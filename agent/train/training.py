@@ -31,6 +31,7 @@ from agent.envs import LOST, START_METHOD, training_env
 from agent.evaluate.episodes import Validator
 from agent.learners import Learner, learner_of
 from agent.learners.policies import ExplorationSchedule, ObservationStatistics, configure_torch
+from agent.lifetime import portable_errors
 from agent.run_folder import ExperimentFolder, check_same_config
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
 from agent.train.diagnostics import UpdateLog
@@ -265,6 +266,7 @@ def _rate(rows: list[dict[str, Any]], outcome: str) -> float:
     return sum(r["outcome"] == outcome for r in rows) / len(rows) if rows else 0.0
 
 
+@portable_errors
 def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
     """Train (or resume, or skip if done) one experiment; returns the chosen model's path."""
     import yaml
