@@ -343,6 +343,11 @@ class UncertainPerceptionEnv(gym.Env):
                     and states.lane[states.index(vid)] == lane
                     and states.lane_pos[states.index(vid)] > here]
         scripted.sort(key=lambda vid: states.lane_pos[states.index(vid)])
+        behind = [v.id for v in self.scenario.vehicles if v.role == "follower"
+                  and v.id in states.ids and states.lane[states.index(v.id)] == lane
+                  and states.lane_pos[states.index(v.id)] <= here]
+        behind.sort(key=lambda vid: -states.lane_pos[states.index(vid)])
+        self._check_draws(states, scripted, len(behind), lane, here)
         count = int(rng.integers(t.leaders[0], min(t.leaders[1], len(scripted)) + 1))
         front, profiles = here, {}
         for n, vid in enumerate(scripted[:count]):
@@ -354,15 +359,40 @@ class UncertainPerceptionEnv(gym.Env):
                 self.controller.profiles[vid], cruise_speed=float(rng.uniform(*t.cruise_speed)),
                 period=float(rng.uniform(*t.period)), decel=float(rng.uniform(*t.decel)))
         removed = set(scripted[count:])
-        behind = [v.id for v in self.scenario.vehicles if v.role == "follower"
-                  and v.id in states.ids and states.lane[states.index(v.id)] == lane
-                  and states.lane_pos[states.index(v.id)] <= here]
-        behind.sort(key=lambda vid: -states.lane_pos[states.index(vid)])
         kept = int(rng.integers(t.followers[0], min(t.followers[1], len(behind)) + 1))
         removed |= set(behind[kept:])
         for vid in sorted(removed):
             self.kernel.remove(vid)
         return profiles, removed
+
+    def _check_draws(self, states: VehicleStates, scripted: list[str], followers: int,
+                     lane: str, here: float) -> None:
+        """Refuse traffic draws the route file cannot give (more leaders ahead or
+        followers behind than it holds) or that would place a leader, at the largest
+        gaps, past the end of the ego's lane or beyond the observed range (where it drops
+        out of the episode): the same for every episode, so the first reset, and
+        ``scenario check``, refuse them."""
+        t, where = self.config.traffic, self.scenario.route_files[0]
+        for key, low, found, what in (("leaders", t.leaders[0], len(scripted),
+                                       "scripted leaders ahead of the ego"),
+                                      ("followers", t.followers[0], followers,
+                                       "followers behind the ego")):
+            if low > found:
+                raise UserError(f"draws at least {low}, but the route file has {found} "
+                                f"{what}", where, f"env.traffic.{key}")
+        drawn = scripted[:t.leaders[1]]
+        if drawn:
+            farthest = (here + t.first_gap[1] + (len(drawn) - 1) * t.spacing[1]
+                        + sum(float(states.length[states.index(v)]) for v in drawn))
+            reach = here + self.config.sumo.observe_range
+            road = self.kernel.lane_length(lane)
+            if farthest > min(road, reach):
+                beyond = (f"past the end of the ego's lane ({road:.0f} m)" if road < reach
+                          else f"beyond what the env observes ({reach:.0f} m, "
+                               "sumo.observe_range ahead of the ego)")
+                raise UserError(f"at the largest gaps the farthest leader would start at "
+                                f"{farthest:.0f} m, {beyond}; lower first_gap, spacing or "
+                                "leaders", where, "env.traffic")
 
     def _gap_shifts(self, states: VehicleStates, ego: int,
                     rng: np.random.Generator) -> dict[str, float]:

@@ -303,6 +303,10 @@ class SumoKernel:
     def lane_shape(self, lane: str) -> list[tuple[float, float]]:
         return list(self._sumo.lane.getShape(lane))
 
+    def lane_length(self, lane: str) -> float:
+        """The length of ``lane`` [m]."""
+        return float(self._sumo.lane.getLength(lane))
+
 
 def _sumo_message(exc: BaseException) -> str:
     text = str(exc).strip() or type(exc).__name__

@@ -62,3 +62,25 @@ def test_without_draws_the_file_traffic_is_unchanged(make_env):
     start = _start(env, 2)
     assert [v for _, v in start["ahead"]] == list(LEADERS) and start["follower"]
     assert {p[0] for p in start["profiles"].values()} == {2.1}
+
+
+def test_draws_the_files_and_the_road_cannot_give_are_refused(make_env):
+    import pytest
+
+    from sumo_scenario.errors import UserError
+
+    uncertain = {"sumocfg": str(DATA_DIR / "uncertain.sumocfg")}
+    for config, says in (
+            ({"sumo": uncertain, "traffic": {"leaders": [5, 9]}}, "env.traffic.leaders"),
+            ({"traffic": {"leaders": [3, 3]}}, "has 2 scripted leaders"),
+            ({"traffic": {"followers": [2, 2]}}, "env.traffic.followers"),
+            ({"traffic": {"first_gap": [500, 500]}}, "beyond what the env observes"),
+            ({"traffic": {"spacing": [500, 500], "leaders": [2, 2]}}, "sumo.observe_range")):
+        env = make_env({**config, "perception": "e"})
+        with pytest.raises(UserError, match=says):
+            env.reset(seed=1)
+        env.close()
+    for fine in ({"sumo": uncertain, "traffic": {}}, {"traffic": {"leaders": [2, 2]}}):
+        env = make_env({**fine, "perception": "e"})
+        env.reset(seed=1)
+        env.close()
