@@ -25,6 +25,7 @@ import numpy as np
 
 from sumo_scenario.bev import ROAD, ROAD_LINE, SIDEWALK, UNLABELED, VEHICLE
 from sumo_scenario.cases import COLOURS
+from sumo_scenario.errors import UserError
 
 FRAME_SIZE = (1024, 576)  # [px] width, height: H.264-friendly (multiples of 16)
 DPI = 80
@@ -104,10 +105,17 @@ def save_snapshot(snapshot: Snapshot, path: Path) -> None:
 
 
 def load_snapshot(path: Path) -> Snapshot:
-    """A snapshot :func:`save_snapshot` wrote."""
-    with np.load(path, allow_pickle=False) as data:
-        values = {f.name: data[f.name] for f in dataclasses.fields(Snapshot)}
-        has_reported = bool(data["has_reported"])
+    """A snapshot :func:`save_snapshot` wrote (a damaged file: one :class:`UserError`)."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            values = {f.name: data[f.name] for f in dataclasses.fields(Snapshot)}
+            has_reported = bool(data["has_reported"])
+    except FileNotFoundError:
+        raise UserError("file not found", path) from None
+    except Exception as exc:  # a cut or foreign file: zipfile, numpy and key errors
+        raise UserError(f"not a readable snapshot ({type(exc).__name__}); the file is "
+                        "damaged: delete it and run the command that writes it again",
+                        path) from None
     for name in ("ego_centre", "ego_heading"):
         values[name] = complex(values[name])
     for name in ("mask_ahead", "mask_length", "mask_left", "mask_width"):

@@ -335,6 +335,13 @@ def test_damaged_and_impossible_inputs_to_the_other_commands_are_one_line(finish
     selection.write_bytes(kept[: len(kept) // 2])
     one_line(pudrive("report", str(run), timeout=120), "selection.json", "damaged")
     selection.write_bytes(kept)
+    for table in ("traces.parquet", *(f"gallery/{p.name}" for p in (run / "test" / "gallery")
+                                      .glob("*.npz"))):
+        damaged = run / "test" / table
+        kept = damaged.read_bytes()
+        damaged.write_bytes(kept[: len(kept) // 2])  # cut short: a full disk, a lost copy
+        one_line(pudrive("report", str(run), timeout=120), table, "damaged")
+        damaged.write_bytes(kept)
     episodes = run / "test" / "episodes.parquet"
     episodes.write_bytes(b"garbage")
     one_line(pudrive("report", str(run), timeout=120), "episodes.parquet", "damaged")

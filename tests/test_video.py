@@ -154,3 +154,10 @@ def test_a_kept_snapshot_draws_the_frame_the_episode_ended_on(run_folder, tmp_pa
     sumo = EnvConfig.model_validate(driver_env_config(experiments, "a")).sumo
     renderer = FrameRenderer(load_scenario(sumo).net_file)
     assert np.array_equal(renderer.draw(loaded), renderer.draw(snapshot))
+    # a cut file (a full disk, a lost copy) is one clear error naming it
+    from sumo_scenario.errors import UserError
+
+    whole = (tmp_path / "frame.npz").read_bytes()
+    (tmp_path / "frame.npz").write_bytes(whole[: len(whole) // 2])
+    with pytest.raises(UserError, match=r"frame\.npz: not a readable snapshot"):
+        load_snapshot(tmp_path / "frame.npz")

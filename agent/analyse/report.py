@@ -178,7 +178,7 @@ def write_report(root: Path) -> Path:
     condition_of = {e.name: e.condition for e in experiments}
     episodes = read_table(StudyFolder(root).episodes)
     traces_path = StudyFolder(root).traces.with_suffix(".parquet")
-    traces = pd.read_parquet(traces_path) if traces_path.is_file() else None
+    traces = read_table(StudyFolder(root).traces) if traces_path.is_file() else None
     made = make_figures(root, names, condition_of, episodes, traces)
     verdicts = hypotheses.evaluate(episodes, condition_of)
     parts = [
