@@ -440,6 +440,9 @@ def load_experiment(path: str | Path, sets: dict[str, Any] | None = None,
     """Read and validate an experiment file (over its base), with ``extra`` then ``sets``
     merged in."""
     data = deep_merge(deep_merge(read_experiment(path), extra or {}), sets or {})
+    if "experiments" in data and "name" not in data:
+        raise UserError("a study config (it lists experiments), not an experiment's: run "
+                        "`pudrive study` on it", path)
     return validate(ExperimentConfig, data, path)
 
 

@@ -358,8 +358,9 @@ def _first_error(exc: ValidationError, prefix: str) -> tuple[str, str | None]:
     message = err["msg"].removeprefix("Value error, ")
     if err["type"] == "extra_forbidden":
         message = "unknown key"
-    elif err["type"] != "value_error" and "input" in err:
-        message += f" (got {err['input']!r})"
+    elif err["type"] not in ("value_error", "missing") and "input" in err:
+        got = repr(err["input"])
+        message += f" (got {got if len(got) <= 80 else got[:77] + '...'})"
     return message, key
 
 

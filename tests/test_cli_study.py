@@ -319,6 +319,11 @@ def test_a_study_killed_in_training_and_in_testing_resumes_to_identical_tables(t
      "recurrent.enable_critic_lstm: false"),
     ("name: x\ncondition: 1\npolicy: beta\nenv: {action: signed}\nexploration: {initial: 5}\n",
      "exploration.initial: a Beta policy's std"),
+    # a study file given to train: said so, not the whole config dict as a missing name
+    ("experiments: [exp1.yaml]\ntest: {episodes: 60, cases: [a, b, c, d, e, mpc, blind]}\n",
+     "run `pudrive study` on it"),
+    ("condition: 1\nppo: {n_steps: 128, batch_size: 64, n_epochs: 2, net_arch: [5, 5]}\n",
+     "name: Field required"),
 ])
 def test_bad_experiment_config_is_one_line(tmp_path, content, expected):
     path = tmp_path / "bad.yaml"
@@ -327,6 +332,7 @@ def test_bad_experiment_config_is_one_line(tmp_path, content, expected):
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and str(path) in lines[0] and expected in lines[0], done.stderr
+    assert len(lines[0]) < 250 + len(str(path)), lines[0]  # the error, not the input
     assert not (tmp_path / "out").exists()  # refused before the folder is claimed
 
 

@@ -319,6 +319,12 @@ def test_damaged_and_impossible_inputs_to_the_other_commands_are_one_line(finish
     run, _ = _copy(finished, tmp_path)
     one_line(pudrive("watch", str(run), "--seed", "-4", timeout=120), "--seed")
     one_line(pudrive("watch", str(run), "--episode", "-1", timeout=120), "--episode")
+    one_line(pudrive("watch", str(run), "--episode", "99999999999", timeout=120), "--episode")
+    # the file is what its name says: a still is a PNG, a video MP4 or GIF
+    one_line(pudrive("watch", str(run), "--still", "3", "--output", str(tmp_path / "w.mp4"),
+                     timeout=120), "w.mp4", "--output", "PNG")
+    one_line(pudrive("watch", str(run), "--output", str(tmp_path / "w.avi"), timeout=120),
+             "w.avi", "--output")
     blocker = tmp_path / "file"
     blocker.write_text("x")
     one_line(pudrive("watch", str(run), "--output", str(blocker / "v.mp4"), timeout=120),

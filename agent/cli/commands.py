@@ -125,6 +125,7 @@ def cmd_watch(args: argparse.Namespace) -> int:
         raise UserError("--every must be at least 1 and --fps in (0, 1000)", root)
     fmt = "png" if args.still is not None else args.format
     output = Path(args.output) if args.output else default_output(root, episode, fmt)
+    _check_suffix(output, (".png",) if args.still is not None else (".mp4", ".gif"))
     if not gui:
         _check_writable(output, "--output")
     if args.still is not None and (args.still < 0 or gui):
@@ -149,6 +150,14 @@ def cmd_export(args: argparse.Namespace) -> int:
     written = export_run(Path(args.run_dir), Path(args.dest))
     print(f"exported {len(written)} files to {args.dest}")
     return 0
+
+
+def _check_suffix(path: Path, suffixes: tuple[str, ...]) -> None:
+    """Refuse an output whose suffix is not what will be written into it."""
+    if path.suffix.lower() not in suffixes:
+        raise UserError(f"writes {' or '.join(s.lstrip('.').upper() for s in suffixes)}: "
+                        f"name the file {' or '.join(f'*{s}' for s in suffixes)}", path,
+                        "--output")
 
 
 def _check_writable(path: Path, key: str) -> None:

@@ -119,8 +119,10 @@ def choose(root: Path, study: StudyConfig, experiments: list[ExperimentConfig],
                         root, "experiment")
     if seed is not None and not 0 <= seed < 2**31:
         raise UserError(f"an episode seed is in [0, 2**31), got {seed}", root, "--seed")
-    if seed is None and number < 0:
-        raise UserError(f"a test episode number is >= 0, got {number}", root, "--episode")
+    if seed is None and not 0 <= number < 2**31 - study.test.seed:
+        raise UserError(f"a test episode number is in [0, {2**31 - study.test.seed}) (its "
+                        f"seed, {study.test.seed} + the number, in [0, 2**31)), got {number}",
+                        root, "--episode")
     chosen = study.test.seed + number if seed is None else seed
     return Episode(name, case, None if seed is not None else number, chosen, config, model,
                    evaluation)
