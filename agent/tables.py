@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
+import shutil
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -16,17 +18,41 @@ from sumo_scenario.errors import UserError
 
 
 def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
-    """Call ``write(tmp)`` on a temporary file beside ``path``, then move it into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
+    """Call ``write(tmp)`` on a temporary file beside ``path``, then move it into place.
+    A full device is one :class:`UserError` (what was written before is whole, so the
+    rerun resumes)."""
+    tmp = None
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        os.close(fd)
         write(Path(tmp))
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0600 would hide results from others
         os.replace(tmp, path)
+    except (OSError, RuntimeError) as exc:
+        if not _out_of_space(exc, path.parent):
+            raise
+        raise UserError(f"no space left on the device writing {path.name}; free space and "
+                        "rerun to resume", path) from None
     finally:
-        if os.path.exists(tmp):
+        if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
+
+
+#: [bytes] A failed write with less free space than this counts as a full device (torch
+#: reports one as a RuntimeError that does not say why).
+NEARLY_FULL = 16 * 2**20
+
+
+def _out_of_space(exc: BaseException, folder: Path) -> bool:
+    if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return True
+    if isinstance(exc, RuntimeError) and "write" in str(exc):
+        try:
+            return shutil.disk_usage(folder).free < NEARLY_FULL
+        except OSError:
+            return False
+    return False
 
 
 def _umask() -> int:

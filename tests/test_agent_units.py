@@ -389,3 +389,35 @@ def test_an_error_raised_by_libsumo_in_a_worker_arrives_as_its_own_message():
             pool.submit(_refuse, "past the road's end").result()
     assert refused.value.key == "departPos" and str(refused.value) == (
         "road.rou.xml: departPos: past the road's end")
+
+
+def test_a_full_device_is_one_line_and_leaves_the_file_as_it_was(tmp_path, monkeypatch):
+    import errno
+    import shutil
+    from collections import namedtuple
+
+    from agent import tables
+
+    path = tmp_path / "state.json"
+    tables.write_text(path, "before\n")
+
+    def full(tmp):
+        tmp.write_text("half")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    with pytest.raises(UserError, match=r"no space left on the device writing state\.json; "):
+        tables.atomic_write(path, full)
+    assert path.read_text() == "before\n" and sorted(p.name for p in tmp_path.iterdir()) == [
+        "state.json"]  # no temporary file left
+
+    def torch_full(tmp):  # what torch.save raises on a full device
+        raise RuntimeError("[enforce fail at inline_container.cc:672] . PytorchStreamWriter "
+                           "failed writing file data/0: file write failed")
+
+    usage = namedtuple("usage", "total used free")
+    monkeypatch.setattr(shutil, "disk_usage", lambda folder: usage(10**9, 10**9, 4096))
+    with pytest.raises(UserError, match="no space left"):
+        tables.atomic_write(path, torch_full)
+    monkeypatch.setattr(shutil, "disk_usage", lambda folder: usage(10**9, 0, 10**9))
+    with pytest.raises(RuntimeError, match="enforce fail"):  # not full: a real error
+        tables.atomic_write(path, torch_full)
