@@ -185,6 +185,7 @@ def test_ctrl_c_to_the_main_process_alone_ends_the_study_at_once(tmp_path):
         with contextlib.suppress(ProcessLookupError):
             os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == 130 and "interrupted; run the same command again" in err, err
+    assert "leaked" not in err, err  # multiprocessing's tracker cleans up without a word
     _wait_for(lambda: not _session(proc.pid), seconds=10)
     assert read_state(tmp_path / "run" / "exp3")["timesteps"] < 65536
 

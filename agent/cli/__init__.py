@@ -85,7 +85,15 @@ def _interrupted(signum: int, frame: Any) -> None:
     os._exit(130)
 
 
+#: A warnings filter that multiprocessing's resource tracker inherits (it starts with
+#: the interpreter's ``-W`` options): after a kill or Ctrl-C it cleans up the pools'
+#: semaphores and would say so in two lines after the command's own.
+QUIET_TRACKER = "ignore:resource_tracker:UserWarning"
+
+
 def main(argv: list[str] | None = None) -> int:
+    if QUIET_TRACKER not in sys.warnoptions:
+        sys.warnoptions.append(QUIET_TRACKER)
     args = build_parser().parse_args(argv)
     func: Callable[[argparse.Namespace], int] = args.func
     previous = signal.getsignal(signal.SIGINT)
