@@ -235,12 +235,16 @@ def test_sweeps_are_validated_before_they_run_and_fail_loudly(tmp_path):
     base = f"base: {study.name}\noutput: {tmp_path / 'sweep'}\nretries: 0\n"
     sweep.write_text(base + "grid: {sede: [1, 2]}\n")
     one_line(pudrive("sweep", str(sweep), timeout=120), "sede", "unknown key")
+    assert not (tmp_path / "sweep").exists()  # refused before the folder is claimed
+    sweep.write_text(base + "grid: {seed: []}\n")
+    one_line(pudrive("sweep", str(sweep), timeout=120), "grid")
+    assert not (tmp_path / "sweep").exists()
     sweep.write_text(base + "grid: {seed: [1, 1]}\n")
     one_line(pudrive("sweep", str(sweep), timeout=120), "points 0 and 1 are the same")
     # the same value written two ways is the same point: compared as the study reads it
     sweep.write_text(base + "grid: {seed: [1, 1.0]}\n")
     one_line(pudrive("sweep", str(sweep), timeout=120), "points 0 and 1 are the same")
-    assert not (tmp_path / "sweep" / "points").exists()
+    assert not (tmp_path / "sweep").exists()
     sweep.write_text(base + "grid: {env.sumo.route_files: [[" + str(tmp_path / "no.rou.xml")
                      + "]]}\n")
     done = pudrive("sweep", str(sweep), timeout=300)

@@ -179,17 +179,17 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
     base = config.base if config.base.is_absolute() else path.parent / config.base
     if not base.is_file():
         raise UserError("the base study config does not exist", path, "base")
-    with claimed(config.output, "sweep", path):
-        return _sweep_locked(config, path, base, SweepFolder(config.output), report_only)
-
-
-def _sweep_locked(config: SweepConfig, path: Path, base: Path, folder: SweepFolder,
-                  report_only: bool) -> Path:
     try:
         points = expand(config)
     except UserError as exc:
         raise UserError(exc.message, path, exc.key) from None
-    check_points(points, base, path)
+    check_points(points, base, path)  # before the output folder is claimed
+    with claimed(config.output, "sweep", path):
+        return _sweep_locked(config, points, base, SweepFolder(config.output), report_only)
+
+
+def _sweep_locked(config: SweepConfig, points: list[dict[str, Any]], base: Path,
+                  folder: SweepFolder, report_only: bool) -> Path:
     if config.executor == "ray":  # each point a one-CPU task
         at_once, resources = 0, {"workers": 1, "test_workers": 1}
     else:
