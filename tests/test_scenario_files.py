@@ -20,6 +20,9 @@ def test_committed_net_is_up_to_date(tmp_path):
     fresh = build_net(DATA_DIR / "road.nod.xml", DATA_DIR / "road.edg.xml", tmp_path / "n.net.xml")
     assert net_body(fresh) == net_body(DATA_DIR / "road.net.xml"), (
         "road.net.xml is out of date with its sources: run `pudrive scenario build`")
+    # rebuilding leaves the tracked file as it is: no date, no machine's paths in it
+    assert fresh.read_bytes() == (DATA_DIR / "road.net.xml").read_bytes()
+    assert str(tmp_path) not in fresh.read_text() and str(DATA_DIR) not in fresh.read_text()
 
 
 def test_shipped_scenario_roles():
