@@ -169,24 +169,30 @@ def tiny_study(folder: Path, output: Path, experiments: tuple[str, ...] = ("exp3
 
 
 def test_same_seed_same_training_and_test_tables(tmp_path):
-    """Twice the same study; the second run's two trainings take turns on one core."""
+    """Twice the same study, acting sampled (the default: validation and test episodes
+    draw their noise from their own seeds); the second run's two trainings take turns on
+    one core and its test runs on two workers instead of one: the tables do not depend
+    on which process ran what, and the report lists the deviation from the paper's
+    deterministic protocol."""
     runs = []
-    for name, extra in (("one", []), ("two", ["--set", "cores=1"])):
+    for name, extra in (("one", ["--set", "test_workers=1"]),
+                        ("two", ["--set", "cores=1", "--set", "test_workers=2"])):
         config = tiny_study(tmp_path, tmp_path / name, ("exp1", "exp3"))
         done = pudrive("study", str(config), *extra)
         assert done.returncode == 0, done.stderr[-3000:]
-        assert ("take turns" in done.stderr) == bool(extra), done.stderr[-3000:]
+        assert ("take turns" in done.stderr) == (name == "two"), done.stderr[-3000:]
         runs.append(tmp_path / name)
     for experiment in ("exp1", "exp3"):
         first, second = (pd.read_parquet(r / experiment / "train_episodes.parquet")
                          for r in runs)
         assert len(first) > 2
         pd.testing.assert_frame_equal(first, second, check_exact=True)
-    pd.testing.assert_frame_equal(pd.read_parquet(runs[0] / "test" / "episodes.parquet"),
-                                  pd.read_parquet(runs[1] / "test" / "episodes.parquet"),
-                                  check_exact=True)
+    for table in ("exp3/validation.parquet", "test/episodes.parquet"):
+        pd.testing.assert_frame_equal(pd.read_parquet(runs[0] / table),
+                                      pd.read_parquet(runs[1] / table), check_exact=True)
     assert (runs[0] / "report.md").read_text().replace(str(runs[0]), "") == \
         (runs[1] / "report.md").read_text().replace(str(runs[1]), "")
+    assert "| all | `evaluation` | deterministic | sampled |" in (runs[0] / "report.md").read_text()
     # a saved test chunk is reused only for the model file that produced it
     model = runs[0] / "exp3" / "model.zip"
     with model.open("ab") as handle:
@@ -203,22 +209,6 @@ def test_same_seed_same_training_and_test_tables(tmp_path):
     assert last.startswith("pudrive: error: ") and f"{model}: not a readable model" in last
 
 
-def test_a_sampled_evaluation_study_is_the_same_on_one_and_on_two_test_workers(tmp_path):
-    """``evaluation: sampled``: validation and test episodes draw their noise from their
-    own seeds, so the tables do not depend on which worker ran an episode, and the
-    report lists the deviation from the paper's deterministic protocol."""
-    runs = []
-    for workers in (1, 2):
-        config = tiny_study(tmp_path, tmp_path / f"w{workers}", redundancy_episodes=0)
-        done = pudrive("study", str(config), "--set", "evaluation=sampled",
-                       "--set", f"test_workers={workers}")
-        assert done.returncode == 0, done.stderr[-3000:]
-        runs.append(tmp_path / f"w{workers}")
-    for table in ("exp3/validation.parquet", "test/episodes.parquet"):
-        pd.testing.assert_frame_equal(pd.read_parquet(runs[0] / table),
-                                      pd.read_parquet(runs[1] / table), check_exact=True)
-    report = (runs[0] / "report.md").read_text()
-    assert "| exp3 | `evaluation` | deterministic | sampled |" in report
 
 
 def test_killed_training_resumes_from_its_checkpoint(tmp_path):

@@ -19,13 +19,23 @@ from test_cli_study import CONFIGS, ROOT, one_line, pudrive, read_state, tiny_st
 
 from sumo_scenario.errors import UserError
 
+#: The finished study's budget: long enough that a rerun of its config can be killed
+#: while it trains.
+LONGER = "total_steps: 1024", "total_steps: 2048"
+
+
+def _study(where: Path, run: Path) -> Path:
+    """The config of the finished study (exp3 alone, 2048 steps), writing into ``run``."""
+    config = tiny_study(where, run)
+    config.write_text(config.read_text().replace(*LONGER))
+    return config
+
 
 @pytest.fixture(scope="module")
 def finished(tmp_path_factory) -> Path:
     """A finished tiny study (exp3 alone), to be copied, never changed."""
     folder = tmp_path_factory.mktemp("finished")
-    config = tiny_study(folder, folder / "run")
-    done = pudrive("study", str(config))
+    done = pudrive("study", str(_study(folder, folder / "run")))
     assert done.returncode == 0, done.stderr[-3000:]
     return folder / "run"
 
@@ -34,8 +44,7 @@ def _copy(finished: Path, where: Path) -> tuple[Path, Path]:
     """A copy of the finished run and a study config that points at it."""
     run = where / "run"
     shutil.copytree(finished, run)
-    config = tiny_study(where, run)
-    return run, config
+    return run, _study(where, run)
 
 
 def _snapshot(run: Path) -> dict[str, bytes]:
@@ -43,7 +52,7 @@ def _snapshot(run: Path) -> dict[str, bytes]:
             if p.is_file() and p.name != ".lock"}
 
 
-@pytest.mark.parametrize("change", ["total_steps=2048", "test.episodes=1",
+@pytest.mark.parametrize("change", ["total_steps=4096", "test.episodes=1",
                                     "exp3.ppo.n_epochs=3"])
 def test_a_changed_config_is_refused_before_anything_is_written(finished, tmp_path, change):
     run, config = _copy(finished, tmp_path)
@@ -58,7 +67,7 @@ def test_a_changed_config_with_a_model_deleted_leaves_the_record(finished, tmp_p
     run, config = _copy(finished, tmp_path)
     (run / "exp3" / "model.zip").unlink()
     before = _snapshot(run)
-    one_line(pudrive("study", str(config), "--set", "total_steps=2048", timeout=120),
+    one_line(pudrive("study", str(config), "--set", "total_steps=4096", timeout=120),
              "another config", "total_steps")
     assert _snapshot(run) == before
 
@@ -141,16 +150,10 @@ def _wait_for(condition, seconds: float = 180) -> None:
         time.sleep(0.05)
 
 
-def test_killing_the_main_process_alone_leaves_no_worker(tmp_path):
+def test_killing_the_main_process_alone_leaves_no_worker(finished, tmp_path):
     """SIGKILL of the study's main process only (not its group): within a few seconds no
     process of its session is left, and a rerun resumes to the uninterrupted tables."""
-    longer = "total_steps: 1024", "total_steps: 2048"
-    whole = tiny_study(tmp_path, tmp_path / "whole", redundancy_episodes=0)
-    whole.write_text(whole.read_text().replace(*longer))
-    assert pudrive("study", str(whole)).returncode == 0
-    broken = tmp_path / "broken.yaml"
-    broken.write_text(whole.read_text().replace(str(tmp_path / "whole"),
-                                                str(tmp_path / "broken")))
+    broken = _study(tmp_path, tmp_path / "broken")
     proc = _start(broken)
     state = tmp_path / "broken" / "exp3" / "checkpoints" / "state.json"
     _wait_for(lambda: state.is_file() or proc.poll() is not None)
@@ -162,7 +165,7 @@ def test_killing_the_main_process_alone_leaves_no_worker(tmp_path):
     again = pudrive("study", str(broken))
     assert again.returncode == 0, again.stderr[-2000:]
     for table in ("exp3/train_episodes", "test/episodes"):
-        pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "whole" / f"{table}.parquet"),
+        pd.testing.assert_frame_equal(pd.read_parquet(finished / f"{table}.parquet"),
                                       pd.read_parquet(tmp_path / "broken" / f"{table}.parquet"),
                                       check_exact=True, obj=table)
 
