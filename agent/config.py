@@ -171,6 +171,8 @@ class ValidationConfig(StrictModel):
 
 #: How validation and test episodes act (``ExperimentConfig.evaluation``).
 Evaluation = Literal["deterministic", "sampled"]
+#: ``Evaluation``'s values.
+EVALUATIONS = get_args(Evaluation)
 #: The policy's action distribution (``ExperimentConfig.policy``).
 ActionDistribution = Literal["gaussian", "gaussian_learned", "beta", "beta_learned"]
 #: The Gaussian policies (``ExperimentConfig.policy``), on either action axis.

@@ -16,10 +16,11 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
+from agent.lifetime import START_METHOD
+
 log = logging.getLogger("pudrive")
 ENV_ID = "UncertainPerception-v0"
 LOST = "lost"  # the outcome of an episode cut short by a SUMO failure
-START_METHOD = "forkserver"
 
 
 class EnvFactory:

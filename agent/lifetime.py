@@ -28,6 +28,9 @@ Function = TypeVar("Function", bound=Callable[..., Any])
 
 #: Exit status of a worker whose owner died.
 ORPHANED = 137
+#: How every pool starts its workers (libsumo holds one simulation per process: a fork
+#: of a process with a live simulation would share it).
+START_METHOD = "forkserver"
 
 
 def _quiet_exit(signum: int, frame: Any) -> None:

@@ -421,3 +421,14 @@ def test_a_full_device_is_one_line_and_leaves_the_file_as_it_was(tmp_path, monke
     monkeypatch.setattr(shutil, "disk_usage", lambda folder: usage(10**9, 0, 10**9))
     with pytest.raises(RuntimeError, match="enforce fail"):  # not full: a real error
         tables.atomic_write(path, torch_full)
+
+
+def test_writing_a_report_needs_neither_torch_nor_stable_baselines3():
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", (
+        "import sys, agent.analyse.report\n"
+        "print(sorted(m for m in ('torch', 'stable_baselines3') if m in sys.modules))")],
+        capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]", done.stdout

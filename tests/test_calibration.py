@@ -133,7 +133,7 @@ def test_criterion2_needs_every_condition_on_every_seed():
 
 def test_training_success_is_that_of_the_episodes_before_the_checkpoint():
     from agent.analyse.as_trained import training_success
-    from agent.train.training import FINAL
+    from agent.train.selection import FINAL
 
     table = pd.DataFrame({"episode": range(1, 301),
                           "outcome": ["success" if e <= 150 else "collision"

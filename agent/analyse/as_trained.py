@@ -21,7 +21,7 @@ import pandas as pd
 
 from agent.run_folder import ExperimentFolder, StudyFolder
 from agent.tables import read_json, read_table, with_suffix
-from agent.train.training import FINAL
+from agent.train.selection import FINAL
 from sumo_scenario.config import CONDITIONS
 
 #: Training episodes before the chosen checkpoint whose success is compared.

@@ -16,7 +16,7 @@ from agent.analyse.gallery import gallery_section
 from agent.config import deviations
 from agent.run_folder import ExperimentFolder, StudyFolder, load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
-from agent.train.training import FINAL
+from agent.train.selection import FINAL
 from agent.yardsticks import BY_NAME
 from sumo_scenario.cases import label as case_label
 from sumo_scenario.cases import ordered

@@ -208,9 +208,8 @@ def run(config, experiments, models: dict[str, Any], folder, workers: int) -> pd
     import multiprocessing as mp
     from pathlib import Path
 
-    from agent.envs import START_METHOD
     from agent.evaluate.testing import DRIVER, file_digest, job_key
-    from agent.lifetime import WorkerInit
+    from agent.lifetime import START_METHOD, WorkerInit
     from agent.tables import read_table, write_table, write_text
 
     jobs = plan(config, experiments, models)

@@ -21,10 +21,8 @@ from typing import Any
 import pandas as pd
 from tqdm import tqdm
 
-from agent.config import ExperimentConfig, TestConfig, deep_merge
-from agent.envs import START_METHOD
-from agent.learners.acting import EVALUATIONS
-from agent.lifetime import WorkerInit, portable_errors
+from agent.config import EVALUATIONS, ExperimentConfig, TestConfig, deep_merge
+from agent.lifetime import START_METHOD, WorkerInit, portable_errors
 from agent.run_folder import ExperimentFolder, StudyFolder
 from agent.tables import atomic_write, read_table, write_table, write_text
 from agent.yardsticks import BLIND_BEST, BY_NAME

@@ -4,12 +4,9 @@ distribution (sampled), as ``policy(obs, info) -> action`` for the episodes."""
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import get_args
 
 import numpy as np
 import torch
-
-from agent.config import Evaluation
 
 #: ``policy(obs, info) -> action``; learned policies use only ``obs``, the true-state
 #: reference driver reads ``info``.
@@ -20,8 +17,6 @@ Policy = Callable[[np.ndarray, dict], np.ndarray]
 #: stream of its own beside the env's (``UncertainPerceptionEnv.reset``).
 NOISE_STREAM = 0x5A3D1E
 
-#: ``ExperimentConfig.evaluation``'s values.
-EVALUATIONS = get_args(Evaluation)
 
 
 def _mean_action(policy) -> Callable[[np.ndarray], np.ndarray]:

@@ -71,7 +71,7 @@ class RecurrentActing:
     seeded by the episode's seed (as :class:`agent.learners.acting.SampledPolicy`)."""
 
     def __init__(self, policy: RecurrentActorCriticPolicy, evaluation: str) -> None:
-        from agent.learners.acting import EVALUATIONS
+        from agent.config import EVALUATIONS
 
         if evaluation not in EVALUATIONS:
             raise ValueError(f"evaluation must be one of {EVALUATIONS}, got {evaluation!r}")

@@ -19,10 +19,9 @@ from pathlib import Path
 from typing import Any
 
 from agent.config import ExperimentConfig, StudyConfig, load_study
-from agent.envs import START_METHOD
 from agent.evaluate import redundancy
 from agent.evaluate.testing import run_test_stage
-from agent.lifetime import WorkerInit
+from agent.lifetime import START_METHOD, WorkerInit
 from agent.provenance import commit, processor
 from agent.run_folder import (
     StudyFolder,

@@ -28,8 +28,7 @@ from pydantic import Field
 
 from agent.analyse.calibration import CriterionConfig
 from agent.config import deep_merge
-from agent.envs import START_METHOD
-from agent.lifetime import WorkerInit
+from agent.lifetime import START_METHOD, WorkerInit
 from agent.run.ray_executor import RayConfig
 from agent.run_folder import StudyFolder, SweepFolder, claimed, resolved_study
 from agent.tables import (

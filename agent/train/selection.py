@@ -7,6 +7,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+#: The "episode" of the final policy among the selection's candidates.
+FINAL = 0
+
 
 @dataclass(frozen=True)
 class Candidate:

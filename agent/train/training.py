@@ -35,12 +35,11 @@ from agent.lifetime import portable_errors
 from agent.run_folder import ExperimentFolder, check_same_config
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
 from agent.train.diagnostics import UpdateLog
-from agent.train.selection import Candidate, choose, merge, update_top
+from agent.train.selection import FINAL, Candidate, choose, merge, update_top
 from agent.train.turns import TakeTurns, installed
 from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
-FINAL = 0  # the "episode" of the final policy among the selection's candidates
 
 
 class TrainingMonitor(BaseCallback):
