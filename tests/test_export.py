@@ -21,10 +21,22 @@ LEFT = ["exp1/model.zip", "exp1/top/episode_3.pt", "exp1/checkpoints/model-00001
         "redundancy/parts/exp1.parquet", "figures/notes.txt"]
 
 
-def make(root: Path, names: list[str]) -> None:
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+
+
+def make(root: Path, names: list[str], output: Path | None = None) -> None:
+    """The files ``names``, each holding its name, but a study folder's ``config.yaml``:
+    the smoke study's, resolved (export refuses a folder whose config is not one), with
+    ``output`` as its output folder."""
+    from agent.config import load_study
+    from agent.run_folder import resolved_study, save_config
+
     for name in names:
         (root / name).parent.mkdir(parents=True, exist_ok=True)
         (root / name).write_text(name)
+    if "config.yaml" in names:
+        sets = {"output": str(output)} if output else None
+        save_config(root, resolved_study(*load_study(CONFIGS / "smoke.yaml", sets)))
 
 
 def files(root: Path) -> set[str]:
@@ -38,6 +50,7 @@ def test_a_study_export_holds_the_results_and_no_models_or_traces(tmp_path):
     written = export_run(run, tmp_path / "out")
     assert files(tmp_path / "out") == set(KEPT)
     assert len(written) == len(KEPT)
+    assert (tmp_path / "out" / "config.yaml").read_bytes() == (run / "config.yaml").read_bytes()
     assert (tmp_path / "out" / "exp1" / "selection.json").read_text() == "exp1/selection.json"
 
 
@@ -66,12 +79,13 @@ def test_an_export_names_no_absolute_path_of_the_working_directory_or_checkout(
     monkeypatch.chdir(tmp_path)
     base = tmp_path if root == "working directory" else checkout()
     run = tmp_path / "run"
-    make(run, KEPT)
+    make(run, KEPT, output=base / "runs" / "smoke")
     watch = f"pudrive watch {base / 'runs' / 'study' / 'points' / 'p000'} --case a"
     (run / "report.md").write_text(f"Video: `{watch}`\n")
-    (run / "config.yaml").write_text(f"experiments: [{base / 'configs' / 'exp1.yaml'}]\n")
     export_run(run, tmp_path / "out")
     assert (tmp_path / "out" / "report.md").read_text() == (
         "Video: `pudrive watch runs/study/points/p000 --case a`\n")
-    assert (tmp_path / "out" / "config.yaml").read_text() == "experiments: [configs/exp1.yaml]\n"
+    config = (tmp_path / "out" / "config.yaml").read_text()
+    assert str(base) in (run / "config.yaml").read_text() and str(base) not in config
+    assert "  output: runs/smoke\n" in config
     assert (run / "report.md").read_text() == f"Video: `{watch}`\n"  # the run is untouched
