@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import math
-from dataclasses import asdict
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, get_args
 
@@ -29,7 +29,6 @@ from sumo_scenario.config import (
     validate,
 )
 from sumo_scenario.errors import UserError
-from sumo_scenario.scenario_files import DRAWN_BY_TRAFFIC, BrakingProfile, leader_profiles
 
 #: The paper's values (specification §7), against which the report lists deviations.
 PAPER = {
@@ -177,8 +176,28 @@ EVALUATIONS = get_args(Evaluation)
 ActionDistribution = Literal["gaussian", "gaussian_learned", "beta", "beta_learned"]
 #: The Gaussian policies (``ExperimentConfig.policy``), on either action axis.
 GAUSSIAN = ("gaussian", "gaussian_learned")
-#: The learner (``ExperimentConfig.algorithm``, ``agent.learners.LEARNERS``).
-Algorithm = Literal["ppo", "recurrent_ppo"]
+
+
+@dataclass(frozen=True)
+class LearnerEntry:
+    """Where the learner of one ``algorithm`` value lives (``agent.learners``; its module
+    is imported when first used) and the action distributions (``policy``) it trains."""
+
+    module: str
+    cls: str
+    policies: tuple[str, ...]
+    #: How the config names those policies when it refuses another.
+    kind: str = "any"
+
+
+#: Every learner: a new one is its module in ``agent/learners/`` and its line here.
+LEARNERS: dict[str, LearnerEntry] = {
+    "ppo": LearnerEntry("agent.learners.ppo", "PpoLearner", get_args(ActionDistribution)),
+    "recurrent_ppo": LearnerEntry("agent.learners.recurrent", "RecurrentPpoLearner",
+                                  GAUSSIAN, "a Gaussian"),
+}
+#: The learner (``ExperimentConfig.algorithm``): a key of :data:`LEARNERS`.
+Algorithm = Literal[tuple(LEARNERS)]  # type: ignore[valid-type]
 
 
 class RecurrentConfig(StrictModel):
@@ -261,9 +280,10 @@ class ExperimentConfig(StrictModel):
             raise ValueError(f"{exc.key}: {exc.message}") from None
         if self.ppo.past_mask_features and not env.history:
             raise ValueError("ppo.past_mask_features encodes past masks: set env.history")
-        if self.algorithm == "recurrent_ppo" and self.policy not in GAUSSIAN:
-            raise ValueError(f"algorithm recurrent_ppo has a Gaussian policy, not "
-                             f"{self.policy!r}: set policy: gaussian or gaussian_learned")
+        trains = LEARNERS[self.algorithm]
+        if self.policy not in trains.policies:
+            raise ValueError(f"algorithm {self.algorithm} has {trains.kind} policy, not "
+                             f"{self.policy!r}: set policy: {' or '.join(trains.policies)}")
         if self.policy not in GAUSSIAN and env.action != "signed":
             raise ValueError(f"policy {self.policy!r} acts on the signed axis: set "
                              "env.action: signed")
@@ -272,8 +292,15 @@ class ExperimentConfig(StrictModel):
                              f"1, got {self.exploration.initial_std:g}")
         return self
 
+    def env_config(self, **overrides: Any) -> EnvConfig:
+        """The env config of this experiment's training condition, with ``overrides``
+        (nested mappings merged key by key), validated: what every env of the experiment
+        is built from."""
+        return validate(EnvConfig, self.env_config_dict(**overrides), prefix="env")
+
     def env_config_dict(self, **overrides: Any) -> dict[str, Any]:
-        """The env config of this experiment's training condition, with ``overrides``."""
+        """The overrides :meth:`env_config` validates: ``env`` with the condition and
+        ``overrides`` merged in."""
         return deep_merge({**self.env, "condition": self.condition}, overrides)
 
 
@@ -478,62 +505,6 @@ def load_study(path: str | Path, sets: dict[str, Any] | None = None,
     if len(set(seen)) != len(seen):
         raise UserError(f"experiment names must differ, got {seen}", path, "experiments")
     return study, experiments
-
-
-#: The scenario as first decided (specification §1), where the paper leaves it open:
-#: the scripted leaders' braking profile (``leaders.*``, read from the route file with
-#: the env's overrides), against which a calibrated scenario is listed.
-SPEC_SCENARIO = {f"leaders.{k}": v for k, v in asdict(BrakingProfile()).items()}
-
-
-def drawn_per_episode(env: EnvConfig) -> tuple[str, ...]:
-    """The leaders' braking values this env draws per episode (none without a traffic draw)."""
-    return DRAWN_BY_TRAFFIC if env.traffic is not None else ()
-
-
-def scenario_values(env: EnvConfig) -> dict[str, Any]:
-    """The action mode, the past masks, the reward constants, the time limits and the
-    leaders' braking values ``env`` uses (a value the leaders do not share is listed as
-    their sorted list; one that a traffic draw sets per episode, as its range)."""
-    profiles = list(leader_profiles(env).values())
-    out: dict[str, Any] = {"env.action": env.action, "env.history": list(env.history),
-                           **{f"env.reward.{k}": v for k, v in env.reward.model_dump().items()},
-                           "env.limits.t_max": env.limits.t_max,
-                           "env.limits.t_bound": env.limits.t_bound}
-    drawn = drawn_per_episode(env)
-    for key in SPEC_SCENARIO:
-        name = key.removeprefix("leaders.")
-        values = sorted({getattr(p, name) for p in profiles})
-        if name in drawn:
-            low, high = getattr(env.traffic, name)
-            out[key] = f"drawn per episode from [{low:g}, {high:g}]"
-        elif values:
-            out[key] = values[0] if len(values) == 1 else values
-    return out
-
-
-def deviations(config: ExperimentConfig) -> list[dict[str, Any]]:
-    """Every value that differs from the paper's (or, where the paper is silent, from
-    SB3's default or the scenario's first decided defaults), with the reason the config gives."""
-    env = EnvConfig.model_validate(config.env_config_dict())
-    flat = {**flatten(config.model_dump(mode="json"), keep=("env", "reasons")),
-            **scenario_values(env)}
-    drawn = drawn_per_episode(env)
-    references = [(key, value, value) for key, value in PAPER.items()]
-    references += [(key, value, f"not stated (SB3 default {value})")
-                   for key, value in SB3_DEFAULTS.items()]
-    references += [(key, value, f"not stated (decided default {value})")
-                   for key, value in SPEC_SCENARIO.items()]
-    rows = []
-    for key, reference, shown in references:
-        used = flat.get(key)
-        if isinstance(reference, list):
-            used = list(used)
-        if used != reference:
-            why = "env.traffic" if key.removeprefix("leaders.") in drawn else key
-            rows.append({"key": key, "paper": shown, "used": used,
-                         "reason": config.reasons.get(why, "(no reason given in the config)")})
-    return rows
 
 
 def flatten(data: dict[str, Any], prefix: str = "", keep: tuple[str, ...] = ()

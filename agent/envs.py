@@ -17,26 +17,33 @@ import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
 from agent.lifetime import START_METHOD
+from sumo_scenario.config import EnvConfig
 
 log = logging.getLogger("pudrive")
 ENV_ID = "UncertainPerception-v0"
 LOST = "lost"  # the outcome of an episode cut short by a SUMO failure
 
 
+def make_env(config: EnvConfig, render_mode: str | None = None) -> gym.Env:
+    """The registered env (``UncertainPerception-v0``) built in this process from
+    ``config``: every env the agent trains, validates, tests or watches in."""
+    import sumo_scenario  # noqa: F401 - registers the id in a fresh process
+
+    return gym.make(ENV_ID, config=config, render_mode=render_mode)
+
+
 class EnvFactory:
-    """A picklable ``() -> gym.Env`` for the registered id with an env config dict.
+    """A picklable ``() -> gym.Env`` for the registered id with an env config.
 
     :param restart: wrap the env in :class:`RestartOnFailure` (training envs)
     """
 
-    def __init__(self, config: dict[str, Any], restart: bool = False):
+    def __init__(self, config: EnvConfig, restart: bool = False):
         self.config = config
         self.restart = restart
 
     def __call__(self) -> gym.Env:
-        import sumo_scenario  # noqa: F401 - registers the id in a fresh process
-
-        env = gym.make(ENV_ID, config=self.config)
+        env = make_env(self.config)
         return RestartOnFailure(EpisodeRecorder(env)) if self.restart else env
 
 
@@ -148,7 +155,7 @@ class InProcessVecEnv(DummyVecEnv):
         return super()._obs_from_buf()
 
 
-def training_env(config: dict[str, Any], n_envs: int, seed: int) -> VecEnv:
+def training_env(config: EnvConfig, n_envs: int, seed: int) -> VecEnv:
     """``n_envs`` training envs seeded ``seed``, ``seed + 1``, …"""
     return vectorize([EnvFactory(config, restart=True) for _ in range(n_envs)], seed)
 

@@ -160,7 +160,7 @@ def actor(config_path: str = "configs/exp1.yaml"):
 
     configure_torch()
     config = load_experiment(config_path)
-    venv = vectorize([EnvFactory(config.env_config_dict())], config.seed)
+    venv = vectorize([EnvFactory(config.env_config())], config.seed)
     policy = make_model(config, venv, None).policy
     venv.close()
     obs = torch.zeros((1, *policy.observation_space.shape))

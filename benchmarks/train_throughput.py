@@ -336,20 +336,20 @@ def main() -> None:
     print_header(info)
     configure_torch()
     config = load_experiment(args.config)
-    real = EnvFactory(config.env_config_dict())
+    real = EnvFactory(config.env_config())
     spaces = env_spaces(real)
     null = SpacesFactory(NullEnv, *spaces)
-    bare = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict())
+    bare = SpacesFactory(BareSumoEnv, *spaces, config.env_config())
     history = load_experiment(args.config, {"env": {"history": list(HISTORY)}})
-    real_history = EnvFactory(history.env_config_dict())
+    real_history = EnvFactory(history.env_config())
     encoded = load_experiment(args.config, {"env": {"history": list(HISTORY)},
                                             "ppo": {"past_mask_features": PAST_FEATURES}})
     history_null = SpacesFactory(NullEnv, *env_spaces(real_history))
-    current_frame = CurrentFrameFactory(history.env_config_dict())
+    current_frame = CurrentFrameFactory(history.env_config())
     beta = load_experiment(args.config, {"policy": "beta", "env": {"action": "signed"}})
     stabilised = load_experiment(args.config, stabilised_overrides())
-    real_stabilised = EnvFactory(stabilised.env_config_dict())
-    real_beta = EnvFactory(beta.env_config_dict())
+    real_stabilised = EnvFactory(stabilised.env_config())
+    real_beta = EnvFactory(beta.env_config())
     runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "bare": [],
                                                "bare_episodes": [], "worker": [],
                                                "history": [], "encoded": [], "beta": [],
@@ -358,14 +358,14 @@ def main() -> None:
                                                "encoded_null": []}
     if whole is not None:
         runs["bare_training"] = []
-        bare_training = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict(),
+        bare_training = SpacesFactory(BareSumoEnv, *spaces, config.env_config(),
                                       round(whole))
     for _ in range(args.repeats):  # in turn, so that drift affects all alike
         runs["real"].append(measure(config, real, args.steps))
         runs["null"].append(measure(config, null, args.steps))
         runs["bare"].append(measure(config, bare, args.steps))
         episode = round(runs["real"][-1]["steps_per_episode"])
-        bare_episodes = SpacesFactory(BareSumoEnv, *spaces, config.env_config_dict(), episode)
+        bare_episodes = SpacesFactory(BareSumoEnv, *spaces, config.env_config(), episode)
         runs["bare_episodes"].append(measure(config, bare_episodes, args.steps))
         runs["worker"].append(measure(config, real, args.steps, worker=True))
         runs["history"].append(measure(history, real_history, args.steps))

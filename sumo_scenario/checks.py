@@ -7,7 +7,7 @@ import itertools
 import subprocess
 from pathlib import Path
 
-from sumo_scenario.config import SumoConfig
+from sumo_scenario.config import EnvConfig, SumoConfig
 from sumo_scenario.env import UncertainPerceptionEnv
 from sumo_scenario.errors import SimulationError, UserError
 from sumo_scenario.paths import DATA_DIR, sumo_binary
@@ -122,12 +122,12 @@ def check_net(path: Path) -> int:
     return lanes
 
 
-def start_episode(config: SumoConfig | dict, path: Path | None = None) -> None:
+def start_episode(config: SumoConfig | EnvConfig, path: Path | None = None) -> None:
     """Start an episode of the env on these files (or on a whole env config), as a
     training would (place the vehicles, draw the traffic, take the ego's control, find the
     route's end) and take one step: what the env refuses, the check refuses."""
-    env_config = config if isinstance(config, dict) else {
-        "sumo": config.model_dump(), "perception": "e"}
+    env_config = config if isinstance(config, EnvConfig) else EnvConfig(
+        sumo=config, perception="e")
     env = UncertainPerceptionEnv(env_config)
     try:
         env.reset(seed=0)

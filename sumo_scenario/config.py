@@ -29,6 +29,8 @@ Case = Literal[case_table.FIXED]  # type: ignore[valid-type]
 #: What the env perceives: a fixed case, the MPC, or the blind control.
 Perception = Literal[case_table.PERCEPTIONS]  # type: ignore[valid-type]
 EXTRA_CASES = case_table.FAILURES
+#: A failure case beyond removed vehicles (``sumo_scenario.failures``).
+FailureCase = Literal[case_table.FAILURES]  # type: ignore[valid-type]
 BLIND = case_table.BLIND
 
 #: The paper's scenarios 1–4, here *conditions* ("scenario" names the SUMO traffic):
@@ -147,7 +149,7 @@ class FailureConfig(StrictModel):
 
     #: Which of them get an entry in the uncertainty component, in this order, after
     #: a–d. A case used by the perception or the MPC must be listed.
-    extra_cases: tuple[Literal["g", "p", "x"], ...] = ()
+    extra_cases: tuple[FailureCase, ...] = ()
     #: g: a phantom car in the ego lane, this far ahead of the ego's centre [m],
     #: drawn per interval from U(min, max), moving with the ego.
     ghost_distance: tuple[float, float] = (8.0, 30.0)
@@ -212,6 +214,11 @@ class LeaderOverrides(StrictModel):
         return {k: v for k, v in self.model_dump().items() if v is not None}
 
 
+#: The braking values a traffic draw (``env.traffic``) sets per episode and leader, in
+#: the order they are drawn.
+DRAWN_BY_TRAFFIC = ("cruise_speed", "period", "decel")
+
+
 class TrafficDraws(StrictModel):
     """Traffic ahead drawn per episode from the env's seeded RNG (the uncertain-traffic
     scenario): how many of the route file's scripted leaders take part (the nearest
@@ -236,12 +243,11 @@ class TrafficDraws(StrictModel):
 
     @model_validator(mode="after")
     def _ranges(self) -> TrafficDraws:
-        for name in ("leaders", "followers", "first_gap", "spacing", "cruise_speed",
-                     "period", "decel"):
+        for name in ("leaders", "followers", "first_gap", "spacing", *DRAWN_BY_TRAFFIC):
             low, high = getattr(self, name)
             if not 0 <= low <= high:
                 raise ValueError(f"{name} must be (min, max) with 0 <= min <= max")
-        for name in ("cruise_speed", "period", "decel"):
+        for name in DRAWN_BY_TRAFFIC:
             if getattr(self, name)[0] <= 0:
                 raise ValueError(f"{name} must be positive")
         return self

@@ -8,7 +8,6 @@ computes the reward and the outcome (specification §1–6).
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,12 +28,13 @@ from sumo_scenario.dynamics import (
 )
 from sumo_scenario.errors import UserError
 from sumo_scenario.estimator import UncertaintyEstimator
-from sumo_scenario.failures import PerceptionFailures
+from sumo_scenario.failures import Drawables, PerceptionFailures
 from sumo_scenario.kernel import SumoKernel, VehicleStates
 from sumo_scenario.perturbation import MpcSchedule
 from sumo_scenario.raster import vehicle_pose, vehicle_rectangles
 from sumo_scenario.reward import COLLISION, SUCCESS, TIMEOUT, outcome, reward_terms
 from sumo_scenario.scenario_files import leader_profiles, load_scenario
+from sumo_scenario.setup import EpisodeSetup
 from sumo_scenario.spaces import ACTIONS, ObservationLayout
 
 
@@ -106,6 +106,7 @@ class UncertainPerceptionEnv(gym.Env):
                             "env config", "sumo.observe_range")
         self.kernel = SumoKernel(cfg.sumo, self.scenario)
         self.controller = ScenarioController(leader_profiles(cfg, self.scenario))
+        self.setup = EpisodeSetup(cfg, self.scenario, self.kernel, self.controller.profiles)
         self.ego_id = self.scenario.ego.id
         self._action = ACTIONS[cfg.action]
         self.action_space = self._action.space()
@@ -141,7 +142,7 @@ class UncertainPerceptionEnv(gym.Env):
         self.estimator.reset(estimator_rng)
         self.failures.reset(failure_rng)
         self.kernel.start(episode_seed % 2**31)
-        states, profiles = self._place_vehicles(place_rng, traffic_rng)
+        states, profiles = self.setup.place(place_rng, traffic_rng)
         ego = states.index(self.ego_id)
         lane = states.lane[ego]
         location = complex(states.position[ego])
@@ -227,7 +228,8 @@ class UncertainPerceptionEnv(gym.Env):
     def masks(self) -> tuple[np.ndarray, np.ndarray]:
         """The true and the perceived mask of the current step."""
         states = self._require_episode().states
-        true_mask = self.bev.render(*self._drawables(states, np.ones(len(states.ids), bool)))
+        drawn = self._drawables(states, np.ones(len(states.ids), bool))
+        true_mask = self.bev.render(*drawn.args())
         return true_mask, self._episode.perceived
 
     def snapshot(self, title: str = ""):
@@ -269,149 +271,6 @@ class UncertainPerceptionEnv(gym.Env):
         kernel = getattr(self, "kernel", None)
         if kernel is not None:
             kernel.close()
-
-    # -- episode set-up ---------------------------------------------------------------
-
-    def _place_vehicles(self, rng: np.random.Generator, traffic_rng: np.random.Generator
-                        ) -> tuple[VehicleStates, dict | None]:
-        """Insert the t = 0 vehicles, shift each start gap by the jitter (or draw the
-        traffic ahead), hold them still; returns the states and the episode's leader
-        profiles (None: the file's)."""
-        k = self.kernel
-        k.step()  # SUMO inserts the vehicles that depart at 0
-        states = k.states()
-        self._check_inserted(states)
-        ego = states.index(self.ego_id)
-        for vid, shift in self._gap_shifts(states, ego, rng).items():
-            i = states.index(vid)
-            k.move(vid, states.lane[i], states.lane_pos[i] + shift)
-        profiles, removed = None, set()
-        if self.config.traffic is not None:
-            profiles, removed = self._draw_traffic(states, ego, traffic_rng)
-        role_ids = [v.id for v in self.scenario.vehicles
-                    if v.id in states.ids and v.id not in removed]
-        for vid in role_ids:
-            k.set_speed(vid, float(states.speed[states.index(vid)]))
-        if self.config.ego_driver == "agent":
-            k.take_control(self.ego_id)
-        k.step()  # apply the moves
-        self._check_still_there(k.states(), role_ids)
-        for vid in role_ids:
-            if vid != self.ego_id and vid not in self.controller.profiles:
-                k.release(vid)
-        if self.config.ego_driver == "sumo":
-            k.release(self.ego_id)
-        k.watch(self.ego_id, self.config.sumo.observe_range)
-        k.step()  # the first step the context subscription reports
-        return k.states(states.lane[ego]), profiles  # the ego keeps its lane
-
-    def _check_inserted(self, states: VehicleStates) -> None:
-        """Refuse route files whose episodes would differ from what they say: a role
-        vehicle SUMO did not insert at time 0, or a leader or follower off the ego's lane
-        (an ego routed elsewhere drives alone)."""
-        where = self.scenario.route_files[0]
-        for spec in self.scenario.vehicles:
-            if spec.id not in states.ids:
-                raise UserError(f"the {spec.role} '{spec.id}' was not inserted at time 0 "
-                                "(check its depart, departPos against its route's length, "
-                                "and route)", where)
-        lane = states.lane[states.index(self.ego_id)]
-        for spec in self.scenario.vehicles:
-            found = states.lane[states.index(spec.id)]
-            if spec.role != "ego" and found != lane:
-                raise UserError(f"the {spec.role} '{spec.id}' starts on lane {found}, not on "
-                                f"the ego's lane {lane}", where)
-
-    def _check_still_there(self, states: VehicleStates, role_ids: list[str]) -> None:
-        """Refuse a role vehicle that left the simulation at its first step (inserted past
-        the end of its route)."""
-        roles = {v.id: v.role for v in self.scenario.vehicles}
-        for vid in role_ids:
-            if vid not in states.ids:
-                raise UserError(f"the {roles[vid]} '{vid}' left the simulation at its first "
-                                "step (check its departPos against its route's length)",
-                                self.scenario.route_files[0])
-
-    def _draw_traffic(self, states: VehicleStates, ego: int, rng: np.random.Generator
-                      ) -> tuple[dict, set[str]]:
-        """``traffic``'s draws: keep the nearest n scripted leaders ahead in the ego lane
-        at drawn gaps and the nearest m followers behind, take the others out; returns
-        the kept leaders' profiles and the removed ids."""
-        t = self.config.traffic
-        lane, here = states.lane[ego], states.lane_pos[ego]
-        scripted = [vid for vid in self.controller.profiles if vid in states.ids
-                    and states.lane[states.index(vid)] == lane
-                    and states.lane_pos[states.index(vid)] > here]
-        scripted.sort(key=lambda vid: states.lane_pos[states.index(vid)])
-        behind = [v.id for v in self.scenario.vehicles if v.role == "follower"
-                  and v.id in states.ids and states.lane[states.index(v.id)] == lane
-                  and states.lane_pos[states.index(v.id)] <= here]
-        behind.sort(key=lambda vid: -states.lane_pos[states.index(vid)])
-        self._check_draws(states, scripted, len(behind), lane, here)
-        count = int(rng.integers(t.leaders[0], min(t.leaders[1], len(scripted)) + 1))
-        front, profiles = here, {}
-        for n, vid in enumerate(scripted[:count]):
-            i = states.index(vid)
-            gap = rng.uniform(*(t.first_gap if n == 0 else t.spacing))
-            front += gap + float(states.length[i])
-            self.kernel.move(vid, lane, front)
-            profiles[vid] = dataclasses.replace(
-                self.controller.profiles[vid], cruise_speed=float(rng.uniform(*t.cruise_speed)),
-                period=float(rng.uniform(*t.period)), decel=float(rng.uniform(*t.decel)))
-        removed = set(scripted[count:])
-        kept = int(rng.integers(t.followers[0], min(t.followers[1], len(behind)) + 1))
-        removed |= set(behind[kept:])
-        for vid in sorted(removed):
-            self.kernel.remove(vid)
-        return profiles, removed
-
-    def _check_draws(self, states: VehicleStates, scripted: list[str], followers: int,
-                     lane: str, here: float) -> None:
-        """Refuse traffic draws the route file cannot give (more leaders ahead or
-        followers behind than it holds) or that would place a leader, at the largest
-        gaps, past the end of the ego's lane or beyond the observed range (where it drops
-        out of the episode): the same for every episode, so the first reset, and
-        ``scenario check``, refuse them."""
-        t, where = self.config.traffic, self.scenario.route_files[0]
-        for key, low, found, what in (("leaders", t.leaders[0], len(scripted),
-                                       "scripted leaders ahead of the ego"),
-                                      ("followers", t.followers[0], followers,
-                                       "followers behind the ego")):
-            if low > found:
-                raise UserError(f"draws at least {low}, but the route file has {found} "
-                                f"{what}", where, f"env.traffic.{key}")
-        drawn = scripted[:t.leaders[1]]
-        if drawn:
-            farthest = (here + t.first_gap[1] + (len(drawn) - 1) * t.spacing[1]
-                        + sum(float(states.length[states.index(v)]) for v in drawn))
-            reach = here + self.config.sumo.observe_range
-            road = self.kernel.lane_length(lane)
-            if farthest > min(road, reach):
-                beyond = (f"past the end of the ego's lane ({road:.0f} m)" if road < reach
-                          else f"beyond what the env observes ({reach:.0f} m, "
-                               "sumo.observe_range ahead of the ego)")
-                raise UserError(f"at the largest gaps the farthest leader would start at "
-                                f"{farthest:.0f} m, {beyond}; lower first_gap, spacing or "
-                                "leaders", where, "env.traffic")
-
-    def _gap_shifts(self, states: VehicleStates, ego: int,
-                    rng: np.random.Generator) -> dict[str, float]:
-        """Lane-position shifts [m] that change every start gap by U(−j, j)."""
-        jitter = self.config.start_gap_jitter
-        roles = {v.id for v in self.scenario.vehicles if v.role != "ego"}
-        lane, here = states.lane[ego], states.lane_pos[ego]
-        ids = [v for i, v in enumerate(states.ids) if v in roles and states.lane[i] == lane]
-        ahead = sorted((v for v in ids if states.lane_pos[states.index(v)] > here),
-                       key=lambda v: states.lane_pos[states.index(v)])
-        behind = sorted((v for v in ids if states.lane_pos[states.index(v)] <= here),
-                        key=lambda v: -states.lane_pos[states.index(v)])
-        shifts: dict[str, float] = {}
-        for chain, sign in ((ahead, 1.0), (behind, -1.0)):
-            total = 0.0
-            for vid in chain:
-                total += sign * rng.uniform(-jitter, jitter)
-                shifts[vid] = total
-        return shifts
 
     def _schedule(self, options: dict[str, Any] | None, rng: np.random.Generator) -> MpcSchedule:
         cfg = self.config
@@ -507,29 +366,19 @@ class UncertainPerceptionEnv(gym.Env):
         obs[self._past_slice] = past[(t - self._history_steps) % len(past)].reshape(-1)
         past[t % len(past)] = mask
 
-    def _drawables(self, states: VehicleStates, keep: np.ndarray) -> tuple:
-        """``BevRasterizer.render``'s arguments for the vehicles in ``keep``."""
+    def _drawables(self, states: VehicleStates, keep: np.ndarray) -> Drawables:
+        """What the rasteriser draws of the vehicles in ``keep``."""
         ego = states.index(self.ego_id)
         centre, head = vehicle_pose(states.position[ego], states.angle[ego], states.length[ego])
-        return (centre, head, *vehicle_rectangles(states.position, states.angle,
-                                                  states.length, states.width, keep))
+        return Drawables(centre, head, *vehicle_rectangles(states.position, states.angle,
+                                                           states.length, states.width, keep))
 
     def _failed_mask(self, states: VehicleStates, case: str) -> np.ndarray:
         """The mask the agent sees in a failure case (g, p, x): its failure applied."""
-        args = self._drawables(states, np.ones(len(states.ids), dtype=bool))
-        self.failures.begin_step(case)
-        ego_centre, ego_heading, centres, headings, half_l, half_w = args
-        if case == "p":
-            centres = self.failures.displace(states.ids, centres, headings, states.on_lane,
-                                             states.index(self.ego_id))
-        elif case == "g":
-            ego = states.index(self.ego_id)
-            centres = np.append(centres, self.failures.ghost(ego_centre, ego_heading))
-            headings = np.append(headings, ego_heading)
-            half_l = np.append(half_l, states.length[ego] / 2)
-            half_w = np.append(half_w, states.width[ego] / 2)
-        mask = self.bev.render(ego_centre, ego_heading, centres, headings, half_l, half_w)
-        return self.failures.dropout(mask) if case == "x" else mask
+        drawn = self._drawables(states, np.ones(len(states.ids), dtype=bool))
+        return self.failures.mask(case, drawn, states.ids, states.on_lane,
+                                  states.index(self.ego_id),
+                                  lambda d: self.bev.render(*d.args()))
 
     def _info(self, ep: EpisodeState, states: VehicleStates, result: str | None,
               terms: dict[str, float]) -> dict[str, Any]:

@@ -189,9 +189,6 @@ def leader_profiles(config: EnvConfig, scenario: Scenario | None = None,
             if v.braking is not None}
 
 
-#: The braking values a traffic draw (``env.traffic``) sets per episode and leader.
-DRAWN_BY_TRAFFIC = ("cruise_speed", "period", "decel")
-
 
 def leader_envelope(config: EnvConfig) -> LeaderEnvelope:
     """The leaders' worst case in ``config``'s env (profiles, overrides and draws)."""

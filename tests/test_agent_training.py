@@ -26,7 +26,7 @@ def test_scheduled_std_is_the_one_the_policy_samples_with(tiny):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     configure_torch()
-    venv = DummyVecEnv([EnvFactory(tiny.env_config_dict())])
+    venv = DummyVecEnv([EnvFactory(tiny.env_config())])
     try:
         model = make_model(tiny, venv, None)
         obs = torch.as_tensor(venv.reset())
@@ -54,7 +54,7 @@ def test_log_std_is_not_trained(tiny):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     configure_torch()
-    venv = DummyVecEnv([EnvFactory(tiny.env_config_dict())])
+    venv = DummyVecEnv([EnvFactory(tiny.env_config())])
     try:
         model = make_model(tiny, venv, None)
         before = [p.detach().clone() for p in model.policy.mlp_extractor.parameters()]
@@ -70,7 +70,7 @@ def test_linear_std_is_set_per_rollout_and_optimizer_reset_clears_moments(tiny):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     configure_torch()
-    venv = DummyVecEnv([EnvFactory(tiny.env_config_dict(action="pedals"))])
+    venv = DummyVecEnv([EnvFactory(tiny.env_config(action="pedals"))])
     try:
         smooth = tiny.model_copy(update={"exploration": tiny.exploration.model_copy(
             update={"schedule": "linear", "every": 256})})
@@ -100,7 +100,7 @@ def test_learning_rate_schedule_and_target_kl(tiny):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     configure_torch()
-    venv = DummyVecEnv([EnvFactory(tiny.env_config_dict())])
+    venv = DummyVecEnv([EnvFactory(tiny.env_config())])
     try:
         config = tiny.model_copy(update={"ppo": tiny.ppo.model_copy(
             update={"lr_schedule": "linear", "target_kl": 0.02})})

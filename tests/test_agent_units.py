@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from agent.config import ExperimentConfig, ExplorationConfig, TestConfig, deviations, parse_sets
+from agent.analyse.deviations import deviations
+from agent.config import ExperimentConfig, ExplorationConfig, TestConfig, parse_sets
 from agent.evaluate.metrics import Trace, episode_metrics
 from agent.learners.policies import exploration_std
 from agent.lifetime import WorkerError, portable_errors

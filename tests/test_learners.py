@@ -43,7 +43,7 @@ def models(tmp_path):
     saved = {}
     for name in ("ppo", "recurrent_ppo"):
         config = _tiny(name)
-        venv = DummyVecEnv([EnvFactory(config.env_config_dict())])
+        venv = DummyVecEnv([EnvFactory(config.env_config())])
         try:
             model = learner_of(config).make(config, venv, None)
             saved[name] = tmp_path / f"{name}.zip"
@@ -68,7 +68,7 @@ def test_a_model_file_names_its_learner_and_a_foreign_file_is_refused(models, tm
 
 def test_a_recurrent_policy_carries_its_memory_within_an_episode_and_forgets_it_at_reset(
         models):
-    env = gym.make(sumo_scenario.ENV_ID, config=_tiny("recurrent_ppo").env_config_dict())
+    env = gym.make(sumo_scenario.ENV_ID, config=_tiny("recurrent_ppo").env_config())
     try:
         obs, info = env.reset(seed=3)
         later, _, *_ = env.step(np.array([1.0], dtype=np.float32))

@@ -18,7 +18,7 @@ def rollout():
     config = ExperimentConfig(name="rollout", condition=3, seed=5, total_steps=128,
                               observation_scale=True, ppo={"n_steps": 128, "batch_size": 32})
     configure_torch()
-    venv = training_env(config.env_config_dict(), 1, config.seed)
+    venv = training_env(config.env_config(), 1, config.seed)
     model = make_model(config, venv, None)
     _, callback = model._setup_learn(128, None)
     assert model.collect_rollouts(venv, callback, model.rollout_buffer, 128)
@@ -79,7 +79,7 @@ def test_envs_in_worker_processes_train_too():
     config = ExperimentConfig(name="sub", condition=1, seed=2, total_steps=128, n_envs=2,
                               ppo={"n_steps": 64, "batch_size": 64, "n_epochs": 1})
     configure_torch()
-    venv = training_env(config.env_config_dict(), 2, config.seed)
+    venv = training_env(config.env_config(), 2, config.seed)
     try:
         model = make_model(config, venv, None)
         model.learn(128)
@@ -183,11 +183,11 @@ def test_validation_in_its_worker_acts_as_the_experiment_says():
     config = ExperimentConfig(name="v", condition=1, seed=3, total_steps=128,
                               env={"limits": {"t_max": 60, "t_bound": 30}})
     configure_torch()
-    venv = vectorize([EnvFactory(config.env_config_dict())], config.seed)
+    venv = vectorize([EnvFactory(config.env_config())], config.seed)
     model = make_model(config, venv, None)
     venv.close()
     set_std_of(model.policy, 0.5)
-    validator = Validator(config.env_config_dict(), "spawn")
+    validator = Validator(config.env_config(), "spawn")
     try:
         runs = [validator.validate(model.policy, [1, 2], mode)
                 for mode in ("sampled", "sampled", "deterministic")]
@@ -279,7 +279,7 @@ def _train_lean(loop: str) -> dict[str, np.ndarray]:
     from agent.learners.policies import ExplorationSchedule
 
     configure_torch()
-    venv = vectorize([_TimeLimitedFactory(LEAN.env_config_dict(), 50)], LEAN.seed)
+    venv = vectorize([_TimeLimitedFactory(LEAN.env_config(), 50)], LEAN.seed)
     model = make_model(LEAN, venv, None)
     if loop == "sb3":
         model.collect_rollouts = types.MethodType(_sb3_rollout, model)
@@ -330,7 +330,7 @@ def test_the_numpy_actor_computes_the_actors_mean(overrides):
     observations of the env's range, for each observation layout and activation."""
     config = ExperimentConfig(name="numpy", condition=3, seed=1, total_steps=64,
                               ppo={"n_steps": 64, **overrides.pop("ppo", {})}, **overrides)
-    venv = training_env(config.env_config_dict(), 1, config.seed)
+    venv = training_env(config.env_config(), 1, config.seed)
     model = make_model(config, venv, None)
     venv.close()
     space = model.observation_space

@@ -19,7 +19,6 @@ from agent.evaluate.testing import load_policy
 from agent.learners import learner_of, model_policy
 from agent.learners.policies import ObservationStatistics, configure_torch
 from agent.train.training import save_model, train
-from sumo_scenario.config import EnvConfig
 from sumo_scenario.errors import UserError
 
 SHORT = {"limits": {"t_max": 40, "t_bound": 20}}  # episodes that end inside a rollout
@@ -38,7 +37,7 @@ def venv():
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     configure_torch()
-    env = DummyVecEnv([EnvFactory(_tiny().env_config_dict())])
+    env = DummyVecEnv([EnvFactory(_tiny().env_config())])
     yield env
     env.close()
 
@@ -74,7 +73,7 @@ def test_normalisation_statistics_travel_with_the_model(venv, tmp_path):
     before = model_policy(model)
     path = tmp_path / "model.zip"
     save_model(learner, model, path)
-    after = load_policy(str(path), EnvConfig.model_validate(config.env_config_dict()))
+    after = load_policy(str(path), config.env_config())
     for row in obs:
         assert np.array_equal(before(row, {}), after(row, {}))
     # normalised differently from a policy without the statistics
@@ -84,7 +83,7 @@ def test_normalisation_statistics_travel_with_the_model(venv, tmp_path):
     stripped = tmp_path / "stripped.zip"
     _copy_without_statistics(path, stripped)
     with pytest.raises(UserError, match="not a readable model"):
-        load_policy(str(stripped), EnvConfig.model_validate(config.env_config_dict()))
+        load_policy(str(stripped), config.env_config())
 
 
 def _copy_without_statistics(source: Path, target: Path) -> None:

@@ -11,6 +11,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -81,15 +82,19 @@ def _listening(port: int) -> bool:
 class RayCluster:
     """A Ray cluster on loopback: a head with no CPUs for work and worker nodes added one
     by one, each ``ray start --block`` in its own process group (so that only these are
-    stopped, never another Ray on the host), each in its own folder (its working and
-    temporary directory, where a point's scratch folder shows that it runs there)."""
+    stopped, never another Ray on the host), each in its own folder under ``scratch`` (its
+    working and temporary directory, where a point's scratch folder shows that it runs
+    there). ``scratch`` is short: a point's worker processes put their AF_UNIX sockets in
+    the temporary directory, whose path may hold at most 107 bytes."""
 
-    def __init__(self, port: int, head: subprocess.Popen):
+    def __init__(self, port: int, head: subprocess.Popen, scratch: Path):
         self.address = f"127.0.0.1:{port}"
         self.head = head
+        self.scratch = scratch
         self.nodes: list[subprocess.Popen] = []
 
-    def add_node(self, folder: Path) -> subprocess.Popen:
+    def add_node(self, name: str) -> subprocess.Popen:
+        folder = self.scratch / name
         folder.mkdir(parents=True, exist_ok=True)
         node = subprocess.Popen(
             [str(RAY), "start", "--address", self.address, "--block", "--num-cpus", "1",
@@ -125,7 +130,7 @@ def ray_cluster(tmp_path, monkeypatch):
              str(port), "--node-ip-address", "127.0.0.1", "--include-dashboard", "false",
              "--disable-usage-stats"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-        deadline = time.monotonic() + 180
+        deadline = time.monotonic() + 600  # the other test process may hold the cores
         while head.poll() is None and not _listening(port) and time.monotonic() < deadline:
             time.sleep(0.5)
         if head.poll() is None and _listening(port):
@@ -133,11 +138,12 @@ def ray_cluster(tmp_path, monkeypatch):
         _stop(head)
     else:
         pytest.fail("could not start a Ray head on loopback")
-    cluster = RayCluster(port, head)
+    cluster = RayCluster(port, head, Path(tempfile.mkdtemp(prefix="pudrive-ray-")))
     try:
         yield cluster
     finally:
         cluster.stop()
+        shutil.rmtree(cluster.scratch, ignore_errors=True)
 
 
 def _stop(process: subprocess.Popen) -> None:
@@ -153,9 +159,14 @@ def _stop(process: subprocess.Popen) -> None:
         os.killpg(process.pid, signal.SIGKILL)  # anything of the group still left
 
 
-def _wait_for(found, seconds: float) -> None:
+def _wait_for(found, seconds: float, running: subprocess.Popen | None = None) -> None:
+    """Wait until ``found()``; fail on the deadline, or at once with its error output
+    when the ``running`` process ends first."""
     deadline = time.monotonic() + seconds
     while not found():
+        if running is not None and running.poll() is not None:
+            _, err = running.communicate()
+            pytest.fail(f"exited with {running.returncode} before that: {err[-3000:]}")
         assert time.monotonic() < deadline, "timed out"
         time.sleep(0.2)
 
@@ -172,16 +183,18 @@ def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lo
     project = tmp_path / "project"
     project.mkdir()
     tiny_sweep(project, Path("out"), "retries: 2\n")
-    lost = ray_cluster.add_node(tmp_path / "node-a")
+    lost = ray_cluster.add_node("node-a")
     sweep = subprocess.Popen(
         [sys.executable, "-m", "agent.cli", "sweep", "sweep.yaml", "--executor", "ray",
          "--address", ray_cluster.address], cwd=project, stdout=subprocess.PIPE,
         stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
-        _wait_for(lambda: any((tmp_path / "node-a").glob("pudrive-point-*/run/exp1")), 300)
-        ray_cluster.add_node(tmp_path / "node-b")
+        node_a = ray_cluster.scratch / "node-a"
+        # generous: beside this test the other test process keeps both cores busy
+        _wait_for(lambda: any(node_a.glob("pudrive-point-*/run/exp1")), 900, sweep)
+        ray_cluster.add_node("node-b")
         os.killpg(lost.pid, signal.SIGKILL)
-        _, err = sweep.communicate(timeout=900)
+        _, err = sweep.communicate(timeout=1800)
     finally:
         _stop(sweep)
     assert sweep.returncode == 0, err[-3000:]
@@ -202,7 +215,7 @@ def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lo
     points = json.loads((remote / "points.json").read_text())
     assert {p["status"] for p in points} == {"done"}
     assert all("runtime_resources" in p["code"] and p["host"] for p in points), points
-    assert not list((tmp_path / "node-b").glob("pudrive-point-*"))  # scratch cleaned up
+    assert not list((ray_cluster.scratch / "node-b").glob("pudrive-point-*"))  # scratch cleaned up
     a = pd.read_parquet(local / "episodes.parquet")
     # 2 points × (1 model + the scripted drivers) × 3 cases × 1 episode
     assert len(a) == 2 * (1 + len(NAMES)) * 3 and set(a["value:seed"]) == {"1", "2"}
@@ -241,7 +254,7 @@ def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path):
 
 
 def test_the_value_of_perception_over_seeds_from_a_constructed_table(tmp_path):
-    from agent.run.sweep import _perception_over_seeds
+    from agent.analyse.sweep_report import _perception_over_seeds
 
     rows = []
     for seed, (on_e, on_blind) in {"1": (4, 0), "2": (3, 1), "3": (4, 4)}.items():
@@ -263,8 +276,8 @@ def test_the_value_of_perception_over_seeds_from_a_constructed_table(tmp_path):
 def test_a_seed_sweep_report_opens_with_the_information_over_seeds(tmp_path):
     """Each point's episodes, information controls and redundancy table are gathered
     (constructed point folders of the shipped study) into the report's first section."""
+    from agent.analyse.sweep_report import _information_over_seeds, _seed_sweep_experiments
     from agent.config import load_study
-    from agent.run.sweep import _information_over_seeds, _seed_sweep_experiments
     from agent.run_folder import StudyFolder, resolved_study, save_config
     from agent.tables import write_table
     from tests.test_information import _controls, _episodes

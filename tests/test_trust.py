@@ -19,6 +19,9 @@ from test_cli_study import CONFIGS, ROOT, one_line, pudrive, read_state, tiny_st
 
 from sumo_scenario.errors import UserError
 
+#: One test process runs this module's tests: its module fixture is built once.
+pytestmark = pytest.mark.xdist_group("trust")
+
 #: The finished study's budget: long enough that a rerun of its config can be killed
 #: while it trains.
 LONGER = "total_steps: 1024", "total_steps: 2048"

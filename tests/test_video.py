@@ -149,9 +149,8 @@ def test_a_kept_snapshot_draws_the_frame_the_episode_ended_on(run_folder, tmp_pa
         mine, theirs = getattr(snapshot, field.name), getattr(loaded, field.name)
         assert np.array_equal(np.asarray(mine), np.asarray(theirs)), field.name
         assert type(mine) is type(theirs) or isinstance(mine, np.ndarray), field.name
-    from sumo_scenario.config import EnvConfig
 
-    sumo = EnvConfig.model_validate(driver_env_config(experiments, "a")).sumo
+    sumo = driver_env_config(experiments, "a").sumo
     renderer = FrameRenderer(load_scenario(sumo).net_file)
     assert np.array_equal(renderer.draw(loaded), renderer.draw(snapshot))
     # a cut file (a full disk, a lost copy) is one clear error naming it

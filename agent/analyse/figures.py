@@ -11,12 +11,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from agent.evaluate.metrics import shown_in
 from agent.tables import atomic_write
 from sumo_scenario.cases import COLOURS, MPC_CASES, ordered
 from sumo_scenario.cases import label as case_label
-
-METRICS = (("travelled", "travelled distance [m]"), ("steps", "time steps"),
-           ("brake_frequency", "brake frequency"), ("mean_gap", "distance to front vehicle [m]"))
 
 
 def save(fig: plt.Figure, path: Path) -> Path:
@@ -66,12 +64,15 @@ def front_distance(traces: pd.DataFrame, case: str, path: Path) -> Path:
 
 
 def boxplots(episodes: pd.DataFrame, path: Path) -> Path:
-    """The grid: four metrics (rows) by case (columns), one box per experiment."""
+    """The grid: the boxplotted metrics (rows, ``agent.evaluate.metrics``) by case
+    (columns), one box per experiment."""
     cases = ordered(set(episodes["case"]))
     names = sorted(episodes["experiment"].unique())
-    fig, axes = plt.subplots(len(METRICS), len(cases), figsize=(2.3 * len(cases), 9),
+    metrics = shown_in("boxplot")
+    fig, axes = plt.subplots(len(metrics), len(cases),
+                             figsize=(2.3 * len(cases), 2.25 * len(metrics)),
                              squeeze=False, sharex="col", sharey="row")
-    for row, (column, label) in enumerate(METRICS):
+    for row, (column, label) in enumerate((m.name, m.label) for m in metrics):
         for col, case in enumerate(cases):
             ax = axes[row][col]
             data = [episodes[(episodes["case"] == case) & (episodes["experiment"] == n)][column]
@@ -166,7 +167,7 @@ def seed_points(table: pd.DataFrame, path: Path) -> Path:
     from agent.analyse.seed_stats import bootstrap_ci
 
     data = table.assign(success=(table["outcome"] == "success").astype(float))
-    panels = (("success", "success rate"), *METRICS)
+    panels = (("success", "success rate"), *((m.name, m.label) for m in shown_in("boxplot")))
     per_seed = data.groupby(["experiment", "case", "value:seed"])[
         [c for c, _ in panels]].mean().reset_index()
     names = sorted(per_seed["experiment"].unique())

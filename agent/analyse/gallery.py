@@ -25,11 +25,10 @@ def collision_frame(snapshot: Path, experiment: ExperimentConfig, row: pd.Series
 
     from PIL import Image
 
-    from sumo_scenario.config import EnvConfig
     from sumo_scenario.render import FrameRenderer, load_snapshot
     from sumo_scenario.scenario_files import load_scenario
 
-    env = EnvConfig.model_validate(test_env_config(experiment, row["case"]))
+    env = test_env_config(experiment, row["case"])
     title = (f"{experiment.name}   {case_title(row['case'])}   test episode "
              f"{int(row['episode'])} (seed {int(row['seed'])})   collision at step "
              f"{int(row['steps'])}")

@@ -16,9 +16,11 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from agent.evaluate.metrics import BY_METRIC
+
 #: Per-episode quantities compared: name -> (label, format).
 QUANTITIES = {"success": ("success", ".0%"), "collision": ("collisions", ".0%"),
-              "return": ("return", ".1f"), "mean_speed": ("mean speed [m/s]", ".2f")}
+              **{n: (BY_METRIC[n].label, BY_METRIC[n].fmt) for n in ("return", "mean_speed")}}
 #: ... and the time to goal beside them (value of information only).
 VALUE_QUANTITIES = {**QUANTITIES, "time_to_goal": ("time to goal [s]", ".1f")}
 RESAMPLES = 2000
@@ -27,9 +29,7 @@ SEED = 0
 
 def step_length(experiments) -> float:
     """The simulation step [s] of a study's experiments (they share the scenario)."""
-    from sumo_scenario.config import EnvConfig
-
-    return EnvConfig.model_validate(experiments[0].env_config_dict()).sumo.step_length
+    return experiments[0].env_config().sumo.step_length
 
 
 def _per_episode(episodes: pd.DataFrame) -> pd.DataFrame:

@@ -12,8 +12,9 @@ from pathlib import Path
 import pandas as pd
 
 from agent.analyse import as_trained, claims, figures, hypotheses
+from agent.analyse.deviations import deviations
 from agent.analyse.gallery import gallery_section
-from agent.config import deviations
+from agent.evaluate.metrics import shown_in
 from agent.run_folder import ExperimentFolder, StudyFolder, load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
 from agent.train.selection import FINAL
@@ -67,7 +68,7 @@ def outcome_table(episodes: pd.DataFrame) -> str:
 
 def metric_table(episodes: pd.DataFrame) -> str:
     """Markdown: means of the behavioural metrics per experiment and case."""
-    columns = ("travelled", "steps", "brake_frequency", "mean_gap", "mean_speed", "return")
+    columns = tuple(m.name for m in shown_in("table"))
     lines = ["| experiment | case | " + " | ".join(columns) + " |",
              "|---|---|" + "---|" * len(columns)]
     grouped = episodes.groupby(["experiment", "case"])[list(columns)].mean()
@@ -147,13 +148,11 @@ def reach_note(episodes: pd.DataFrame, experiments) -> str | None:
     """A sentence per learned agent that kept its front vehicle, on average over correct
     perception (case e), beyond the mask's reach ahead: such an agent barely sees the
     leaders, so removing them from the mask cannot change how it drives."""
-    from sumo_scenario.config import EnvConfig
-
     correct = episodes[episodes["case"] == "e"]
     far = []
     for e in experiments:
         rows = correct[correct["experiment"] == e.name]
-        reach = EnvConfig.model_validate(e.env_config_dict()).bev.ahead
+        reach = e.env_config().bev.ahead
         if not rows.empty and rows["mean_gap"].mean() > reach:
             far.append(f"{e.name} ({rows['mean_speed'].mean():.1f} m/s, front vehicle "
                        f"{rows['mean_gap'].mean():.0f} m ahead on average, beyond the "

@@ -15,6 +15,7 @@ from agent.evaluate.metrics import Trace, episode_metrics
 from agent.learners import evaluation_policy
 from agent.learners.acting import Policy
 from agent.lifetime import WorkerInit, portable_errors
+from sumo_scenario.config import EnvConfig
 
 
 class EpisodeEnv(Protocol):
@@ -63,11 +64,11 @@ class Validator:
     """Validation episodes in a worker process of their own (libsumo holds one simulation
     per process), the policy running there too, so a step costs no round trip.
 
-    :param env_config: the env config dict of the validation episodes
+    :param env_config: the env config of the validation episodes
     :param start_method: multiprocessing start method of the worker
     """
 
-    def __init__(self, env_config: dict[str, Any], start_method: str):
+    def __init__(self, env_config: EnvConfig, start_method: str):
         self._pool = cf.ProcessPoolExecutor(max_workers=1,
                                             mp_context=mp.get_context(start_method),
                                             initializer=WorkerInit(_open_worker_env,
@@ -88,15 +89,13 @@ class Validator:
 _worker_env = None
 
 
-def _open_worker_env(env_config: dict[str, Any]) -> None:
-    import gymnasium as gym
-
-    import sumo_scenario
+def _open_worker_env(env_config: EnvConfig) -> None:
+    from agent.envs import make_env
     from agent.learners.policies import configure_torch
 
     global _worker_env
     configure_torch()
-    _worker_env = gym.make(sumo_scenario.ENV_ID, config=env_config)
+    _worker_env = make_env(env_config)
 
 
 @portable_errors

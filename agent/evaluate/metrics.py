@@ -1,9 +1,16 @@
-"""Behavioural metrics of an episode, from its per-step trace (specification §8)."""
+"""Behavioural metrics of an episode, from its per-step trace (specification §8).
+
+:data:`METRICS` is the one table of the per-episode quantities: each is computed here,
+becomes a column of the test tables, and is shown where its ``shown`` says (the
+report's metric table, the boxplots), with its label, format and which way is better.
+A new metric is its row.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -33,6 +40,54 @@ class Trace:
         return np.array([row[name] for row in self.rows])
 
 
+@dataclass(frozen=True)
+class Metric:
+    """One per-episode quantity of the test tables.
+
+    :param of: computes it from the episode's trace
+    :param fmt: how tables format its mean
+    :param better: which way is better (None: neither, e.g. the brake frequency)
+    :param shown: ``table`` (the report's metric table), ``boxplot`` (the boxplot grid)
+    """
+
+    name: str
+    label: str
+    of: Callable[[Trace], float]
+    fmt: str = ".2f"
+    better: Literal["higher", "lower"] | None = None
+    shown: tuple[str, ...] = ()
+
+
+def _gap(trace: Trace) -> np.ndarray:
+    return trace.column("gap").astype(float)
+
+
+#: Every per-episode metric, in the test tables' column order.
+METRICS: tuple[Metric, ...] = (
+    Metric("travelled", "travelled distance [m]", lambda t: float(t.rows[-1]["travelled"]),
+           better="higher", shown=("table", "boxplot")),
+    Metric("steps", "time steps", lambda t: int(t.rows[-1]["step"]), ".0f",
+           shown=("table", "boxplot")),
+    Metric("brake_frequency", "brake frequency",
+           lambda t: float(np.mean(t.column("brake") > 0)), shown=("table", "boxplot")),
+    Metric("mean_gap", "distance to front vehicle [m]", lambda t: nanmean(_gap(t)), ".1f",
+           shown=("table", "boxplot")),
+    Metric("mean_centre_distance", "centre distance to front vehicle [m]",
+           lambda t: nanmean(t.column("centre_distance").astype(float)), ".1f"),
+    Metric("mean_speed", "mean speed [m/s]", lambda t: float(np.mean(t.column("speed"))),
+           better="higher", shown=("table",)),
+    Metric("return", "return", lambda t: float(np.sum(t.column("reward"))), ".1f",
+           better="higher", shown=("table",)),
+)
+#: Each metric by its name.
+BY_METRIC = {m.name: m for m in METRICS}
+
+
+def shown_in(place: str) -> tuple[Metric, ...]:
+    """The metrics shown in ``place`` (``table``, ``boxplot``), in table order."""
+    return tuple(m for m in METRICS if place in m.shown)
+
+
 def episode_metrics(trace: Trace, outcome: str) -> dict[str, Any]:
     """Outcome, travelled distance [m], time steps, brake frequency (share of steps with
     brake > 0), mean bumper gap and centre distance to the true front vehicle [m] (over
@@ -42,19 +97,12 @@ def episode_metrics(trace: Trace, outcome: str) -> dict[str, Any]:
     true front vehicle inside the mask's reach (``late_in_reach``)."""
     if not trace.rows:
         raise ValueError("an episode has at least one step")
-    gap = trace.column("gap").astype(float)
-    centre = trace.column("centre_distance").astype(float)
+    gap = _gap(trace)
     cases = trace.column("active_case")
     by_case = {f"gap_in_{c}": nanmean(gap[cases == c]) for c in CASES}
     return {
         "outcome": outcome,
-        "travelled": float(trace.rows[-1]["travelled"]),
-        "steps": int(trace.rows[-1]["step"]),
-        "brake_frequency": float(np.mean(trace.column("brake") > 0)),
-        "mean_gap": nanmean(gap),
-        "mean_centre_distance": nanmean(centre),
-        "mean_speed": float(np.mean(trace.column("speed"))),
-        "return": float(np.sum(trace.column("reward"))),
+        **{m.name: m.of(trace) for m in METRICS},
         **by_case,
         **_late_reach(trace),
     }

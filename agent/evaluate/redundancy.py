@@ -162,14 +162,12 @@ def summary_lines(table: pd.DataFrame) -> list[str]:
 @portable_errors
 def job_result(job, every: int, train_share: float, seed: int) -> list[dict[str, Any]]:
     """One driver's diagnostic in this process: record its MPC episodes, classify."""
-    import gymnasium as gym
-
-    import sumo_scenario
+    from agent.envs import make_env
     from agent.evaluate.testing import load_policy
     from agent.learners.policies import configure_torch
 
     configure_torch()
-    env = gym.make(sumo_scenario.ENV_ID, config=job.env_config)
+    env = make_env(job.env_config)
     try:
         policy = load_policy(job.model, env.unwrapped.config, job.evaluation)
         samples = record(env, policy, list(job.seeds), every)

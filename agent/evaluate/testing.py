@@ -21,7 +21,7 @@ from typing import Any
 import pandas as pd
 from tqdm import tqdm
 
-from agent.config import EVALUATIONS, ExperimentConfig, TestConfig, deep_merge
+from agent.config import EVALUATIONS, ExperimentConfig, TestConfig
 from agent.lifetime import START_METHOD, WorkerInit, portable_errors
 from agent.run_folder import ExperimentFolder, StudyFolder
 from agent.tables import atomic_write, read_table, write_table, write_text
@@ -42,7 +42,7 @@ class TestJob:
     experiment: str
     model: str
     case: str
-    env_config: dict[str, Any]
+    env_config: EnvConfig
     seeds: tuple[int, ...]
     first_episode: int
     traces: int  # keep traces for episodes numbered below this
@@ -67,20 +67,22 @@ class TestJob:
         return name if self.protocol else f"{name}__{self.evaluation}"
 
 
-def test_env_config(experiment: ExperimentConfig, case: str) -> dict[str, Any]:
-    """The env config that tests ``experiment``'s model on ``case`` (or condition 4)."""
+def test_env_config(experiment: ExperimentConfig, case: str, **overrides: Any) -> EnvConfig:
+    """The env config that tests ``experiment``'s model on ``case`` (or condition 4), with
+    ``overrides`` (e.g. ``uncertainty={"told": "zeros"}``)."""
     if case == CONDITION4:
-        return experiment.env_config_dict(condition=4)
+        return experiment.env_config(condition=4, **overrides)
     informed = CONDITIONS[experiment.condition][1]
-    return experiment.env_config_dict(condition=None, perception=case, uncertainty_info=informed)
+    return experiment.env_config(condition=None, perception=case, uncertainty_info=informed,
+                                 **overrides)
 
 
 def driver_env_config(experiments: list[ExperimentConfig], case: str,
-                      driver: str = "idm_mask") -> dict[str, Any]:
+                      driver: str = "idm_mask") -> EnvConfig:
     """The env config a scripted driver is tested in on ``case``: the first experiment's
     scenario files and settings, with the uncertainty one-hot for an informed driver."""
-    return {**experiments[0].env, "perception": case,
-            "uncertainty_info": BY_NAME[driver].informed}
+    return experiments[0].env_config(condition=None, perception=case,
+                                     uncertainty_info=BY_NAME[driver].informed)
 
 
 def driver_model(driver: str, speed: float | None = None) -> str:
@@ -109,7 +111,7 @@ def plan(test: TestConfig, experiments: list[ExperimentConfig], models: dict[str
     for exp in experiments:
         if test.information_controls and "mpc" in test.cases and CONDITIONS[exp.condition][1]:
             for told in CONTROLS:
-                config = deep_merge(test_env_config(exp, "mpc"), {"uncertainty": {"told": told}})
+                config = test_env_config(exp, "mpc", uncertainty={"told": told})
                 jobs += [dataclasses.replace(j, protocol=False, told=told) for j in _chunks(
                     exp.name, str(models[exp.name]), "mpc", config, seeds, 0, exp.evaluation)]
     for exp in experiments:
@@ -178,15 +180,12 @@ def load_policy(model: str, config: EnvConfig, evaluation: str = "deterministic"
 def run_job(job: TestJob) -> tuple[list[dict[str, Any]], list[dict[str, Any]], Any]:
     """Run one chunk in this process: its metric rows, its kept trace rows, and for a
     ``frame`` job the snapshot of the last step of its first collision (or None)."""
-    import gymnasium as gym
-
-    import sumo_scenario
+    from agent.envs import make_env
     from agent.evaluate.episodes import run_episode
     from agent.learners.policies import configure_torch
 
     configure_torch()
-    env = gym.make(sumo_scenario.ENV_ID, config=job.env_config,
-                   render_mode="rgb_array" if job.frame else None)
+    env = make_env(job.env_config, render_mode="rgb_array" if job.frame else None)
     policy = load_policy(job.model, env.unwrapped.config, job.evaluation)
     rows, traces, frame = [], [], None
     try:
@@ -220,7 +219,7 @@ def job_key(job: TestJob, digests: dict[str, str]) -> str:
     key."""
     model = job.model if job.model.startswith(DRIVER) else digests[job.model]
     text = json.dumps({"model": model, "evaluation": job.evaluation,
-                       "env_config": job.env_config, "seeds": job.seeds,
+                       "env_config": job.env_config.model_dump(mode="json"), "seeds": job.seeds,
                        "traces": job.traces, **({"frame": True} if job.frame else {})},
                       sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()

@@ -11,7 +11,6 @@ import os
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -28,7 +27,7 @@ from agent.run_folder import StudyFolder
 from agent.tables import atomic_write, read_table, with_suffix
 from agent.yardsticks import BY_NAME
 from sumo_scenario.cases import BY_LETTER, CONDITION4, MPC, label
-from sumo_scenario.config import CONDITIONS
+from sumo_scenario.config import CONDITIONS, EnvConfig
 from sumo_scenario.errors import UserError
 
 DRIVERS = tuple(BY_NAME)
@@ -42,7 +41,7 @@ class Episode:
     case: str
     number: int | None  # the test episode number (None: a seed given directly)
     seed: int
-    config: dict[str, Any]
+    config: EnvConfig
     model: str  # a model path or driver:NAME
     evaluation: str = "deterministic"  # how a model acts (ExperimentConfig.evaluation)
 
@@ -61,12 +60,10 @@ def case_title(case: str) -> str:
     return text + (", schedule in the strip chart" if case == MPC else "")
 
 
-def real_time_fps(config: dict[str, Any], every: int) -> float:
+def real_time_fps(config: EnvConfig, every: int) -> float:
     """The frame rate at which a video with a frame every ``every`` steps plays in real
     time: 1 / (every × step length)."""
-    from sumo_scenario.config import EnvConfig
-
-    return 1.0 / (every * EnvConfig.model_validate(config).sumo.step_length)
+    return 1.0 / (every * config.sumo.step_length)
 
 
 @dataclass(frozen=True)
@@ -135,18 +132,16 @@ def record(episode: Episode, output: Path, every: int = 4, fps: float | None = N
     sumo-gui; with ``still``, write only the frame of that step as a PNG (the episode
     stops there)."""
     fps = fps or real_time_fps(episode.config, every)
-    import gymnasium as gym
-
-    import sumo_scenario
+    from agent.envs import make_env
     from agent.evaluate.episodes import run_episode
     from agent.learners.policies import configure_torch
 
     configure_torch()
     config = episode.config
     if gui:
-        config = {**config, "sumo": {**config.get("sumo", {}), "backend": "traci", "gui": True}}
-    env = gym.make(sumo_scenario.ENV_ID, config=config,
-                   render_mode=None if gui else "rgb_array")
+        config = config.model_copy(update={"sumo": config.sumo.model_copy(
+            update={"backend": "traci", "gui": True})})
+    env = make_env(config, render_mode=None if gui else "rgb_array")
     policy = load_policy(episode.model, env.unwrapped.config, episode.evaluation)
     try:
         if gui:

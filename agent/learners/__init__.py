@@ -4,7 +4,8 @@ Every stage talks to a learner through :class:`Learner`, chosen by the experimen
 ``algorithm`` key: training makes, checkpoints and resumes its model; validation, the
 test, the redundancy diagnostic and ``pudrive watch`` load its models and let them act
 deterministically or sampled; the report lists it. A new learner is one module with a
-:class:`Learner` subclass plus its line in :data:`LEARNERS`.
+:class:`Learner` subclass plus its line in :data:`agent.config.LEARNERS` (which also
+says the policies it trains; the config's ``algorithm`` values come from it).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from agent.config import EVALUATIONS
+from agent.config import EVALUATIONS, LEARNERS
 from agent.learners.acting import Policy
 
 if TYPE_CHECKING:
@@ -28,11 +29,6 @@ if TYPE_CHECKING:
 
     from agent.config import ExperimentConfig
 
-#: ``algorithm`` → the module and class of its learner (imported when first used).
-LEARNERS = {
-    "ppo": ("agent.learners.ppo", "PpoLearner"),
-    "recurrent_ppo": ("agent.learners.recurrent", "RecurrentPpoLearner"),
-}
 #: The attribute a model file names its learner by (absent: ``ppo``, the first).
 MODEL_TAG = "pudrive_learner"
 #: Where the classes that model files name by module lived before ``agent/`` had
@@ -109,8 +105,8 @@ class Learner(ABC):
 
 def learner(name: str) -> Learner:
     """The learner of ``algorithm: name``."""
-    module, cls = LEARNERS[name]
-    return getattr(importlib.import_module(module), cls)()
+    entry = LEARNERS[name]
+    return getattr(importlib.import_module(entry.module), entry.cls)()
 
 
 def learner_of(config: ExperimentConfig) -> Learner:

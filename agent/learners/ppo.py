@@ -43,7 +43,10 @@ class PpoLearner(Learner):
 
     def save(self, model: BaseAlgorithm, handle) -> None:
         """A model file without a learner's name is PPO's (the same bytes as before
-        learners had names)."""
+        learners had names); a learner built on this one names itself."""
+        if self.name != PpoLearner.name:
+            super().save(model, handle)
+            return
         model.save(handle)
 
     def owns(self, policy: Any) -> bool:

@@ -122,8 +122,8 @@ def check_scenarios(experiments: list[ExperimentConfig]) -> None:
 
     seen = set()
     for exp in experiments:
-        config = exp.env_config_dict()
-        key = json.dumps(config, sort_keys=True, default=str)
+        config = exp.env_config()
+        key = json.dumps(config.model_dump(mode="json"), sort_keys=True)
         if key not in seen:
             seen.add(key)
             start_episode(config)

@@ -279,7 +279,7 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
         return paths.model
     root.mkdir(parents=True, exist_ok=True)
     write_text(paths.config, yaml.safe_dump(resolved, sort_keys=False))
-    env_config = config.env_config_dict()
+    env_config = config.env_config()
     venv = reward_scaling(config, training_env(env_config, config.n_envs, config.seed))
     validator = Validator(env_config, START_METHOD)
     try:
