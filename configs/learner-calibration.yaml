@@ -1,6 +1,7 @@
 # The learner calibration on the priced task: the stabilised learner
 # (configs/study-priced-calibration.yaml) at 1e6 steps on two seeds, then the other
-# policies and learners with the same stabilisers. Chosen by criterion 3 only (learned,
+# policies and learners with the same stabilisers. Seed 1 of every learner runs first
+# (about 70 min a point on two cores), then seed 2. Chosen by criterion 3 only (learned,
 # converged, final and chosen policies alike; agent/analyse/learning.py), never by
 # E3 - E2 or H1-H6.
 # Run: pudrive sweep configs/learner-calibration.yaml
@@ -8,13 +9,13 @@ output: runs/learner-calibration
 base: study-priced-calibration.yaml
 points:
   - {seed: 1}
-  - {seed: 2}
-  - {seed: 1, env.action: pedals}
-  - {seed: 2, env.action: pedals}
-  - {seed: 1, policy: beta_learned}
-  - {seed: 2, policy: beta_learned}
   - {seed: 1, algorithm: recurrent_ppo}
+  - {seed: 1, env.action: pedals}
+  - {seed: 1, policy: beta_learned}
+  - {seed: 2}
   - {seed: 2, algorithm: recurrent_ppo}
+  - {seed: 2, env.action: pedals}
+  - {seed: 2, policy: beta_learned}
 executor: local
 workers: 1
 retries: 1
