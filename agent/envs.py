@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
-from agent.lifetime import START_METHOD
+from agent.lifetime import worker_context
 from sumo_scenario.config import EnvConfig
 
 log = logging.getLogger("pudrive")
@@ -166,6 +166,7 @@ def vectorize(factories: list, seed: int) -> VecEnv:
     if len(factories) == 1:
         venv: VecEnv = InProcessVecEnv(factories)
     else:
-        venv = SubprocVecEnv([WorkerEnv(f) for f in factories], start_method=START_METHOD)
+        venv = SubprocVecEnv([WorkerEnv(f) for f in factories],
+                             start_method=worker_context().get_start_method())
     venv.seed(seed)
     return venv

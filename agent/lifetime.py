@@ -14,6 +14,7 @@ atomically), so a rerun resumes.
 from __future__ import annotations
 
 import functools
+import multiprocessing
 import os
 import pickle
 import select
@@ -31,6 +32,20 @@ ORPHANED = 137
 #: How every pool starts its workers (libsumo holds one simulation per process: a fork
 #: of a process with a live simulation would share it).
 START_METHOD = "forkserver"
+#: What a forkserver imports once, before it forks any worker: every worker starts with
+#: PyTorch, SB3, libsumo and the worker code loaded instead of importing them itself
+#: (seconds per worker; a study starts dozens). A module that fails to import here is
+#: imported, and fails, in the worker that needs it.
+PRELOAD = ("__main__", "torch", "stable_baselines3", "libsumo", "sumo_scenario.env",
+           "agent.envs", "agent.learners", "agent.evaluate.drivers", "agent.evaluate.episodes",
+           "agent.evaluate.testing", "agent.train.training")
+
+
+def worker_context() -> multiprocessing.context.BaseContext:
+    """The multiprocessing context every pool and vector env starts its workers from:
+    :data:`START_METHOD`, its server preloading :data:`PRELOAD`."""
+    multiprocessing.set_forkserver_preload(list(PRELOAD))
+    return multiprocessing.get_context(START_METHOD)
 
 
 def _quiet_exit(signum: int, frame: Any) -> None:

@@ -24,7 +24,6 @@ Usage: python -m benchmarks.env_throughput [--steps N] [--repeats R] [--json PAT
 from __future__ import annotations
 
 import argparse
-import multiprocessing
 import statistics
 import tempfile
 import time
@@ -224,9 +223,9 @@ def worker_step_times(config: dict, steps: int, poll: bool) -> dict[str, float]:
     """Median round trip [µs] of a step sent to the env in a worker process
     (forkserver, as in training) and the worker's median own step time [µs];
     ``poll``: both sides poll the pipe instead of blocking on it."""
-    from agent.envs import START_METHOD
+    from agent.lifetime import worker_context
 
-    context = multiprocessing.get_context(START_METHOD)
+    context = worker_context()
     here, there = context.Pipe()
     worker = context.Process(target=_pipe_worker, args=(there, config, poll))
     worker.start()

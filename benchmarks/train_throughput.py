@@ -40,8 +40,9 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from agent.config import load_experiment, load_study
-from agent.envs import START_METHOD, EnvFactory, vectorize
+from agent.envs import EnvFactory, vectorize
 from agent.learners.policies import configure_torch, make_model
+from agent.lifetime import worker_context
 from agent.tables import read_table
 from benchmarks.bare_sumo import BareSumoLoop
 from benchmarks.machine import describe, print_header, print_table, write_json
@@ -183,7 +184,7 @@ def measure(config, factory, steps: int, worker: bool = False) -> dict[str, floa
     single one)."""
     factories = [factory for _ in range(config.n_envs)]
     if worker:
-        venv = SubprocVecEnv(factories, start_method=START_METHOD)
+        venv = SubprocVecEnv(factories, start_method=worker_context().get_start_method())
         venv.seed(config.seed)
     else:
         venv = vectorize(factories, config.seed)

@@ -433,3 +433,26 @@ def test_writing_a_report_needs_neither_torch_nor_stable_baselines3():
         "print(sorted(m for m in ('torch', 'stable_baselines3') if m in sys.modules))")],
         capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]", done.stdout
+
+
+def test_every_worker_starts_with_torch_sb3_and_libsumo_loaded():
+    """Pools start their workers from a forkserver that imported the heavy modules once
+    (``worker_context``); a plain forkserver's worker starts without them. Each in a
+    fresh interpreter: a process starts its forkserver once, with the preload then."""
+    import subprocess
+    import sys
+
+    check = ("[name in __import__('sys').modules for name in "
+             "('torch', 'stable_baselines3', 'libsumo', 'agent.evaluate.testing')]")
+    found = {}
+    for how in ("worker_context()", "multiprocessing.get_context(START_METHOD)"):
+        code = ("import concurrent.futures as cf, multiprocessing\n"
+                "from agent.lifetime import START_METHOD, worker_context\n"
+                f"with cf.ProcessPoolExecutor(1, mp_context={how}) as pool:\n"
+                f"    print(pool.submit(eval, {check!r}).result())\n")
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                              timeout=300, check=False)
+        assert done.returncode == 0, done.stderr[-2000:]
+        found[how] = done.stdout.strip()
+    assert found["worker_context()"] == "[True, True, True, True]"
+    assert found["multiprocessing.get_context(START_METHOD)"] == "[False, False, False, False]"

@@ -47,8 +47,11 @@ def test_env_benchmark_reports_every_figure(tmp_path):
 
 
 def test_training_benchmark_reports_every_env_and_phase(tmp_path):
-    stdout, data = _run("train_throughput", "--steps", "256", "--repeats", "1",
-                        tmp_path=tmp_path)
+    tiny = tmp_path / "tiny.yaml"  # experiment 3, short rollouts; two null-env episodes
+    tiny.write_text(f"base: {ROOT / 'configs' / 'exp3.yaml'}\n"
+                    "ppo: {n_steps: 128, batch_size: 64, n_epochs: 1}\n")
+    stdout, data = _run("train_throughput", "--config", str(tiny), "--steps", "1600",
+                        "--repeats", "1", tmp_path=tmp_path)
     assert "ratio real / null" in stdout and "ratio worker / real" in stdout
     assert "ratio bare libsumo loop / null" in stdout
     assert "ratio bare loop with the real env's episodes / null" in stdout
@@ -133,3 +136,14 @@ def test_history_own_cost_adds_the_envs_and_the_learners_extra_time_per_step():
     figures["history_env"]["reward_sum"] = -7.5
     figures["history_env"]["steps_per_episode"] = 301.0
     assert history_own_cost(figures)["same_episodes"] is False
+
+
+def test_worker_startup_benchmark_times_both_modes(tmp_path):
+    stdout, data = _run("worker_startup", "--workers", "2", "--repeats", "1",
+                        tmp_path=tmp_path)
+    figures = data["figures"]
+    for mode in ("preloaded", "plain"):
+        assert figures[mode]["first_worker_s"] > 0 and figures[mode]["later_worker_s"] > 0
+        assert f"{mode}: each later worker" in stdout
+    assert figures["preloaded_over_plain"]["all_workers"] == (
+        figures["preloaded"]["all_workers_s"] / figures["plain"]["all_workers_s"])

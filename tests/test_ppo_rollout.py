@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import multiprocessing
+
 import numpy as np
 import pytest
 import torch
@@ -187,7 +189,7 @@ def test_validation_in_its_worker_acts_as_the_experiment_says():
     model = make_model(config, venv, None)
     venv.close()
     set_std_of(model.policy, 0.5)
-    validator = Validator(config.env_config(), "spawn")
+    validator = Validator(config.env_config(), multiprocessing.get_context("spawn"))
     try:
         runs = [validator.validate(model.policy, [1, 2], mode)
                 for mode in ("sampled", "sampled", "deterministic")]

@@ -4,9 +4,9 @@ test."""
 from __future__ import annotations
 
 import concurrent.futures as cf
-import multiprocessing as mp
 import pickle
 from dataclasses import dataclass
+from multiprocessing.context import BaseContext
 from typing import Any, Protocol
 
 import numpy as np
@@ -14,7 +14,7 @@ import numpy as np
 from agent.evaluate.metrics import Trace, episode_metrics
 from agent.learners import evaluation_policy
 from agent.learners.acting import Policy
-from agent.lifetime import WorkerInit, portable_errors
+from agent.lifetime import WorkerInit, portable_errors, worker_context
 from sumo_scenario.config import EnvConfig
 
 
@@ -65,12 +65,13 @@ class Validator:
     per process), the policy running there too, so a step costs no round trip.
 
     :param env_config: the env config of the validation episodes
-    :param start_method: multiprocessing start method of the worker
+    :param context: multiprocessing context of the worker (default: every pool's,
+        :func:`agent.lifetime.worker_context`)
     """
 
-    def __init__(self, env_config: EnvConfig, start_method: str):
+    def __init__(self, env_config: EnvConfig, context: BaseContext | None = None):
         self._pool = cf.ProcessPoolExecutor(max_workers=1,
-                                            mp_context=mp.get_context(start_method),
+                                            mp_context=context or worker_context(),
                                             initializer=WorkerInit(_open_worker_env,
                                                                    env_config))
 

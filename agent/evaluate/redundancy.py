@@ -203,11 +203,10 @@ def run(config, experiments, models: dict[str, Any], folder, workers: int) -> pd
     import concurrent.futures as cf
     import hashlib
     import json
-    import multiprocessing as mp
     from pathlib import Path
 
     from agent.evaluate.testing import DRIVER, file_digest, job_key
-    from agent.lifetime import START_METHOD, WorkerInit
+    from agent.lifetime import WorkerInit, worker_context
     from agent.tables import read_table, write_table, write_text
 
     jobs = plan(config, experiments, models)
@@ -225,7 +224,7 @@ def run(config, experiments, models: dict[str, Any], folder, workers: int) -> pd
 
     todo = [j for j in jobs if not saved(j)]
     if todo:
-        context = mp.get_context(START_METHOD)
+        context = worker_context()
         with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context,
                                     initializer=WorkerInit()) as pool:
             futures = {pool.submit(job_result, j, config.every, config.train_share,

@@ -13,7 +13,6 @@ import dataclasses
 import hashlib
 import json
 import logging
-import multiprocessing as mp
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,7 +21,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from agent.config import EVALUATIONS, ExperimentConfig, TestConfig
-from agent.lifetime import START_METHOD, WorkerInit, portable_errors
+from agent.lifetime import WorkerInit, portable_errors, worker_context
 from agent.run_folder import ExperimentFolder, StudyFolder
 from agent.tables import atomic_write, read_table, write_table, write_text
 from agent.yardsticks import BLIND_BEST, BY_NAME
@@ -323,7 +322,7 @@ def run_jobs(jobs: list[TestJob], folder: StudyFolder, workers: int, desc: str) 
 def _run_jobs(todo: list[TestJob], parts: Path, keys: dict[str, str], workers: int,
               bar: tqdm) -> None:
     """Run chunks in worker processes, saving each with its key as it finishes."""
-    context = mp.get_context(START_METHOD)
+    context = worker_context()
     with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context,
                                 initializer=WorkerInit()) as pool:
         futures = {pool.submit(run_job, job): job for job in todo}

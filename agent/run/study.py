@@ -10,7 +10,6 @@ from __future__ import annotations
 import concurrent.futures as cf
 import json
 import logging
-import multiprocessing as mp
 import platform
 import shlex
 import time
@@ -21,7 +20,7 @@ from typing import Any
 from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.evaluate import redundancy
 from agent.evaluate.testing import run_test_stage
-from agent.lifetime import START_METHOD, WorkerInit
+from agent.lifetime import WorkerInit, worker_context
 from agent.provenance import commit, processor
 from agent.run_folder import (
     StudyFolder,
@@ -93,7 +92,7 @@ def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Pat
     if not todo:
         return models
     workers = min(study.workers or len(todo), len(todo))
-    context = mp.get_context(START_METHOD)
+    context = worker_context()
     cores = study.cores or usable_cores()
     shared = Turns(cores, context) if workers > cores else None
     if shared is not None:

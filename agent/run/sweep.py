@@ -15,7 +15,6 @@ import concurrent.futures as cf
 import itertools
 import json
 import logging
-import multiprocessing as mp
 import re
 import traceback
 from pathlib import Path
@@ -26,7 +25,7 @@ from pydantic import Field
 from agent.analyse.calibration import CriterionConfig
 from agent.analyse.sweep_report import value_text, write_sweep_report
 from agent.config import deep_merge
-from agent.lifetime import START_METHOD, WorkerInit
+from agent.lifetime import WorkerInit, worker_context
 from agent.run.ray_executor import RayConfig
 from agent.run_folder import StudyFolder, SweepFolder, claimed, resolved_study
 from agent.tables import (
@@ -217,7 +216,7 @@ def _trainings(base: Path, point: dict[str, Any]) -> int:
 
 
 def _run_local(jobs: list, config: SweepConfig, workers: int) -> list[dict[str, Any]]:
-    context = mp.get_context(START_METHOD)
+    context = worker_context()
     results: dict[str, dict[str, Any]] = {}
     pending = list(jobs)
     for attempt in range(config.retries + 1):

@@ -27,7 +27,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from tqdm import tqdm
 
 from agent.config import ExperimentConfig
-from agent.envs import LOST, START_METHOD, training_env
+from agent.envs import LOST, training_env
 from agent.evaluate.episodes import Validator
 from agent.learners import Learner, learner_of
 from agent.learners.policies import ExplorationSchedule, ObservationStatistics, configure_torch
@@ -281,7 +281,7 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
     write_text(paths.config, yaml.safe_dump(resolved, sort_keys=False))
     env_config = config.env_config()
     venv = reward_scaling(config, training_env(env_config, config.n_envs, config.seed))
-    validator = Validator(env_config, START_METHOD)
+    validator = Validator(env_config)
     try:
         model, state = _model(config, paths, venv)
         resume = _load_resume_snapshot(paths, state)
