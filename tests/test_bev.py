@@ -7,20 +7,16 @@ import pytest
 
 from sumo_scenario.bev import ROAD, SIDEWALK, UNLABELED, VEHICLE, BevRasterizer, StaticMap
 from sumo_scenario.config import BevConfig
-from tests.conftest import NET, env_config, vehicle, write_routes
-
-EGO_FRONT = 30.0  # [m] along ego_road
-LENGTH = 4.8
-
-
-def rows_covering(centre_ahead: float, half: float = LENGTH / 2) -> list[int]:
-    """Rows whose centre (39 − 2r m ahead of the ego centre) lies on the vehicle."""
-    return [r for r in range(25) if abs(39 - 2 * r - centre_ahead) <= half]
-
-
-def front_for(centre_ahead: float) -> float:
-    """Front-bumper lane position of a vehicle whose centre is ``centre_ahead`` m ahead."""
-    return EGO_FRONT - LENGTH / 2 + centre_ahead + LENGTH / 2
+from tests.scenes import (
+    EGO_FRONT,
+    LENGTH,
+    NET,
+    env_config,
+    front_for,
+    rows_covering,
+    vehicle,
+    write_routes,
+)
 
 
 @pytest.fixture

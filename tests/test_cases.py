@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from sumo_scenario import cases
-from tests.test_cli_study import ROOT
+from tests.runs import ROOT
 
 #: One test process runs this module's tests: its module fixture is built once.
 pytestmark = pytest.mark.xdist_group("cases")

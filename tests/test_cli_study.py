@@ -8,20 +8,12 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pandas as pd
 import pytest
 
 from agent.yardsticks import NAMES
-
-ROOT = Path(__file__).resolve().parents[1]
-CONFIGS = ROOT / "configs"
-
-
-def pudrive(*args: str, timeout: float = 900, **kwargs) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "agent.cli", *args], capture_output=True,
-                          text=True, check=False, timeout=timeout, cwd=ROOT, **kwargs)
+from tests.runs import CONFIGS, ROOT, kill_when, one_line, pudrive, read_state, tiny_study
 
 
 def test_smoke_study_end_to_end(tmp_path):
@@ -141,76 +133,6 @@ def test_smoke_study_end_to_end(tmp_path):
     assert {p.name: p.read_bytes() for p in (out / "figures").glob("collision_*.png")} == frames
 
 
-def read_state(out: Path) -> dict:
-    import json
-
-    return json.loads((out / "checkpoints" / "state.json").read_text())
-
-
-def tiny_study(folder: Path, output: Path, experiments: tuple[str, ...] = ("exp3",),
-               redundancy_episodes: int = 2) -> Path:
-    """A study config of a few seconds per stage; ``redundancy_episodes=0`` skips the
-    redundancy diagnostic, for tests about something else."""
-    path = folder / "tiny.yaml"
-    listed = ", ".join(str(CONFIGS / f"{name}.yaml") for name in experiments)
-    path.write_text(
-        f"output: {output}\n"
-        f"experiments: [{listed}]\n"
-        "test: {episodes: 2, cases: [c, mpc], condition4: false, traces: 1,\n"
-        "       blind_search: {speeds: [1.0, 3.0], episodes: 1}}\n"
-        f"redundancy: {{episodes: {redundancy_episodes}}}\n"
-        "overrides:\n"
-        "  total_steps: 1024\n"
-        "  n_envs: 2\n"
-        "  ppo: {n_steps: 128, batch_size: 64, n_epochs: 2}\n"
-        "  validation: {every_episodes: 1, episodes: 1}\n"
-        "  env: {limits: {t_max: 600, t_bound: 100}}\n")
-    return path
-
-
-def test_same_seed_same_training_and_test_tables(tmp_path):
-    """Twice the same study, acting sampled (the default: validation and test episodes
-    draw their noise from their own seeds); the second run's two trainings take turns on
-    one core and its test runs on two workers instead of one: the tables do not depend
-    on which process ran what, and the report lists the deviation from the paper's
-    deterministic protocol."""
-    runs = []
-    for name, extra in (("one", ["--set", "test_workers=1"]),
-                        ("two", ["--set", "cores=1", "--set", "test_workers=2"])):
-        config = tiny_study(tmp_path, tmp_path / name, ("exp1", "exp3"))
-        done = pudrive("study", str(config), *extra)
-        assert done.returncode == 0, done.stderr[-3000:]
-        assert ("take turns" in done.stderr) == (name == "two"), done.stderr[-3000:]
-        runs.append(tmp_path / name)
-    for experiment in ("exp1", "exp3"):
-        first, second = (pd.read_parquet(r / experiment / "train_episodes.parquet")
-                         for r in runs)
-        assert len(first) > 2
-        pd.testing.assert_frame_equal(first, second, check_exact=True)
-    for table in ("exp3/validation.parquet", "test/episodes.parquet"):
-        pd.testing.assert_frame_equal(pd.read_parquet(runs[0] / table),
-                                      pd.read_parquet(runs[1] / table), check_exact=True)
-    assert (runs[0] / "report.md").read_text().replace(str(runs[0]), "") == \
-        (runs[1] / "report.md").read_text().replace(str(runs[1]), "")
-    assert "| all | `evaluation` | deterministic | sampled |" in (runs[0] / "report.md").read_text()
-    # a saved test chunk is reused only for the model file that produced it
-    model = runs[0] / "exp3" / "model.zip"
-    with model.open("ab") as handle:
-        handle.write(b"\0")  # other bytes, the same policy
-    again = pudrive("test", str(runs[0]))
-    assert again.returncode == 0 and "running them again" in again.stderr, again.stderr
-    pd.testing.assert_frame_equal(pd.read_parquet(runs[0] / "test" / "episodes.parquet"),
-                                  pd.read_parquet(runs[1] / "test" / "episodes.parquet"),
-                                  check_exact=True)
-    model.write_bytes(model.read_bytes()[:1000])  # truncated
-    broken = pudrive("test", str(runs[0]))
-    assert broken.returncode == 2
-    last = broken.stderr.strip().splitlines()[-1]
-    assert last.startswith("pudrive: error: ") and f"{model}: not a readable model" in last
-
-
-
-
 def test_killed_training_resumes_from_its_checkpoint(tmp_path):
     out = tmp_path / "run"
     args = ["train", str(CONFIGS / "exp1.yaml"), "--output", str(out),
@@ -242,60 +164,67 @@ def test_killed_training_resumes_from_its_checkpoint(tmp_path):
         read_state(out)["model"]]
 
 
-def _kill_when(out: Path, ready, args: list[str], delay: float) -> bool:
-    """Start ``pudrive study``, wait until ``ready(out)``, then ``delay`` seconds, and
-    kill its whole process group; False if the study ended before it was ready."""
-    proc = subprocess.Popen([sys.executable, "-m", "agent.cli", "study", *args], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    deadline = time.monotonic() + 300
-    while not ready(out) and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    time.sleep(delay)
-    alive = proc.poll() is None
-    if alive:
-        os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    return alive
-
-
-def test_a_study_killed_in_training_and_in_testing_resumes_to_identical_tables(tmp_path):
-    """Killed at a random moment after its first checkpoint and again at a random
-    moment of the test stage, a study resumes (the training envs replayed to where they
-    were, the generators restored) to the tables an uninterrupted run writes."""
+def test_a_study_killed_on_other_cores_resumes_to_the_tables_of_an_uninterrupted_run(
+        tmp_path):
+    """The same study twice, acting sampled (the default: validation and test episodes
+    draw their noise from their own seeds), every stabiliser on (their running statistics
+    must resume exactly too). The second run's two trainings take turns on one core and
+    its test runs on two workers instead of one; it is killed at a random moment after
+    its first checkpoint and again at a random moment of the test stage, and resumes
+    (the training envs replayed to where they were, the generators restored): its tables
+    and report are the uninterrupted run's, whichever process ran what. A saved test
+    chunk is then reused only for the model file that produced it."""
     import random
 
     rng = random.Random()
-    extra = "  checkpoint_every: 256\n"  # a checkpoint at every rollout
-    # every stabiliser on: their running statistics must resume exactly too
-    extra += "  policy: gaussian_learned\n"
     stabilised = ("ppo: {n_steps: 128, batch_size: 64, n_epochs: 2, normalize_observations: "
                   "true, normalize_rewards: true, target_kl: 0.02, lr_schedule: linear}")
     whole, broken = tmp_path / "whole", tmp_path / "broken"
-    config = tiny_study(tmp_path, whole)
+    config = tiny_study(tmp_path, whole, ("exp1", "exp3"), n_envs=2)  # two envs to restore
     config.write_text(config.read_text().replace("total_steps: 1024", "total_steps: 2048")
                       .replace("ppo: {n_steps: 128, batch_size: 64, n_epochs: 2}", stabilised)
-                      + extra)
-    done = pudrive("study", str(config))
+                      + "  checkpoint_every: 256\n  policy: gaussian_learned\n")
+    done = pudrive("study", str(config), "--set", "test_workers=1")
     assert done.returncode == 0, done.stderr[-3000:]
+    assert "take turns" not in done.stderr, done.stderr[-3000:]
     resumed = tmp_path / "resumed.yaml"
     resumed.write_text(config.read_text().replace(str(whole), str(broken)))
+    other_cores = [str(resumed), "--set", "cores=1", "--set", "test_workers=2"]
     state = broken / "exp3" / "checkpoints" / "state.json"
-    assert _kill_when(broken, lambda _: state.is_file(), [str(resumed)], rng.uniform(0, 1))
+    log = tmp_path / "first.log"
+    assert kill_when(broken, lambda _: state.is_file(), other_cores, rng.uniform(0, 1), log)
+    assert "take turns" in log.read_text(), log.read_text()[-3000:]
     assert read_state(broken / "exp3")["timesteps"] < 2048, "killed after learning"
     # the second kill may come after the study ended: the tables must match either way
-    _kill_when(broken, lambda o: any((o / "test" / "parts").glob("*.key")), [str(resumed)],
-               rng.uniform(0, 1))
-    last = pudrive("study", str(resumed))
+    kill_when(broken, lambda o: any((o / "test" / "parts").glob("*.key")), other_cores,
+              rng.uniform(0, 1))
+    last = pudrive("study", *other_cores)
     assert last.returncode == 0, last.stderr[-3000:]
-    for table in ("exp3/train_episodes", "exp3/validation", "exp3/updates", "test/episodes",
-                  "test/traces"):
+    for table in ("exp1/train_episodes", "exp3/train_episodes", "exp1/validation",
+                  "exp3/validation", "exp3/updates", "test/episodes", "test/traces"):
         pd.testing.assert_frame_equal(pd.read_parquet(whole / f"{table}.parquet"),
                                       pd.read_parquet(broken / f"{table}.parquet"),
                                       check_exact=True, obj=table)
+    assert len(pd.read_parquet(whole / "exp1" / "train_episodes.parquet")) > 2
     for text in ("exp3/selection.json", "report.md"):
         assert (whole / text).read_text().replace(str(whole), "") == \
             (broken / text).read_text().replace(str(broken), ""), text
+    assert "| all | `evaluation` | deterministic | sampled |" in (whole / "report.md").read_text()
+    # a saved test chunk is reused only for the model file that produced it
+    model = whole / "exp3" / "model.zip"
+    with model.open("ab") as handle:
+        handle.write(b"\0")  # other bytes, the same policy
+    again = pudrive("test", str(whole))
+    assert again.returncode == 0 and "running them again" in again.stderr, again.stderr
+    pd.testing.assert_frame_equal(pd.read_parquet(whole / "test" / "episodes.parquet"),
+                                  pd.read_parquet(broken / "test" / "episodes.parquet"),
+                                  check_exact=True)
+    model.write_bytes(model.read_bytes()[:1000])  # truncated
+    refused = pudrive("test", str(whole))
+    assert refused.returncode == 2
+    last_line = refused.stderr.strip().splitlines()[-1]
+    assert last_line.startswith("pudrive: error: ") and f"{model}: not a readable model" \
+        in last_line
 
 
 @pytest.mark.parametrize(("content", "expected"), [
@@ -324,15 +253,6 @@ def test_bad_experiment_config_is_one_line(tmp_path, content, expected):
     assert len(lines) == 1 and str(path) in lines[0] and expected in lines[0], done.stderr
     assert len(lines[0]) < 250 + len(str(path)), lines[0]  # the error, not the input
     assert not (tmp_path / "out").exists()  # refused before the folder is claimed
-
-
-def one_line(done: subprocess.CompletedProcess, *parts: str) -> None:
-    """Exit status 2 and a single stderr line that names each of ``parts``."""
-    assert done.returncode == 2, done.stderr[-2000:]
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1, done.stderr[-2000:]
-    for part in parts:
-        assert part in lines[0], lines[0]
 
 
 def test_missing_study_config_and_bad_set(tmp_path):
@@ -372,7 +292,7 @@ def test_bad_sweep_config_is_one_line(tmp_path, content, key):
 
 def test_a_second_run_on_the_same_folder_stops_at_once(tmp_path):
     out = tmp_path / "run"
-    config = tiny_study(tmp_path, out)
+    config = tiny_study(tmp_path, out, redundancy_episodes=0)
     first = subprocess.Popen([sys.executable, "-m", "agent.cli", "study", str(config)],
                              cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                              start_new_session=True)

@@ -9,8 +9,7 @@ from sumo_scenario.bev import ROAD, VEHICLE
 from sumo_scenario.config import EnvConfig, EstimatorConfig
 from sumo_scenario.errors import UserError
 from sumo_scenario.estimator import UncertaintyEstimator
-from tests.conftest import env_config, vehicle, write_routes
-from tests.test_bev import EGO_FRONT, front_for, rows_covering
+from tests.scenes import EGO_FRONT, env_config, front_for, rows_covering, vehicle, write_routes
 
 CASES = ("a", "b", "c", "d")
 N = 20_000

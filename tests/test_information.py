@@ -12,22 +12,11 @@ from agent.analyse.information import (
     seeds_section,
     value_rows,
 )
-
-
-def _episodes(seed: int = 1, e3_success: int = 8, e2_success: int = 4, n: int = 10) -> list:
-    rows = []
-    for name, wins, speed in (("exp3", e3_success, 2.0), ("exp2", e2_success, 1.5)):
-        for i in range(n):
-            rows.append({"value:seed": seed, "experiment": name, "case": "mpc", "episode": i,
-                         "outcome": "success" if i < wins else "collision",
-                         "return": 100.0 if i < wins else -50.0, "mean_speed": speed,
-                         "steps": 1000 if name == "exp3" else 1500})
-    rows.append({**rows[0], "case": "e", "mean_speed": 99.0})  # another case: ignored
-    return rows
+from tests.tables import mpc_episodes, told_episodes
 
 
 def test_differences_are_the_paired_means():
-    rows = {r["quantity"]: r for r in value_rows(pd.DataFrame(_episodes()), "exp3", "exp2",
+    rows = {r["quantity"]: r for r in value_rows(pd.DataFrame(mpc_episodes()), "exp3", "exp2",
                                                  step_length=0.05)}
     assert rows["success"]["difference"] == pytest.approx(0.4)
     assert rows["collision"]["difference"] == pytest.approx(-0.4)
@@ -39,7 +28,7 @@ def test_differences_are_the_paired_means():
 
 
 def test_over_seeds_one_difference_per_seed():
-    table = pd.DataFrame(_episodes(1, 8, 4) + _episodes(2, 6, 6) + _episodes(3, 10, 2))
+    table = pd.DataFrame(mpc_episodes(1, 8, 4) + mpc_episodes(2, 6, 6) + mpc_episodes(3, 10, 2))
     per_seed = over_seeds(table, "exp3", "exp2", step_length=0.05)
     success = per_seed[per_seed["quantity"] == "success"]["difference"].tolist()
     assert success == pytest.approx([0.4, 0.0, 0.8])
@@ -53,32 +42,21 @@ def test_over_seeds_one_difference_per_seed():
 
 
 def test_a_seed_without_successes_has_no_time_to_goal_and_is_left_out():
-    table = pd.DataFrame(_episodes(1, 8, 4) + _episodes(2, 0, 6))
+    table = pd.DataFrame(mpc_episodes(1, 8, 4) + mpc_episodes(2, 0, 6))
     lines = seeds_section(over_seeds(table, "exp3", "exp2", 0.05), "exp3", "exp2")
     assert any(line.startswith("| time to goal [s] | -25.0, – | -25.0 |") for line in lines)
 
 
-def _controls(seed: str, zeros_wins: int, random_wins: int, n: int = 10) -> list[dict]:
-    """exp3's MPC episodes told the truth (all succeed), zeros and random."""
-    rows = []
-    for told, wins in (("truth", n), ("zeros", zeros_wins), ("random", random_wins)):
-        rows += [{"value:seed": seed, "experiment": "exp3", "told": told, "case": "mpc",
-                  "episode": i, "outcome": "success" if i < wins else "collision",
-                  "return": 10.0, "mean_speed": 2.0 if told == "truth" else 1.5}
-                 for i in range(n)]
-    return rows
-
-
 def test_the_controls_over_seeds_are_paired_differences_from_the_truth():
-    controls = controls_over_seeds(pd.DataFrame(_controls("1", 10, 5) + _controls("2", 8, 3)),
-                                   "exp3")
+    told = pd.DataFrame(told_episodes("1", 10, 5) + told_episodes("2", 8, 3))
+    controls = controls_over_seeds(told, "exp3")
     success = controls[controls["quantity"] == "success"].set_index(["seed", "told"])
     assert success["difference"].to_dict() == pytest.approx(
         {("1", "zeros"): 0.0, ("1", "random"): -0.5, ("2", "zeros"): -0.2,
          ("2", "random"): -0.7})
     speed = controls[controls["quantity"] == "mean_speed"]["difference"]
     assert speed.tolist() == pytest.approx([-0.5] * 4)
-    per_seed = over_seeds(pd.DataFrame(_episodes(1) + _episodes(2)), "exp3", "exp2", 0.05)
+    per_seed = over_seeds(pd.DataFrame(mpc_episodes(1) + mpc_episodes(2)), "exp3", "exp2", 0.05)
     lines = seeds_section(per_seed, "exp3", "exp2", controls)
     assert "| zeros | success | +0%, -20% | -10% |" in "\n".join(lines)
     assert "| random | success | -50%, -70% | -60% |" in "\n".join(lines)
@@ -95,7 +73,7 @@ def test_redundancy_over_seeds_reads_f1_hidden_over_all_cases():
                              else 0.0, "base_rate": 0.6})
     redundancy = redundancy_over_seeds(pd.DataFrame(rows))
     assert len(redundancy) == 4 and redundancy["accuracy"].tolist() == [0.9, 0.9, 0.7, 0.7]
-    per_seed = over_seeds(pd.DataFrame(_episodes(1) + _episodes(2)), "exp3", "exp2", 0.05)
+    per_seed = over_seeds(pd.DataFrame(mpc_episodes(1) + mpc_episodes(2)), "exp3", "exp2", 0.05)
     lines = seeds_section(per_seed, "exp3", "exp2", redundancy=redundancy)
     assert lines[2].startswith("**How redundant the information was:** \"f1 hidden\" "
                                "predicted from the uninformed observation")

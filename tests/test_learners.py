@@ -20,7 +20,7 @@ from agent.learners.ppo import PpoLearner
 from agent.learners.recurrent import RecurrentPpoLearner
 from agent.train.training import save_model
 from sumo_scenario.config import EnvConfig
-from tests.test_cli_study import _kill_when, pudrive, read_state, tiny_study
+from tests.runs import kill_when, pudrive, read_state, tiny_study
 
 RECURRENT = ("  algorithm: recurrent_ppo\n"
              "  recurrent: {lstm_hidden_size: 16}\n")
@@ -108,7 +108,7 @@ def test_a_recurrent_study_runs_end_to_end_and_resumes_after_a_kill_to_identical
     resumed = tmp_path / "resumed.yaml"
     resumed.write_text(config.read_text().replace(str(whole), str(broken)))
     state = broken / "exp3" / "checkpoints" / "state.json"
-    assert _kill_when(broken, lambda _: state.is_file(), [str(resumed)],
+    assert kill_when(broken, lambda _: state.is_file(), [str(resumed)],
                       random.uniform(0, 1))
     at = read_state(broken / "exp3")["timesteps"]
     assert at < 1024, "killed after learning"

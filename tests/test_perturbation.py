@@ -8,8 +8,7 @@ import pytest
 from sumo_scenario.bev import VEHICLE
 from sumo_scenario.config import MpcConfig
 from sumo_scenario.perturbation import MpcSchedule, invisible, one_hot
-from tests.conftest import env_config, vehicle, write_routes
-from tests.test_bev import EGO_FRONT, front_for, rows_covering
+from tests.scenes import EGO_FRONT, env_config, front_for, rows_covering, vehicle, write_routes
 
 #: vehicle id → centre offset ahead of the ego centre [m]; all in the ego lane but "onc"
 PLACES = {"b": -5.8, "near": 10.0, "mid": 25.0, "far": 38.0}

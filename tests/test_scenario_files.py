@@ -13,7 +13,7 @@ from sumo_scenario.errors import UserError
 from sumo_scenario.netbuild import build_net, net_body
 from sumo_scenario.paths import DATA_DIR, DEFAULT_SUMOCFG
 from sumo_scenario.scenario_files import load_scenario
-from tests.conftest import NET, env_config, vehicle, write_routes
+from tests.scenes import NET, env_config, vehicle, write_routes
 
 
 def test_committed_net_is_up_to_date(tmp_path):

@@ -21,10 +21,12 @@ import pytest
 from agent.run.sweep import SweepConfig, _trainings, expand, local_share, nest, point_name
 from agent.run_folder import SweepFolder
 from agent.yardsticks import NAMES
-from tests.test_cli_study import CONFIGS, pudrive
+from tests.runs import CONFIGS, pudrive
 
 
-def tiny_sweep(folder: Path, output: Path, extra: str = "") -> Path:
+def tiny_sweep(folder: Path, output: Path, extra: str = "", seeds: str = "[1, 2]") -> Path:
+    """A sweep over ``seeds`` of a study of experiment 1 at 256 steps, tested on a, e and
+    blind (one episode each), written into ``folder``."""
     study = folder / "study.yaml"
     study.write_text(
         f"experiments: [{CONFIGS / 'exp1.yaml'}]\n"
@@ -38,7 +40,7 @@ def tiny_sweep(folder: Path, output: Path, extra: str = "") -> Path:
         "  validation: {every_episodes: 1000, episodes: 1, top_k: 1}\n"
         "  env: {limits: {t_max: 400, t_bound: 200}}\n")
     sweep = folder / "sweep.yaml"
-    sweep.write_text(f"output: {output}\nbase: study.yaml\ngrid:\n  seed: [1, 2]\n{extra}")
+    sweep.write_text(f"output: {output}\nbase: study.yaml\ngrid:\n  seed: {seeds}\n{extra}")
     return sweep
 
 
@@ -174,15 +176,16 @@ def _wait_for(found, seconds: float, running: subprocess.Popen | None = None) ->
 def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lost_node(
         tmp_path, ray_cluster):
     """The head has no CPUs and shares no folder with the nodes: the code goes through
-    ``runtime_env``, the points as data, the run folders come back to the head's output.
-    The node running the first point is killed mid-point; the point is retried on a node
-    started after it, and every table equals the local executor's byte for byte."""
+    ``runtime_env``, the point as data, the run folder comes back to the head's output.
+    The node running the point (seed 2) is killed mid-point; the point is retried on a
+    node started after it, and every table equals the local executor's seed 2 byte for
+    byte. The local sweep (seeds 1 and 2) also gives the report over seeds."""
     local = tmp_path / "local"
     done = pudrive("sweep", str(tiny_sweep(tmp_path, local)))
     assert done.returncode == 0, done.stderr[-3000:]
     project = tmp_path / "project"
     project.mkdir()
-    tiny_sweep(project, Path("out"), "retries: 2\n")
+    tiny_sweep(project, Path("out"), "retries: 2\n", seeds="[2]")
     lost = ray_cluster.add_node("node-a")
     sweep = subprocess.Popen(
         [sys.executable, "-m", "agent.cli", "sweep", "sweep.yaml", "--executor", "ray",
@@ -199,19 +202,20 @@ def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lo
         _stop(sweep)
     assert sweep.returncode == 0, err[-3000:]
     remote = project / "out"
-    names = sorted(p.name for p in (local / "points").iterdir())
-    assert names == sorted(p.name for p in (remote / "points").iterdir()) and len(names) == 2
-    for name in names:
-        ours, theirs = local / "points" / name, remote / "points" / name
-        tables = sorted(p.relative_to(ours) for p in ours.rglob("*")
-                        if p.suffix in (".parquet", ".csv", ".npz") or p.name == "selection.json")
-        assert len(tables) > 8 and Path("exp1/train_episodes.parquet") in tables
-        for table in tables:
-            assert (ours / table).read_bytes() == (theirs / table).read_bytes(), table
-        assert "out/points" in (remote / "points" / name / "config.yaml").read_text()
-    pd.testing.assert_frame_equal(pd.read_parquet(local / "episodes.parquet"),
-                                  pd.read_parquet(remote / "episodes.parquet"),
-                                  check_exact=True)
+    assert sorted(p.name for p in (local / "points").iterdir()) == ["p000__seed-1",
+                                                                     "p001__seed-2"]
+    assert [p.name for p in (remote / "points").iterdir()] == ["p000__seed-2"]
+    ours, theirs = local / "points" / "p001__seed-2", remote / "points" / "p000__seed-2"
+    tables = sorted(p.relative_to(ours) for p in ours.rglob("*")
+                    if p.suffix in (".parquet", ".csv", ".npz") or p.name == "selection.json")
+    assert len(tables) > 8 and Path("exp1/train_episodes.parquet") in tables
+    for table in tables:
+        assert (ours / table).read_bytes() == (theirs / table).read_bytes(), table
+    assert "out/points" in (theirs / "config.yaml").read_text()
+    seed_2 = pd.read_parquet(local / "episodes.parquet").query("`value:seed` == '2'")
+    pd.testing.assert_frame_equal(seed_2.drop(columns="point").reset_index(drop=True),
+                                  pd.read_parquet(remote / "episodes.parquet")
+                                  .drop(columns="point"), check_exact=True)
     points = json.loads((remote / "points.json").read_text())
     assert {p["status"] for p in points} == {"done"}
     assert all("runtime_resources" in p["code"] and p["host"] for p in points), points
@@ -280,16 +284,16 @@ def test_a_seed_sweep_report_opens_with_the_information_over_seeds(tmp_path):
     from agent.config import load_study
     from agent.run_folder import StudyFolder, resolved_study, save_config
     from agent.tables import write_table
-    from tests.test_information import _controls, _episodes
+    from tests.tables import mpc_episodes, told_episodes
 
     jobs, results, frames = [], [], []
     for seed, (e3_wins, zeros_wins) in {"1": (8, 10), "2": (6, 8)}.items():
         root = tmp_path / "points" / f"p00{seed}__seed-{seed}"
         save_config(root, resolved_study(*load_study(CONFIGS / "study.yaml")))
         point = StudyFolder(root)
-        episodes = pd.DataFrame(_episodes(int(seed), e3_wins, 4)).drop(columns="value:seed")
+        episodes = pd.DataFrame(mpc_episodes(int(seed), e3_wins, 4)).drop(columns="value:seed")
         write_table(episodes, point.episodes)
-        write_table(pd.DataFrame(_controls(seed, zeros_wins, 5)).drop(columns="value:seed"),
+        write_table(pd.DataFrame(told_episodes(seed, zeros_wins, 5)).drop(columns="value:seed"),
                     point.information_controls)
         write_table(pd.DataFrame([{"driver": "idm_true", "features": "observation",
                                    "target": "f1_hidden", "case": "all", "steps": 10,

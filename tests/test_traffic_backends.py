@@ -7,8 +7,7 @@ import pytest
 
 from sumo_scenario.bev import VEHICLE
 from sumo_scenario.paths import DATA_DIR
-from tests.conftest import env_config, vehicle
-from tests.test_bev import EGO_FRONT, front_for, rows_covering
+from tests.scenes import EGO_FRONT, env_config, front_for, rows_covering, vehicle
 
 
 @pytest.fixture

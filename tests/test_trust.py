@@ -15,9 +15,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
-from test_cli_study import CONFIGS, ROOT, one_line, pudrive, read_state, tiny_study
 
 from sumo_scenario.errors import UserError
+from tests.runs import CONFIGS, ROOT, one_line, pudrive, read_state, tiny_study
 
 #: One test process runs this module's tests: its module fixture is built once.
 pytestmark = pytest.mark.xdist_group("trust")
@@ -280,7 +280,7 @@ def test_strings_are_not_booleans(make_env):
 
 
 def test_scenario_check_is_as_strict_as_the_env(tmp_path):
-    from conftest import vehicle, write_routes
+    from tests.scenes import vehicle, write_routes
 
     ego = vehicle("ego", 30, "ego", vtype="ego_car")
     files = {
@@ -312,7 +312,7 @@ def test_scenario_check_is_as_strict_as_the_env(tmp_path):
 
 
 def test_a_study_on_files_the_env_refuses_writes_nothing(tmp_path):
-    from conftest import vehicle, write_routes
+    from tests.scenes import vehicle, write_routes
 
     beyond = write_routes(tmp_path / "beyond.rou.xml",
                           [vehicle("ego", 5000, "ego", vtype="ego_car"),

@@ -13,7 +13,7 @@ from agent.evaluate.testing import DRIVER, driver_env_config, run_job
 from agent.evaluate.testing import TestJob as Job
 from agent.run.study import save_run_info
 from sumo_scenario.render import FRAME_SIZE, ROLE_COLOURS
-from tests.test_cli_study import CONFIGS, pudrive
+from tests.runs import CONFIGS, pudrive
 
 
 @pytest.fixture
