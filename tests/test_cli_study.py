@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -309,9 +310,12 @@ def test_a_second_run_on_the_same_folder_stops_at_once(tmp_path):
     finally:
         os.killpg(first.pid, signal.SIGKILL)
         first.wait()
-    # the killed run's lock went with it: the same command resumes
-    again = pudrive("study", str(config))
-    assert again.returncode == 0, again.stderr[-2000:]
+    # the killed run's lock went with it: the same command takes the folder (that a
+    # killed study resumes to the uninterrupted tables, the kill tests show)
+    def taken(folder: Path) -> bool:
+        return (folder / ".lock").read_text().strip() not in ("", str(first.pid))
+
+    assert kill_when(out, taken, [str(config)], 0) and taken(out)
 
 
 @pytest.mark.parametrize("command", ["study", "sweep", "train"])
