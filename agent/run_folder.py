@@ -421,3 +421,11 @@ def _saved_study(data: Any, path: Path) -> tuple[StudyConfig, list[ExperimentCon
 def save_config(root: Path, resolved: dict[str, Any]) -> None:
     """Write a study run folder's ``config.yaml``."""
     write_text(StudyFolder(root).config, yaml.safe_dump(resolved, sort_keys=False))
+
+
+def value_text(value: Any) -> str:
+    """A point's value as the report and the folder names show it (a list of files by
+    their stems, joined by ``+``)."""
+    if isinstance(value, list | tuple):
+        return "+".join(Path(str(v)).stem for v in value)
+    return str(value)

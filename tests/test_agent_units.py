@@ -18,6 +18,7 @@ from agent.lifetime import WorkerError, portable_errors
 from agent.train.selection import Candidate, choose, merge, update_top
 from sumo_scenario.config import EnvConfig
 from sumo_scenario.errors import UserError
+from tests.runs import ROOT
 
 
 def step(t, brake, speed, gap, case="e", travelled=0.0, throttle=0.0, time=None):
@@ -433,6 +434,25 @@ def test_writing_a_report_needs_neither_torch_nor_stable_baselines3():
         "print(sorted(m for m in ('torch', 'stable_baselines3') if m in sys.modules))")],
         capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]", done.stdout
+
+
+@pytest.mark.parametrize("command", [
+    ["study", "{bad}"], ["sweep", "{bad}"], ["train", "{bad}"],
+    ["study", "configs/smoke.yaml", "--set", "ppo.learning_rate=inf"]])
+def test_a_refused_config_is_refused_before_torch_is_loaded(tmp_path, command):
+    """A config the CLI refuses is refused in about a second: neither torch nor
+    stable_baselines3 is imported before the config is read."""
+    import subprocess
+    import sys
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("experiments: []\nbase: x\nname: x\n")
+    args = [part.format(bad=bad) for part in command]
+    done = subprocess.run([sys.executable, "-c", (
+        f"import sys\nfrom agent.cli import main\ncode = main({args!r})\n"
+        "print(code, sorted(m for m in ('torch', 'stable_baselines3') if m in sys.modules))"
+    )], capture_output=True, text=True, check=True, cwd=ROOT)
+    assert done.stdout.strip() == "2 []", (done.stdout, done.stderr[-2000:])
 
 
 def test_every_worker_starts_with_torch_sb3_and_libsumo_loaded():

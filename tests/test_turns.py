@@ -8,7 +8,8 @@ import time
 
 import pytest
 
-from agent.train.turns import TakeTurns, Turns
+from agent.train.training import TakeTurns
+from agent.train.turns import Turns
 
 FORK = mp.get_context("fork")
 

@@ -28,17 +28,9 @@ from agent.analyse.seed_stats import (
     hypothesis_verdicts,
     verdict_table,
 )
-from agent.run_folder import StudyFolder, SweepFolder, load_resolved
+from agent.run_folder import StudyFolder, SweepFolder, load_resolved, value_text
 from agent.tables import read_table, with_suffix, write_table, write_text
 from agent.yardsticks import NAMES
-
-
-def value_text(value: Any) -> str:
-    """A point's value as the report and the folder names show it (a list of files by
-    their stems, joined by ``+``)."""
-    if isinstance(value, list | tuple):
-        return "+".join(Path(str(v)).stem for v in value)
-    return str(value)
 
 
 def gather(folder: SweepFolder, jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:

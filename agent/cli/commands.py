@@ -40,10 +40,10 @@ def cmd_train(args: argparse.Namespace) -> int:
     from agent.config import load_experiment
     from agent.run_folder import ExperimentFolder, claimed, study_of
     from agent.tables import folder_lock
-    from agent.train.training import train
 
     _setup_logging()
     config = load_experiment(args.config, _sets(args))
+    from agent.train.training import train  # after the config is read: a refusal is quick
     out = Path(args.output) if args.output else Path("runs") / config.name
     study = study_of(out)
     if study is None:

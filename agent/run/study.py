@@ -18,8 +18,6 @@ from pathlib import Path
 from typing import Any
 
 from agent.config import ExperimentConfig, StudyConfig, load_study
-from agent.evaluate import redundancy
-from agent.evaluate.testing import run_test_stage
 from agent.lifetime import WorkerInit, worker_context
 from agent.provenance import commit, processor
 from agent.run_folder import (
@@ -31,7 +29,6 @@ from agent.run_folder import (
     save_config,
 )
 from agent.tables import read_json, write_json, write_text
-from agent.train.training import train
 from agent.train.turns import Turns, install, usable_cores
 
 log = logging.getLogger("pudrive")
@@ -83,6 +80,8 @@ def record_versions(path: Path, current: dict[str, str]) -> None:
 
 def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Path) -> dict:
     """Train the experiments not yet done, side by side in their own processes."""
+    from agent.train.training import train
+
     folder = StudyFolder(root)
     models = {e.name: folder.experiment(e.name).model for e in experiments}
     todo = [(i, e) for i, e in enumerate(experiments) if not folder.experiment(e.name).done]
@@ -151,6 +150,8 @@ def check_resumable(root: Path, study: StudyConfig, experiments: list[Experiment
 def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: Path,
                 argv: list[str]) -> Path:
     from agent.analyse.report import write_report
+    from agent.evaluate import redundancy
+    from agent.evaluate.testing import run_test_stage
 
     folder = StudyFolder(root)
     save_run_info(root, study, experiments, argv)
@@ -179,6 +180,7 @@ def _run_scripted(study: StudyConfig, experiments: list[ExperimentConfig], root:
                   ) -> Path:
     """A scripted-only study: the blind search, the drivers' test, their report."""
     from agent.analyse.yardstick_report import write_scripted_report
+    from agent.evaluate.testing import run_test_stage
 
     folder = StudyFolder(root)
     started = time.perf_counter()

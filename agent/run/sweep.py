@@ -23,11 +23,10 @@ from typing import Any, Literal
 from pydantic import Field
 
 from agent.analyse.calibration import CriterionConfig
-from agent.analyse.sweep_report import value_text, write_sweep_report
 from agent.config import deep_merge
 from agent.lifetime import WorkerInit, worker_context
 from agent.run.ray_executor import RayConfig
-from agent.run_folder import StudyFolder, SweepFolder, claimed, resolved_study
+from agent.run_folder import StudyFolder, SweepFolder, claimed, resolved_study, value_text
 from agent.tables import (
     read_json,
     write_json,
@@ -194,6 +193,8 @@ def _sweep_locked(config: SweepConfig, points: list[dict[str, Any]], base: Path,
         results = _run_local(jobs, config, at_once)
     write_json(folder.points_file, [{**r, "values": p}
                                     for r, (*_, p) in zip(results, jobs, strict=True)])
+    from agent.analyse.sweep_report import write_sweep_report
+
     return write_sweep_report(folder, jobs, results, config.criterion)
 
 

@@ -36,10 +36,38 @@ from agent.run_folder import ExperimentFolder, check_same_config
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
 from agent.train.diagnostics import UpdateLog
 from agent.train.selection import FINAL, Candidate, choose, merge, update_top
-from agent.train.turns import TakeTurns, installed
+from agent.train.turns import Turns, installed
 from sumo_scenario.errors import UserError
 
 log = logging.getLogger("pudrive")
+
+
+class TakeTurns(BaseCallback):
+    """Holds a turn of ``turns`` (:mod:`agent.train.turns`) from the start of each
+    rollout to the start of the next (the update in between), and gives it back when
+    training ends."""
+
+    def __init__(self, turns: Turns):
+        super().__init__()
+        self.turns = turns
+        self.holding = False
+
+    def _on_rollout_start(self) -> None:
+        self.give_back()
+        self.turns.acquire()
+        self.holding = True
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_end(self) -> None:
+        self.give_back()
+
+    def give_back(self) -> None:
+        """Release the turn if held (safe to call more than once)."""
+        if self.holding:
+            self.holding = False
+            self.turns.release()
 
 
 class TrainingMonitor(BaseCallback):

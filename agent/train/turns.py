@@ -15,8 +15,6 @@ import multiprocessing as mp
 import os
 from typing import Any
 
-from stable_baselines3.common.callbacks import BaseCallback
-
 
 class Turns:
     """At most ``cores`` holders at once across processes, admitted first come, first
@@ -45,33 +43,6 @@ class Turns:
         with self._changed:
             self._released.value += 1
             self._changed.notify_all()
-
-
-class TakeTurns(BaseCallback):
-    """Holds a turn of ``turns`` from the start of each rollout to the start of the next
-    (the update in between), and gives it back when training ends."""
-
-    def __init__(self, turns: Turns):
-        super().__init__()
-        self.turns = turns
-        self.holding = False
-
-    def _on_rollout_start(self) -> None:
-        self.give_back()
-        self.turns.acquire()
-        self.holding = True
-
-    def _on_step(self) -> bool:
-        return True
-
-    def _on_training_end(self) -> None:
-        self.give_back()
-
-    def give_back(self) -> None:
-        """Release the turn if held (safe to call more than once)."""
-        if self.holding:
-            self.holding = False
-            self.turns.release()
 
 
 _installed: Turns | None = None
