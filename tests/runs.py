@@ -56,11 +56,37 @@ def tiny_study(folder: Path, output: Path, experiments: tuple[str, ...] = ("exp3
     return path
 
 
+def session(pid: int) -> list[int]:
+    """Live (not zombie) processes of the session ``pid`` leads."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()
+        if int(fields[3]) == pid and fields[0] != "Z":
+            found.append(int(entry.name))
+    return found
+
+
+def wait_for(condition, seconds: float = 180) -> None:
+    """Poll ``condition()`` until it is true; fail the test after ``seconds``."""
+    deadline = time.monotonic() + seconds
+    while not condition():
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.05)
+
+
 def kill_when(out: Path, ready, args: list[str], delay: float,
-              log: Path | None = None) -> bool:
+              log: Path | None = None, main_only: bool = False) -> bool:
     """Start ``pudrive study``, wait until ``ready(out)``, then ``delay`` seconds, and
     kill its whole process group; False if the study ended before it was ready. Its
-    error output goes to ``log`` if given."""
+    error output goes to ``log`` if given. ``main_only`` kills the main process alone
+    (SIGKILL, no chance to clean up) and checks that its workers, there before, are all
+    gone within ten seconds."""
     with open(log or os.devnull, "w") as err:
         proc = subprocess.Popen([sys.executable, "-m", "agent.cli", "study", *args],
                                 cwd=ROOT, stdout=subprocess.DEVNULL, stderr=err,
@@ -70,7 +96,12 @@ def kill_when(out: Path, ready, args: list[str], delay: float,
         time.sleep(0.05)
     time.sleep(delay)
     alive = proc.poll() is None
-    if alive:
+    if alive and main_only:
+        assert len(session(proc.pid)) > 2, "no workers to outlive the main process"
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+        wait_for(lambda: not session(proc.pid), seconds=10)
+    elif alive:
         os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     return alive

@@ -170,8 +170,9 @@ def test_a_study_killed_on_other_cores_resumes_to_the_tables_of_an_uninterrupted
     """The same study twice, acting sampled (the default: validation and test episodes
     draw their noise from their own seeds), every stabiliser on (their running statistics
     must resume exactly too). The second run's two trainings take turns on one core and
-    its test runs on two workers instead of one; it is killed at a random moment after
-    its first checkpoint and again at a random moment of the test stage, and resumes
+    its test runs on two workers instead of one; its main process alone is killed at a
+    random moment after its first checkpoint (its workers are gone within seconds), its
+    whole group at a random moment of the test stage, and it resumes
     (the training envs replayed to where they were, the generators restored): its tables
     and report are the uninterrupted run's, whichever process ran what. A saved test
     chunk is then reused only for the model file that produced it."""
@@ -193,7 +194,8 @@ def test_a_study_killed_on_other_cores_resumes_to_the_tables_of_an_uninterrupted
     other_cores = [str(resumed), "--set", "cores=1", "--set", "test_workers=2"]
     state = broken / "exp3" / "checkpoints" / "state.json"
     log = tmp_path / "first.log"
-    assert kill_when(broken, lambda _: state.is_file(), other_cores, rng.uniform(0, 1), log)
+    assert kill_when(broken, lambda _: state.is_file(), other_cores, rng.uniform(0, 1), log,
+                     main_only=True)
     assert "take turns" in log.read_text(), log.read_text()[-3000:]
     assert read_state(broken / "exp3")["timesteps"] < 2048, "killed after learning"
     # the second kill may come after the study ended: the tables must match either way

@@ -9,7 +9,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pandas as pd
@@ -17,21 +16,24 @@ import pytest
 import yaml
 
 from sumo_scenario.errors import UserError
-from tests.runs import CONFIGS, ROOT, one_line, pudrive, read_state, tiny_study
+from tests.runs import (
+    CONFIGS,
+    ROOT,
+    one_line,
+    pudrive,
+    read_state,
+    session,
+    tiny_study,
+    wait_for,
+)
 
 #: One test process runs this module's tests: its module fixture is built once.
 pytestmark = pytest.mark.xdist_group("trust")
 
-#: The finished study's budget: long enough that a rerun of its config can be killed
-#: while it trains.
-LONGER = "total_steps: 1024", "total_steps: 2048"
-
-
 def _study(where: Path, run: Path) -> Path:
-    """The config of the finished study (exp3 alone, 2048 steps), writing into ``run``."""
-    config = tiny_study(where, run)
-    config.write_text(config.read_text().replace(*LONGER))
-    return config
+    """The config of the finished study (the tiny study: exp3 alone), writing into
+    ``run``."""
+    return tiny_study(where, run)
 
 
 @pytest.fixture(scope="module")
@@ -124,53 +126,10 @@ def test_an_empty_output_and_a_foreign_folder_are_refused(tmp_path):
                      timeout=120), "study folder, not an experiment folder")
 
 
-def _session(pid: int) -> list[int]:
-    """Live (not zombie) processes of the session ``pid`` leads."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            stat = (entry / "stat").read_text()
-        except OSError:
-            continue
-        fields = stat[stat.rindex(")") + 2:].split()
-        if int(fields[3]) == pid and fields[0] != "Z":
-            found.append(int(entry.name))
-    return found
-
-
 def _start(config: Path, stderr=subprocess.DEVNULL) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "agent.cli", "study", str(config)],
                             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=stderr, text=True,
                             start_new_session=True)
-
-
-def _wait_for(condition, seconds: float = 180) -> None:
-    deadline = time.monotonic() + seconds
-    while not condition():
-        assert time.monotonic() < deadline, "timed out"
-        time.sleep(0.05)
-
-
-def test_killing_the_main_process_alone_leaves_no_worker(finished, tmp_path):
-    """SIGKILL of the study's main process only (not its group): within a few seconds no
-    process of its session is left, and a rerun resumes to the uninterrupted tables."""
-    broken = _study(tmp_path, tmp_path / "broken")
-    proc = _start(broken)
-    state = tmp_path / "broken" / "exp3" / "checkpoints" / "state.json"
-    _wait_for(lambda: state.is_file() or proc.poll() is not None)
-    assert proc.poll() is None, "the study ended before it could be killed"
-    assert len(_session(proc.pid)) > 2  # the main process and its workers
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    _wait_for(lambda: not _session(proc.pid), seconds=10)
-    again = pudrive("study", str(broken))
-    assert again.returncode == 0, again.stderr[-2000:]
-    for table in ("exp3/train_episodes", "test/episodes"):
-        pd.testing.assert_frame_equal(pd.read_parquet(finished / f"{table}.parquet"),
-                                      pd.read_parquet(tmp_path / "broken" / f"{table}.parquet"),
-                                      check_exact=True, obj=table)
 
 
 def test_ctrl_c_to_the_main_process_alone_ends_the_study_at_once(tmp_path):
@@ -182,7 +141,7 @@ def test_ctrl_c_to_the_main_process_alone_ends_the_study_at_once(tmp_path):
                       + "  checkpoint_every: 256\n")
     proc = _start(config, stderr=subprocess.PIPE)
     state = tmp_path / "run" / "exp3" / "checkpoints" / "state.json"
-    _wait_for(lambda: state.is_file() or proc.poll() is not None)
+    wait_for(lambda: state.is_file() or proc.poll() is not None)
     assert proc.poll() is None, "the study ended before it could be interrupted"
     os.kill(proc.pid, signal.SIGINT)
     try:
@@ -192,7 +151,7 @@ def test_ctrl_c_to_the_main_process_alone_ends_the_study_at_once(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == 130 and "interrupted; run the same command again" in err, err
     assert "leaked" not in err, err  # multiprocessing's tracker cleans up without a word
-    _wait_for(lambda: not _session(proc.pid), seconds=10)
+    wait_for(lambda: not session(proc.pid), seconds=10)
     assert read_state(tmp_path / "run" / "exp3")["timesteps"] < 65536
 
 
@@ -202,7 +161,7 @@ def test_train_into_a_running_studys_experiment_is_refused(tmp_path):
     proc = _start(config)
     try:
         exp = tmp_path / "run" / "exp3"
-        _wait_for(lambda: (exp / "config.yaml").is_file() or proc.poll() is not None)
+        wait_for(lambda: (exp / "config.yaml").is_file() or proc.poll() is not None)
         before = (exp / "config.yaml").read_bytes()
         done = pudrive("train", str(CONFIGS / "exp3.yaml"), "--output", str(exp),
                        "--set", "total_steps=512", timeout=120)
