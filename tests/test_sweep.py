@@ -173,16 +173,29 @@ def _wait_for(found, seconds: float, running: subprocess.Popen | None = None) ->
         time.sleep(0.2)
 
 
+#: The tests that read the finished local sweep run in one test process: it is made once.
+LOCAL_SWEEP = pytest.mark.xdist_group("local_sweep")
+
+
+@pytest.fixture(scope="module")
+def local_sweep(tmp_path_factory) -> Path:
+    """A finished local sweep of seeds 1 and 2 (its ``sweep.yaml`` and ``out``), to be
+    read or copied, never changed."""
+    folder = tmp_path_factory.mktemp("local")
+    done = pudrive("sweep", str(tiny_sweep(folder, folder / "out")))
+    assert done.returncode == 0, done.stderr[-3000:]
+    return folder
+
+
+@LOCAL_SWEEP
 def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lost_node(
-        tmp_path, ray_cluster):
+        tmp_path, ray_cluster, local_sweep):
     """The head has no CPUs and shares no folder with the nodes: the code goes through
     ``runtime_env``, the point as data, the run folder comes back to the head's output.
     The node running the point (seed 2) is killed mid-point; the point is retried on a
     node started after it, and every table equals the local executor's seed 2 byte for
     byte. The local sweep (seeds 1 and 2) also gives the report over seeds."""
-    local = tmp_path / "local"
-    done = pudrive("sweep", str(tiny_sweep(tmp_path, local)))
-    assert done.returncode == 0, done.stderr[-3000:]
+    local = local_sweep / "out"
     project = tmp_path / "project"
     project.mkdir()
     tiny_sweep(project, Path("out"), "retries: 2\n", seeds="[2]")
@@ -235,16 +248,23 @@ def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lo
     assert {p.name for p in local.glob("*.csv")} == {p.name for p in exported.glob("*.csv")}
 
 
-def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path):
-    out = tmp_path / "out"
-    missing = tmp_path / "missing.rou.xml"  # valid as a config, fails when the point runs
-    sweep = tiny_sweep(tmp_path, out, f"points:\n  - {{seed: 3, env.sumo.route_files: "
-                       f"[{missing}]}}\n")
+@LOCAL_SWEEP
+def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path, local_sweep):
+    """The finished sweep, moved, and grown by a point that fails when it runs (a
+    missing route file, valid as a config): the finished points are skipped, the new
+    one is tried twice and reported; a deleted point is run again."""
+    folder = tmp_path / "sweep"
+    shutil.copytree(local_sweep, folder)
+    out = folder / "out"
+    sweep = folder / "sweep.yaml"
+    missing = tmp_path / "missing.rou.xml"
+    sweep.write_text(sweep.read_text().replace(str(local_sweep), str(folder))
+                     + f"points:\n  - {{seed: 3, env.sumo.route_files: [{missing}]}}\n")
     done = pudrive("sweep", str(sweep))
     assert done.returncode == 1 and "1 point(s) failed" in done.stderr, done.stderr[-3000:]
     report = (out / "report.md").read_text()
     assert "| failed | 2 |" in report and "missing.rou.xml" in report  # tried twice
-    assert report.count("| done |") == 2
+    assert report.count("| done | earlier run |") == 2
     marker = out / "points" / "p000__seed-1" / "report.md"
     stamp = marker.stat().st_mtime_ns
     shutil.rmtree(out / "points" / "p001__seed-2")
