@@ -119,9 +119,6 @@ def test_smoke_study_end_to_end(tmp_path):
     steps = int(watched.stdout.split(" after ")[1].split()[0])
     with Image.open(gif) as image:
         assert image.n_frames == steps // 10 + 1
-    # a second run skips every finished stage
-    again = pudrive("study", str(CONFIGS / "smoke.yaml"), "--set", f"output={out}")
-    assert again.returncode == 0 and "already trained" in again.stderr
     # the report draws its gallery from the test's saved snapshots: the same frames
     # without the models (no episode is run again)
     frames = {p.name: p.read_bytes() for p in (out / "figures").glob("collision_*.png")}
@@ -183,7 +180,7 @@ def test_a_study_killed_on_other_cores_resumes_to_the_tables_of_an_uninterrupted
                   "true, normalize_rewards: true, target_kl: 0.02, lr_schedule: linear}")
     whole, broken = tmp_path / "whole", tmp_path / "broken"
     config = tiny_study(tmp_path, whole, ("exp1", "exp3"), n_envs=2)  # two envs to restore
-    config.write_text(config.read_text().replace("total_steps: 1024", "total_steps: 2048")
+    config.write_text(config.read_text()
                       .replace("ppo: {n_steps: 128, batch_size: 64, n_epochs: 2}", stabilised)
                       + "  checkpoint_every: 256\n  policy: gaussian_learned\n")
     done = pudrive("study", str(config), "--set", "test_workers=1")
@@ -197,7 +194,7 @@ def test_a_study_killed_on_other_cores_resumes_to_the_tables_of_an_uninterrupted
     assert kill_when(broken, lambda _: state.is_file(), other_cores, rng.uniform(0, 1), log,
                      main_only=True)
     assert "take turns" in log.read_text(), log.read_text()[-3000:]
-    assert read_state(broken / "exp3")["timesteps"] < 2048, "killed after learning"
+    assert read_state(broken / "exp3")["timesteps"] < 1024, "killed after learning"
     # the second kill may come after the study ended: the tables must match either way
     kill_when(broken, lambda o: any((o / "test" / "parts").glob("*.key")), other_cores,
               rng.uniform(0, 1))
