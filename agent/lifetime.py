@@ -39,12 +39,19 @@ START_METHOD = "forkserver"
 PRELOAD = ("__main__", "torch", "stable_baselines3", "libsumo", "sumo_scenario.env",
            "agent.envs", "agent.learners", "agent.evaluate.drivers", "agent.evaluate.episodes",
            "agent.evaluate.testing", "agent.train.training")
+#: What a worker that builds a model also needs: PyTorch's optimiser imports its
+#: compiler stack (``torch._dynamo``, over a second) the first time one is made, which
+#: every training and every loaded model does; a validation's unpickled policy does not.
+MODEL_PRELOAD = ("torch._dynamo",)
 
 
-def worker_context() -> multiprocessing.context.BaseContext:
+def worker_context(models: bool = False) -> multiprocessing.context.BaseContext:
     """The multiprocessing context every pool and vector env starts its workers from:
-    :data:`START_METHOD`, its server preloading :data:`PRELOAD`."""
-    multiprocessing.set_forkserver_preload(list(PRELOAD))
+    :data:`START_METHOD`, its server preloading :data:`PRELOAD`, and
+    :data:`MODEL_PRELOAD` too if ``models`` (the pool's workers build or load models).
+    A process has one forkserver, started by its first pool: its preload holds for every
+    later pool of that process."""
+    multiprocessing.set_forkserver_preload(list(PRELOAD + (MODEL_PRELOAD if models else ())))
     return multiprocessing.get_context(START_METHOD)
 
 

@@ -457,15 +457,19 @@ def test_a_refused_config_is_refused_before_torch_is_loaded(tmp_path, command):
 
 def test_every_worker_starts_with_torch_sb3_and_libsumo_loaded():
     """Pools start their workers from a forkserver that imported the heavy modules once
-    (``worker_context``); a plain forkserver's worker starts without them. Each in a
-    fresh interpreter: a process starts its forkserver once, with the preload then."""
+    (``worker_context``), a pool whose workers build models also PyTorch's compiler
+    stack (which an optimiser imports); a plain forkserver's worker starts without them.
+    Each in a fresh interpreter: a process starts its forkserver once, with the preload
+    then."""
     import subprocess
     import sys
 
     check = ("[name in __import__('sys').modules for name in "
-             "('torch', 'stable_baselines3', 'libsumo', 'agent.evaluate.testing')]")
+             "('torch', 'stable_baselines3', 'libsumo', 'agent.evaluate.testing', "
+             "'torch._dynamo')]")
     found = {}
-    for how in ("worker_context()", "multiprocessing.get_context(START_METHOD)"):
+    for how in ("worker_context()", "worker_context(models=True)",
+                "multiprocessing.get_context(START_METHOD)"):
         code = ("import concurrent.futures as cf, multiprocessing\n"
                 "from agent.lifetime import START_METHOD, worker_context\n"
                 f"with cf.ProcessPoolExecutor(1, mp_context={how}) as pool:\n"
@@ -474,5 +478,7 @@ def test_every_worker_starts_with_torch_sb3_and_libsumo_loaded():
                               timeout=300, check=False)
         assert done.returncode == 0, done.stderr[-2000:]
         found[how] = done.stdout.strip()
-    assert found["worker_context()"] == "[True, True, True, True]"
-    assert found["multiprocessing.get_context(START_METHOD)"] == "[False, False, False, False]"
+    assert found["worker_context()"] == "[True, True, True, True, False]"
+    assert found["worker_context(models=True)"] == "[True, True, True, True, True]"
+    assert found["multiprocessing.get_context(START_METHOD)"] == \
+        "[False, False, False, False, False]"

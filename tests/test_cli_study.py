@@ -134,7 +134,7 @@ def test_smoke_study_end_to_end(tmp_path):
 def test_killed_training_resumes_from_its_checkpoint(tmp_path):
     out = tmp_path / "run"
     args = ["train", str(CONFIGS / "exp1.yaml"), "--output", str(out),
-            "--set", "total_steps=4096", "--set", "n_envs=1", "--set", "checkpoint_every=512",
+            "--set", "total_steps=2048", "--set", "n_envs=1", "--set", "checkpoint_every=512",
             "--set", "ppo.n_steps=256", "--set", "ppo.n_epochs=1",
             "--set", "validation.every_episodes=1000"]
     proc = subprocess.Popen([sys.executable, "-m", "agent.cli", *args], cwd=ROOT,

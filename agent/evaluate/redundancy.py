@@ -224,7 +224,7 @@ def run(config, experiments, models: dict[str, Any], folder, workers: int) -> pd
 
     todo = [j for j in jobs if not saved(j)]
     if todo:
-        context = worker_context()
+        context = worker_context(models=True)
         with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context,
                                     initializer=WorkerInit()) as pool:
             futures = {pool.submit(job_result, j, config.every, config.train_share,

@@ -322,7 +322,7 @@ def run_jobs(jobs: list[TestJob], folder: StudyFolder, workers: int, desc: str) 
 def _run_jobs(todo: list[TestJob], parts: Path, keys: dict[str, str], workers: int,
               bar: tqdm) -> None:
     """Run chunks in worker processes, saving each with its key as it finishes."""
-    context = worker_context()
+    context = worker_context(models=True)
     with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context,
                                 initializer=WorkerInit()) as pool:
         futures = {pool.submit(run_job, job): job for job in todo}

@@ -91,7 +91,7 @@ def train_all(study: StudyConfig, experiments: list[ExperimentConfig], root: Pat
     if not todo:
         return models
     workers = min(study.workers or len(todo), len(todo))
-    context = worker_context()
+    context = worker_context(models=True)
     cores = study.cores or usable_cores()
     shared = Turns(cores, context) if workers > cores else None
     if shared is not None:
