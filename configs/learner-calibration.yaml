@@ -9,6 +9,10 @@ output: runs/learner-calibration
 base: study-priced-calibration.yaml
 points:
   - {seed: 1}
+  # p000's learned std grew from 0.37 to 0.51-0.75 over its training under the entropy
+  # bonus (ppo.ent_coef 0.01, the project's default); SB3, RL Zoo and CleanRL train a
+  # learned std on continuous control with none
+  - {seed: 1, ppo.ent_coef: 0.0}
   - {seed: 1, algorithm: recurrent_ppo}
   - {seed: 1, env.action: pedals}
   - {seed: 1, policy: beta_learned}
