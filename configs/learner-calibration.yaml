@@ -13,13 +13,15 @@ points:
   # bonus (ppo.ent_coef 0.01, the project's default); SB3, RL Zoo and CleanRL train a
   # learned std on continuous control with none
   - {seed: 1, ppo.ent_coef: 0.0}
-  - {seed: 1, algorithm: recurrent_ppo}
-  - {seed: 1, env.action: pedals}
-  - {seed: 1, policy: beta_learned}
-  - {seed: 2}
-  - {seed: 2, algorithm: recurrent_ppo}
-  - {seed: 2, env.action: pedals}
-  - {seed: 2, policy: beta_learned}
+  # p001 came closer to criterion 3 than p000 on every experiment (docs/calibration.md):
+  # the other learners carry it too
+  - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
+  - {seed: 1, ppo.ent_coef: 0.0, env.action: pedals}
+  - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned}
+  - {seed: 2, ppo.ent_coef: 0.0}
+  - {seed: 2, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
+  - {seed: 2, ppo.ent_coef: 0.0, env.action: pedals}
+  - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned}
 executor: local
 workers: 1
 retries: 1
