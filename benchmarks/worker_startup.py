@@ -3,13 +3,16 @@
 Every pool and vector env of a study starts its workers from a forkserver
 (``agent.lifetime.worker_context``) that has imported PyTorch, SB3, libsumo and the
 worker code once (``PRELOAD``), so that a worker is a fork of a loaded interpreter
-instead of one that imports them itself. A study starts dozens of workers (each
+instead of one that imports them itself; a pool whose workers build or load models also
+preloads what PyTorch's optimiser imports the first time one is made (``MODEL_PRELOAD``,
+mode ``models``). A study starts dozens of workers (each
 training's validator and envs, the test and redundancy pools, the trainings
 themselves). Each mode runs in a fresh interpreter (a forkserver is started once per
 process, with the preload list in force then): it starts ``--workers`` one-worker pools
-one after another, each running a task that imports what a test worker imports and
-returns, and times each from the pool's creation to the task's result. The first
-worker's time holds the server's own start (and, preloaded, its imports).
+one after another, each running a task that imports what a test worker imports, makes
+an optimiser (as loading a model does) and returns, and times each from the pool's
+creation to the task's result. The first worker's time holds the server's own start
+(and, preloaded, its imports).
 
 Usage: python -m benchmarks.worker_startup [--workers N] [--repeats R] [--json PATH]
 """
@@ -26,15 +29,19 @@ from benchmarks.machine import describe, print_header, print_table, write_json
 
 #: What a test worker imports before its first episode (the preloaded modules' users).
 WORKER_IMPORTS = ("torch", "stable_baselines3", "sumo_scenario.env", "agent.evaluate.testing")
-MODES = ("preloaded", "plain")
+MODES = ("models", "preloaded", "plain")
 
 
 def _ready() -> int:
-    """A worker's first task: import what a test worker needs."""
+    """A worker's first task: import what a test worker needs and make an optimiser, as
+    loading a model does."""
     import importlib
 
     for name in WORKER_IMPORTS:
         importlib.import_module(name)
+    import torch
+
+    torch.optim.Adam(torch.nn.Linear(1, 1).parameters())
     return len(sys.modules)
 
 
@@ -47,8 +54,8 @@ def measure(mode: str, workers: int) -> list[float]:
 
     from agent.lifetime import START_METHOD, worker_context
 
-    context = worker_context() if mode == "preloaded" else multiprocessing.get_context(
-        START_METHOD)
+    context = (worker_context(models=mode == "models") if mode != "plain"
+               else multiprocessing.get_context(START_METHOD))
     times = []
     for _ in range(workers):
         start = time.perf_counter()
@@ -88,6 +95,8 @@ def main(argv: list[str] | None = None) -> None:
         }
     ratio = figures["preloaded"]["all_workers_s"] / figures["plain"]["all_workers_s"]
     figures["preloaded_over_plain"] = {"all_workers": ratio}
+    models = figures["models"]["all_workers_s"] / figures["preloaded"]["all_workers_s"]
+    figures["models_over_preloaded"] = {"all_workers": models}
     rows = []
     for mode in MODES:
         f = figures[mode]
@@ -96,6 +105,7 @@ def main(argv: list[str] | None = None) -> None:
                  (f"{mode}: each later worker", f"{f['later_worker_s']:.2f} s"),
                  (f"{mode}: {args.workers} workers in a row", f"{f['all_workers_s']:.2f} s")]
     rows.append(("preloaded / plain, all workers", f"{ratio:.2f}"))
+    rows.append(("models / preloaded, all workers", f"{models:.2f}"))
     print(f"medians of {args.repeats} runs per mode")
     print_table(rows)
     write_json(args.json, info, figures)

@@ -142,8 +142,11 @@ def test_worker_startup_benchmark_times_both_modes(tmp_path):
     stdout, data = _run("worker_startup", "--workers", "2", "--repeats", "1",
                         tmp_path=tmp_path)
     figures = data["figures"]
-    for mode in ("preloaded", "plain"):
+    for mode in ("models", "preloaded", "plain"):
         assert figures[mode]["first_worker_s"] > 0 and figures[mode]["later_worker_s"] > 0
         assert f"{mode}: each later worker" in stdout
     assert figures["preloaded_over_plain"]["all_workers"] == (
         figures["preloaded"]["all_workers_s"] / figures["plain"]["all_workers_s"])
+    assert figures["models_over_preloaded"]["all_workers"] == (
+        figures["models"]["all_workers_s"] / figures["preloaded"]["all_workers_s"])
+    assert "models / preloaded, all workers" in stdout
