@@ -30,17 +30,12 @@ from tests.runs import (
 #: One test process runs this module's tests: its module fixture is built once.
 pytestmark = pytest.mark.xdist_group("trust")
 
-def _study(where: Path, run: Path) -> Path:
-    """The config of the finished study (the tiny study: exp3 alone), writing into
-    ``run``."""
-    return tiny_study(where, run)
-
 
 @pytest.fixture(scope="module")
 def finished(tmp_path_factory) -> Path:
     """A finished tiny study (exp3 alone), to be copied, never changed."""
     folder = tmp_path_factory.mktemp("finished")
-    done = pudrive("study", str(_study(folder, folder / "run")))
+    done = pudrive("study", str(tiny_study(folder, folder / "run")))
     assert done.returncode == 0, done.stderr[-3000:]
     return folder / "run"
 
@@ -49,7 +44,7 @@ def _copy(finished: Path, where: Path) -> tuple[Path, Path]:
     """A copy of the finished run and a study config that points at it."""
     run = where / "run"
     shutil.copytree(finished, run)
-    return run, _study(where, run)
+    return run, tiny_study(where, run)
 
 
 def _snapshot(run: Path) -> dict[str, bytes]:
