@@ -15,13 +15,15 @@ points:
   - {seed: 1, ppo.ent_coef: 0.0}
   # p001 came closer to criterion 3 than p000 on every experiment (docs/calibration.md):
   # the other learners carry it too
-  - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
+  # (RecurrentPPO last of them: its trainings ran at about 60 steps/s each beside other
+  # work, a third of the others' speed)
   - {seed: 1, ppo.ent_coef: 0.0, env.action: pedals}
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned}
+  - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
   - {seed: 2, ppo.ent_coef: 0.0}
-  - {seed: 2, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
   - {seed: 2, ppo.ent_coef: 0.0, env.action: pedals}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned}
+  - {seed: 2, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
 executor: local
 workers: 1
 retries: 1
