@@ -1,7 +1,8 @@
 """Experiment and study configuration: YAML validated once into frozen models.
 
-An experiment file (``configs/exp1.yaml``) holds the scenario, the PPO hyperparameters,
-the exploration schedule, the budget and the seed; a study file (``configs/study.yaml``)
+An experiment file (``configs/exp1.yaml``) holds the scenario, the learner's settings
+(``learner:`` what every learner reads, ``ppo:`` the PPO update), the exploration
+schedule, the budget and the seed; a study file (``configs/study.yaml``)
 names the experiments, the test protocol and the output folder. ``--set KEY=VALUE``
 overrides single keys; every resolved config is saved with its run.
 """
@@ -32,13 +33,13 @@ from sumo_scenario.errors import UserError
 
 #: The paper's values (specification §7), against which the report lists deviations.
 PAPER = {
-    "ppo.learning_rate": 1e-5,
-    "ppo.gamma": 0.999,
+    "learner.learning_rate": 1e-5,
+    "learner.gamma": 0.999,
     "ppo.clip_range": 0.2,
     "ppo.vf_coef": 0.5,
     "ppo.ent_coef": 0.01,
-    "ppo.net_arch": [500, 300, 100],
-    "ppo.activation": "tanh",
+    "learner.net_arch": [500, 300, 100],
+    "learner.activation": "tanh",
     "exploration.initial": 0.1,
     "exploration.decrement": 0.025,
     "exploration.every": 500_000,
@@ -55,7 +56,7 @@ PAPER = {
     "evaluation": "deterministic",  # σ set to zero in validation and test
     "policy": "gaussian",  # a fixed, scheduled std
     "env.history": [],  # one frame: the current mask only
-    "ppo.past_mask_features": 0,  # the paper's MLP reads its input whole
+    "learner.past_mask_features": 0,  # the paper's MLP reads its input whole
     "algorithm": "ppo",  # a feed-forward policy
     **{f"env.reward.{k}": v for k, v in RewardConfig().model_dump().items()},
     "env.limits.t_max": LimitsConfig().t_max,
@@ -67,27 +68,27 @@ SB3_DEFAULTS = {
     "ppo.batch_size": 64,
     "ppo.n_epochs": 10,
     "ppo.gae_lambda": 0.95,
-    "ppo.max_grad_norm": 0.5,
-    "ppo.lr_schedule": "constant",
+    "learner.max_grad_norm": 0.5,
+    "learner.lr_schedule": "constant",
     "ppo.target_kl": None,
-    "ppo.normalize_observations": False,  # SB3 trains on the raw observation
-    "ppo.normalize_rewards": False,  # (VecNormalize is opt-in)
+    "learner.normalize_observations": False,  # SB3 trains on the raw observation
+    "learner.normalize_rewards": False,  # (VecNormalize is opt-in)
 }
 
 
-class PPOConfig(StrictModel):
-    """Stable-Baselines3 PPO hyperparameters (SB3 names)."""
+class LearnerConfig(StrictModel):
+    """What every learner reads, whichever algorithm trains (SB3 names): the networks,
+    the optimiser, the discount and the normalisations. An earlier version kept these
+    under ``ppo:``; ``ppo.<key>`` is still read as ``learner.<key>``."""
 
     learning_rate: float = Field(1e-5, gt=0)
-    n_steps: int = Field(2048, ge=8, le=1_000_000)  # per env, per rollout
-    batch_size: int = Field(64, ge=2)
-    n_epochs: int = Field(10, ge=1)
-    gamma: float = Field(0.999, gt=0, le=1)
-    gae_lambda: float = Field(0.95, gt=0, le=1)
-    clip_range: float = Field(0.2, gt=0)
-    vf_coef: float = Field(0.5, ge=0)
-    ent_coef: float = Field(0.01, ge=0)
+    #: ``constant``, or ``linear``: from learning_rate down to 0 over the budget.
+    lr_schedule: Literal["constant", "linear"] = "constant"
+    #: Torch's fused CPU Adam: the same algorithm, about 30 % faster training here.
+    fused_adam: StrictBool = True
+    #: Clip each update's gradient to this global norm (before the optimiser's step).
     max_grad_norm: float = Field(0.5, gt=0)
+    gamma: float = Field(0.999, gt=0, le=1)
     #: Hidden layers of the actor and, separately, of the critic.
     net_arch: tuple[int, ...] = (500, 300, 100)
     activation: Literal["tanh", "relu"] = "tanh"
@@ -96,12 +97,6 @@ class PPOConfig(StrictModel):
     #: layers; 0: they enter the layers whole, as the current mask does. Keeps the first
     #: layer near the single frame's size (the training benchmark's history rows).
     past_mask_features: int = Field(0, ge=0, le=1000)
-    #: Torch's fused CPU Adam: the same algorithm, about 30 % faster training here.
-    fused_adam: StrictBool = True
-    #: ``constant``, or ``linear``: from learning_rate down to 0 over the budget.
-    lr_schedule: Literal["constant", "linear"] = "constant"
-    #: Stop a rollout's epochs early once the approximate KL exceeds 1.5 × this (SB3).
-    target_kl: float | None = Field(None, gt=0)
     #: Normalise the (scaled) observation inside the policy by running statistics of the
     #: training observations (SB3's ``VecNormalize``: ``(x − mean)/√(var + 1e-8)``,
     #: clipped to ±``observation_clip``), updated between rollouts, saved with the model
@@ -113,6 +108,51 @@ class PPOConfig(StrictModel):
     #: tables and validations keep the env's own rewards.
     normalize_rewards: StrictBool = False
     reward_clip: float = Field(10.0, gt=0)  # VecNormalize's clip_reward
+
+
+class PPOConfig(StrictModel):
+    """The PPO update, for both PPO learners (Stable-Baselines3 names)."""
+
+    n_steps: int = Field(2048, ge=8, le=1_000_000)  # per env, per rollout
+    batch_size: int = Field(64, ge=2)
+    n_epochs: int = Field(10, ge=1)
+    gae_lambda: float = Field(0.95, gt=0, le=1)
+    clip_range: float = Field(0.2, gt=0)
+    vf_coef: float = Field(0.5, ge=0)
+    ent_coef: float = Field(0.01, ge=0)
+    #: Stop a rollout's epochs early once the approximate KL exceeds 1.5 × this (SB3).
+    target_kl: float | None = Field(None, gt=0)
+
+
+#: Keys an earlier version kept under ``ppo:`` that every learner reads now under
+#: ``learner:`` (saved run folders and older configs still read).
+FORMER_PPO_KEYS = frozenset(LearnerConfig.model_fields)
+
+
+def learner_keys_from_ppo(data: Any) -> Any:
+    """An experiment mapping with ``ppo.<key>`` of :data:`FORMER_PPO_KEYS` moved to
+    ``learner.<key>`` (replacing a value there: the former name is what the older file or
+    override said), and the same for the keys of its ``reasons``."""
+    if not isinstance(data, dict):
+        return data
+    ppo = data.get("ppo")
+    if isinstance(ppo, dict) and FORMER_PPO_KEYS.intersection(ppo):
+        learner = dict(data.get("learner") or {})
+        learner.update({k: v for k, v in ppo.items() if k in FORMER_PPO_KEYS})
+        rest = {k: v for k, v in ppo.items() if k not in FORMER_PPO_KEYS}
+        data = {**{k: v for k, v in data.items() if k != "ppo"}, "learner": learner,
+                **({"ppo": rest} if rest else {})}
+    reasons = data.get("reasons")
+    if isinstance(reasons, dict):
+        data = {**data, "reasons": {_now_key(k): v for k, v in reasons.items()}}
+    return data
+
+
+def _now_key(key: Any) -> Any:
+    """A dotted config key under its name now (``ppo.gamma`` → ``learner.gamma``)."""
+    if isinstance(key, str) and key.startswith("ppo.") and key[4:] in FORMER_PPO_KEYS:
+        return "learner." + key[4:]
+    return key
 
 
 class ExplorationConfig(StrictModel):
@@ -202,7 +242,7 @@ Algorithm = Literal[tuple(LEARNERS)]  # type: ignore[valid-type]
 
 class RecurrentConfig(StrictModel):
     """The LSTM of ``algorithm: recurrent_ppo`` (sb3-contrib's ``RecurrentPPO`` names and
-    defaults), between the scaled observation and the ``ppo.net_arch`` layers."""
+    defaults), between the scaled observation and the ``learner.net_arch`` layers."""
 
     lstm_hidden_size: int = Field(256, ge=1, le=4096)
     n_lstm_layers: int = Field(1, ge=1, le=8)
@@ -239,6 +279,7 @@ class ExperimentConfig(StrictModel):
     observation_scale: StrictBool = False
     #: Overrides of the env config (see ``sumo_scenario.config.EnvConfig``).
     env: dict[str, Any] = Field(default_factory=dict)
+    learner: LearnerConfig = LearnerConfig()
     ppo: PPOConfig = PPOConfig()
     exploration: ExplorationConfig = ExplorationConfig()
     validation: ValidationConfig = ValidationConfig()
@@ -261,13 +302,13 @@ class ExperimentConfig(StrictModel):
     recurrent: RecurrentConfig = RecurrentConfig()
     #: A resumable checkpoint at the first rollout start after every this many steps.
     checkpoint_every: int = Field(50_000, ge=1)  # [steps]
-    #: Why a value differs from the paper's: ``{"ppo.learning_rate": "reason"}``.
+    #: Why a value differs from the paper's: ``{"learner.learning_rate": "reason"}``.
     reasons: dict[str, str] = Field(default_factory=dict)
 
     @model_validator(mode="before")
     @classmethod
     def _former_names(cls, data: Any) -> Any:
-        return renamed(data, "scenario", "condition")
+        return learner_keys_from_ppo(renamed(data, "scenario", "condition"))
 
     @model_validator(mode="after")
     def _check_env(self) -> ExperimentConfig:
@@ -278,8 +319,8 @@ class ExperimentConfig(StrictModel):
             env = validate(EnvConfig, self.env_config_dict(), prefix="env")
         except UserError as exc:
             raise ValueError(f"{exc.key}: {exc.message}") from None
-        if self.ppo.past_mask_features and not env.history:
-            raise ValueError("ppo.past_mask_features encodes past masks: set env.history")
+        if self.learner.past_mask_features and not env.history:
+            raise ValueError("learner.past_mask_features encodes past masks: set env.history")
         trains = LEARNERS[self.algorithm]
         if self.policy not in trains.policies:
             raise ValueError(f"algorithm {self.algorithm} has {trains.kind} policy, not "
@@ -407,6 +448,13 @@ class StudyConfig(StrictModel):
     #: experiments still give the scenario and the validation seeds.
     scripted_only: StrictBool = False
 
+    @model_validator(mode="before")
+    @classmethod
+    def _former_names(cls, data: Any) -> Any:
+        if isinstance(data, dict) and isinstance(data.get("overrides"), dict):
+            return {**data, "overrides": learner_keys_from_ppo(data["overrides"])}
+        return data
+
     @model_validator(mode="after")
     def _scripted_drivers(self) -> StudyConfig:
         if self.scripted_only and not self.test.reference_drivers:
@@ -427,7 +475,7 @@ def deep_merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
 
 
 def parse_sets(items: list[str] | None) -> dict[str, Any]:
-    """``["ppo.learning_rate=3e-5", ...]`` → a nested dict of overrides."""
+    """``["learner.learning_rate=3e-5", ...]`` → a nested dict of overrides."""
     out: dict[str, Any] = {}
     for item in items or []:
         key, sep, text = item.partition("=")
@@ -482,7 +530,7 @@ def load_study(path: str | Path, sets: dict[str, Any] | None = None,
                ) -> tuple[StudyConfig, list[ExperimentConfig]]:
     """Read a study file and its experiments.
 
-    ``sets`` keys that are experiment keys (``ppo``, ``total_steps``, …) apply to every
+    ``sets`` keys that are experiment keys (``learner``, ``ppo``, ``total_steps``, …) apply to every
     experiment; keys starting with an experiment's name to that one; others to the study.
     """
     path = Path(path)

@@ -305,7 +305,7 @@ def matmul_gflops(batch: int, width: int = 500, repeats: int = 200) -> float:
 #: The study whose learner the stabilised row trains (its learner keys only: the env
 #: stays the benchmark config's, so that the row's episodes are the real row's kind).
 STABILISED_STUDY = Path("configs/study-priced-calibration.yaml")
-LEARNER_KEYS = ("policy", "exploration", "ppo", "evaluation")
+LEARNER_KEYS = ("policy", "exploration", "learner", "ppo", "evaluation")
 
 
 def stabilised_overrides(study: Path = STABILISED_STUDY) -> dict:
@@ -318,7 +318,7 @@ def stabilised_overrides(study: Path = STABILISED_STUDY) -> dict:
 
 #: The past masks of the history rows: Roach's offsets (steps back).
 HISTORY = (16, 11, 6, 1)
-#: Features per past mask of the encoded history row (``ppo.past_mask_features``).
+#: Features per past mask of the encoded history row (``learner.past_mask_features``).
 PAST_FEATURES = 16
 
 
@@ -344,7 +344,7 @@ def main() -> None:
     history = load_experiment(args.config, {"env": {"history": list(HISTORY)}})
     real_history = EnvFactory(history.env_config())
     encoded = load_experiment(args.config, {"env": {"history": list(HISTORY)},
-                                            "ppo": {"past_mask_features": PAST_FEATURES}})
+                                            "learner": {"past_mask_features": PAST_FEATURES}})
     history_null = SpacesFactory(NullEnv, *env_spaces(real_history))
     current_frame = CurrentFrameFactory(history.env_config())
     beta = load_experiment(args.config, {"policy": "beta", "env": {"action": "signed"}})
@@ -423,7 +423,7 @@ def main() -> None:
              "worker": "real env in a worker process",
              "history": f"the real env with past masks {list(HISTORY)} (env.history)",
              "encoded": f"the same, each past mask encoded to {PAST_FEATURES} features "
-                        "(ppo.past_mask_features)",
+                        "(learner.past_mask_features)",
              "beta": "the real env, signed axis, Beta policy (SB3's PPO loop)",
              "stabilised": f"the real env, the stabilised learner of {STABILISED_STUDY}",
              "history_env": "the real env keeping the past masks, the policy fed the current "

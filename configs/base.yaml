@@ -1,5 +1,5 @@
-# What the experiments share: the budget, the PPO settings, exploration, validation and
-# selection. Each configs/expN.yaml names this file as its base and says only what differs.
+# What the experiments share: the budget, the learner's and PPO's settings, exploration,
+# validation and selection. Each configs/expN.yaml names this file as its base and says only what differs.
 # Keys: agent/config.py (ExperimentConfig). Paper values: specification §7.
 seed: 1            # every experiment's; `--set seed=N` (and configs/study-seeds.yaml) varies it
 total_steps: 2000000
@@ -15,19 +15,20 @@ env:
 # Validation and test act as the policy trained: drawn from its own distribution at its
 # checkpoint's std (calibration 2, docs/calibration.md; the paper's protocol: the mean).
 evaluation: sampled
-ppo:
+learner:           # what every learner reads (algorithm: ppo or recurrent_ppo)
   learning_rate: 3.0e-4
+  gamma: 0.999
+  max_grad_norm: 0.5
+  net_arch: [500, 300, 100]
+  activation: tanh
+ppo:               # the PPO update
   n_steps: 2048
   batch_size: 128
   n_epochs: 5
-  gamma: 0.999
   gae_lambda: 0.95
   clip_range: 0.2
   vf_coef: 0.5
   ent_coef: 0.01
-  max_grad_norm: 0.5
-  net_arch: [500, 300, 100]
-  activation: tanh
 exploration:       # fixed Gaussian std, lowered on a schedule, never learned
   initial: 0.1
   decrement: 0.025
@@ -44,7 +45,7 @@ validation:
   seed: 100000
 checkpoint_every: 50000
 reasons:
-  ppo.learning_rate: >-
+  learner.learning_rate: >-
     The paper's 1e-5 did not learn within 3e5 steps in SB3 (specification §7 measurements);
     3e-4 did, with the mask scaled to [0, 1].
   observation_scale: >-

@@ -40,7 +40,8 @@ points:
   - {env.action: signed, policy: gaussian, env.history: [], evaluation: sampled, seed: 2, total_steps: 1000000}
   # the sampled points' validations flip between 0 and 100 % from one to the next while
   # training succeeds in about half: the policy changes from update to update; a third of
-  # the learning rate (nearer the paper's 1e-5) for steadier updates
+  # the learning rate (nearer the paper's 1e-5) for steadier updates (ppo.learning_rate is
+  # learner.learning_rate's former name, kept here because the points' folders carry it)
   - {env.action: pedals, policy: gaussian, env.history: [], evaluation: sampled, ppo.learning_rate: 1.0e-4, seed: 1, total_steps: 1000000}
   - {env.action: pedals, policy: gaussian, env.history: [], evaluation: sampled, ppo.learning_rate: 1.0e-4, seed: 2, total_steps: 1000000}
 executor: local

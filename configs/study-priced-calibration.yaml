@@ -25,8 +25,8 @@ overrides:
   policy: gaussian_learned
   exploration: {initial: 0.37}
   evaluation: deterministic
-  ppo: {normalize_observations: true, normalize_rewards: true, lr_schedule: linear,
-        target_kl: 0.02}
+  learner: {normalize_observations: true, normalize_rewards: true, lr_schedule: linear}
+  ppo: {target_kl: 0.02}
   reasons:
     env.traffic: The priced task (configs/study-priced.yaml).
     env.limits.t_max: The priced task (configs/study-priced.yaml).
@@ -36,11 +36,11 @@ overrides:
       A learned state-independent log-std (SB3's default Gaussian, RL Zoo's and CleanRL's
       PPO), from std 0.37 (log-std -1): with the paper's fixed std ending at 0.025 a
       shift of the mean by a few hundredths is a large change of the policy.
-    ppo.normalize_observations: SB3's VecNormalize (RL Zoo's PPO on continuous control).
-    ppo.normalize_rewards: >-
+    learner.normalize_observations: SB3's VecNormalize (RL Zoo's PPO on continuous control).
+    learner.normalize_rewards: >-
       SB3's VecNormalize: returns near 1000 with a -3000 cliff at gamma 0.999 make the
       critic's targets large.
-    ppo.lr_schedule: RL Zoo's PPO decays the rate linearly to 0.
+    learner.lr_schedule: RL Zoo's PPO decays the rate linearly to 0.
     ppo.target_kl: >-
       Stop an update's epochs once its approximate KL passes 1.5 x 0.02 (SB3's rule; RL
       Zoo's PPO configs use 0.01-0.05).

@@ -17,7 +17,7 @@ from agent.learners.policies import ExplorationSchedule, configure_torch, make_m
 def tiny() -> ExperimentConfig:
     return ExperimentConfig(
         name="tiny", condition=1, seed=3, total_steps=256, observation_scale=True,
-        ppo={"n_steps": 64, "batch_size": 32, "n_epochs": 2, "learning_rate": 1e-3},
+        ppo={"n_steps": 64, "batch_size": 32, "n_epochs": 2}, learner={"learning_rate": 1e-3},
         exploration={"initial": 0.1, "decrement": 0.025, "every": 64, "floor": 0.025},
     )
 
@@ -102,8 +102,9 @@ def test_learning_rate_schedule_and_target_kl(tiny):
     configure_torch()
     venv = DummyVecEnv([EnvFactory(tiny.env_config())])
     try:
-        config = tiny.model_copy(update={"ppo": tiny.ppo.model_copy(
-            update={"lr_schedule": "linear", "target_kl": 0.02})})
+        config = tiny.model_copy(update={
+            "learner": tiny.learner.model_copy(update={"lr_schedule": "linear"}),
+            "ppo": tiny.ppo.model_copy(update={"target_kl": 0.02})})
         model = make_model(config, venv, None)
         assert model.lr_schedule(1.0) == pytest.approx(1e-3)
         assert model.lr_schedule(0.25) == pytest.approx(2.5e-4)

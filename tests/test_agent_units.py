@@ -118,8 +118,8 @@ def test_selection_with_validated_checkpoints_as_candidates():
 
 
 def test_set_overrides_parse_numbers_and_nesting():
-    assert parse_sets(["ppo.learning_rate=3e-5", "seed=4", "env.limits.t_max=900",
-                       "name=abc"]) == {"ppo": {"learning_rate": 3e-5}, "seed": 4,
+    assert parse_sets(["learner.learning_rate=3e-5", "seed=4", "env.limits.t_max=900",
+                       "name=abc"]) == {"learner": {"learning_rate": 3e-5}, "seed": 4,
                                         "env": {"limits": {"t_max": 900}}, "name": "abc"}
     with pytest.raises(UserError, match="KEY=VALUE"):
         parse_sets(["nonsense"])
@@ -128,12 +128,12 @@ def test_set_overrides_parse_numbers_and_nesting():
 def test_experiment_config_validates_env_and_lists_deviations():
     with pytest.raises(Exception, match="t_max"):
         ExperimentConfig(name="x", condition=1, env={"limits": {"t_max": "soon"}})
-    config = ExperimentConfig(name="x", condition=1, ppo={"learning_rate": 3e-4, "n_epochs": 5},
-                              reasons={"ppo.learning_rate": "learns"})
+    config = ExperimentConfig(name="x", condition=1, learner={"learning_rate": 3e-4},
+                              ppo={"n_epochs": 5}, reasons={"learner.learning_rate": "learns"})
     rows = {r["key"]: r for r in deviations(config)}
-    assert rows["ppo.learning_rate"]["reason"] == "learns"
-    assert "ppo.gamma" not in rows and "ppo.n_steps" not in rows
-    assert np.isclose(rows["ppo.learning_rate"]["paper"], 1e-5)
+    assert rows["learner.learning_rate"]["reason"] == "learns"
+    assert "learner.gamma" not in rows and "ppo.n_steps" not in rows
+    assert np.isclose(rows["learner.learning_rate"]["paper"], 1e-5)
     # where the paper is silent, SB3's default is the reference
     assert rows["ppo.n_epochs"]["paper"] == "not stated (SB3 default 10)"
     assert rows["ppo.n_epochs"]["reason"] == "(no reason given in the config)"
@@ -264,7 +264,8 @@ def test_experiment_files_share_one_base(tmp_path):
     assert [(e.name, e.condition, e.seed) for e in loaded] == [("exp1", 1, 1), ("exp2", 2, 1),
                                                               ("exp3", 3, 1)]
     assert loaded[0].ppo == loaded[1].ppo == loaded[2].ppo
-    assert loaded[0].ppo.learning_rate == 3e-4  # from base.yaml, not the model's default
+    assert loaded[0].learner == loaded[1].learner == loaded[2].learner
+    assert loaded[0].learner.learning_rate == 3e-4  # from base.yaml, not the model's default
     (tmp_path / "a.yaml").write_text("base: b.yaml\nname: x\ncondition: 1\n"
                                      "ppo: {n_epochs: 3}\n")
     (tmp_path / "b.yaml").write_text("ppo: {n_epochs: 7, batch_size: 32}\nseed: 9\n")
@@ -307,6 +308,39 @@ def test_a_run_folder_is_reused_only_for_the_same_config(tmp_path):
     assert TestConfig(scenario4=False).condition4 is False
     assert EnvConfig(scenario=3) == EnvConfig(condition=3)
 
+
+def test_the_learner_keys_former_place_under_ppo_reads_as_learner(tmp_path):
+    """``ppo.learning_rate`` and the other learner keys an earlier version kept under
+    ``ppo:``: a saved run folder resumes, a study's saved overrides compare equal, an
+    older file's value wins over its new base's, and the reasons follow their keys."""
+    import yaml
+
+    from agent.config import StudyConfig, load_experiment
+    from agent.run_folder import check_same_config, check_same_study, resolved_study
+
+    now = ExperimentConfig(name="x", condition=1, learner={"learning_rate": 3e-5,
+                                                            "gamma": 0.99},
+                           ppo={"n_epochs": 3}, reasons={"learner.gamma": "why"})
+    former = ExperimentConfig(name="x", condition=1, ppo={"learning_rate": 3e-5,
+                                                         "gamma": 0.99, "n_epochs": 3},
+                              reasons={"ppo.gamma": "why"})
+    assert former == now
+    assert "gamma" not in now.ppo.model_dump()
+    dump = now.model_dump(mode="json")
+    saved = {**dump, "learner": {}, "ppo": {**dump["ppo"], **dump["learner"]}}
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(saved, sort_keys=False))
+    check_same_config(tmp_path / "config.yaml", dump)
+    (tmp_path / "base.yaml").write_text("learner: {learning_rate: 3.0e-4}\n")
+    (tmp_path / "old.yaml").write_text("base: base.yaml\nname: x\ncondition: 1\n"
+                                       "ppo: {learning_rate: 1.0e-5}\n")
+    assert load_experiment(tmp_path / "old.yaml").learner.learning_rate == 1e-5
+    study = StudyConfig(experiments=["e.yaml"], overrides={"learner": {"gamma": 0.99}})
+    old = {**study.model_dump(mode="json"), "overrides": {"ppo": {"gamma": 0.99}}}
+    root = tmp_path / "study"
+    root.mkdir()
+    (root / "config.yaml").write_text(yaml.safe_dump(
+        {"study": old, "experiments": {"x": saved}}, sort_keys=False))
+    check_same_study(root, resolved_study(study, [now]))
 
 def test_blind_control_table_and_the_does_as_well_blind_statement():
     import pandas as pd
@@ -438,7 +472,7 @@ def test_writing_a_report_needs_neither_torch_nor_stable_baselines3():
 
 @pytest.mark.parametrize("command", [
     ["study", "{bad}"], ["sweep", "{bad}"], ["train", "{bad}"],
-    ["study", "configs/smoke.yaml", "--set", "ppo.learning_rate=inf"]])
+    ["study", "configs/smoke.yaml", "--set", "learner.learning_rate=inf"]])
 def test_a_refused_config_is_refused_before_torch_is_loaded(tmp_path, command):
     """A config the CLI refuses is refused in about a second: neither torch nor
     stable_baselines3 is imported before the config is read."""

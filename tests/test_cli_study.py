@@ -176,8 +176,9 @@ def test_a_study_killed_on_other_cores_resumes_to_the_tables_of_an_uninterrupted
     import random
 
     rng = random.Random()
-    stabilised = ("ppo: {n_steps: 128, batch_size: 64, n_epochs: 2, normalize_observations: "
-                  "true, normalize_rewards: true, target_kl: 0.02, lr_schedule: linear}")
+    stabilised = ("ppo: {n_steps: 128, batch_size: 64, n_epochs: 2, target_kl: 0.02}\n"
+                  "  learner: {normalize_observations: true, normalize_rewards: true, "
+                  "lr_schedule: linear}")
     whole, broken = tmp_path / "whole", tmp_path / "broken"
     config = tiny_study(tmp_path, whole, ("exp1", "exp3"), n_envs=2)  # two envs to restore
     config.write_text(config.read_text()
@@ -241,7 +242,8 @@ def test_a_study_killed_on_other_cores_resumes_to_the_tables_of_an_uninterrupted
     # a study file given to train: said so, not the whole config dict as a missing name
     ("experiments: [exp1.yaml]\ntest: {episodes: 60, cases: [a, b, c, d, e, mpc, blind]}\n",
      "run `pudrive study` on it"),
-    ("condition: 1\nppo: {n_steps: 128, batch_size: 64, n_epochs: 2, net_arch: [5, 5]}\n",
+    ("condition: 1\nppo: {n_steps: 128, batch_size: 64, n_epochs: 2}\n"
+     "learner: {net_arch: [5, 5]}\n",
      "name: Field required"),
 ])
 def test_bad_experiment_config_is_one_line(tmp_path, content, expected):

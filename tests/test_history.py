@@ -59,7 +59,7 @@ def test_impossible_history_is_refused(make_env, history):
 
 
 def test_the_past_mask_encoder_reads_the_past_masks_and_only_them(make_env):
-    """``ppo.past_mask_features``: each past mask through one shared layer; the current
+    """``learner.past_mask_features``: each past mask through one shared layer; the current
     mask, the non-visual values and the information pass through scaled as before."""
     import torch
 
@@ -83,4 +83,4 @@ def test_the_past_mask_encoder_reads_the_past_masks_and_only_them(make_env):
     masks = batch[:1, whole:].reshape(4, CELLS) * encoded.scale[whole:].reshape(4, CELLS)
     assert torch.allclose(out[0, whole:], encoded.encoder(masks).flatten())
     with pytest.raises(ValueError, match=r"set env\.history"):
-        ExperimentConfig(name="x", condition=1, ppo={"past_mask_features": 16})
+        ExperimentConfig(name="x", condition=1, learner={"past_mask_features": 16})

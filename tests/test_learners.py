@@ -31,7 +31,7 @@ def _tiny(algorithm: str) -> ExperimentConfig:
         name="tiny", condition=3, seed=4, algorithm=algorithm,
         recurrent={"lstm_hidden_size": 8},
         env={"limits": {"t_max": 200, "t_bound": 50}},
-        ppo={"n_steps": 64, "batch_size": 32, "n_epochs": 1, "net_arch": [16]})
+        ppo={"n_steps": 64, "batch_size": 32, "n_epochs": 1}, learner={"net_arch": [16]})
 
 
 @pytest.fixture

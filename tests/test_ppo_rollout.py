@@ -323,7 +323,7 @@ def test_acting_through_numpy_trains_as_torch_up_to_rounding():
 
 @pytest.mark.parametrize("overrides", [
     {},
-    {"env": {"history": [6, 1]}, "ppo": {"past_mask_features": 8, "activation": "relu"},
+    {"env": {"history": [6, 1]}, "learner": {"past_mask_features": 8, "activation": "relu"},
      "observation_scale": True},
     {"env": {"history": [3]}, "observation_scale": True},
 ], ids=["one frame", "past masks encoded, relu, scaled", "past masks whole, scaled"])

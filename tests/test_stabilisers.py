@@ -25,10 +25,10 @@ SHORT = {"limits": {"t_max": 40, "t_bound": 20}}  # episodes that end inside a r
 
 
 def _tiny(**changes) -> ExperimentConfig:
-    ppo = {"n_steps": 64, "batch_size": 32, "n_epochs": 2, "learning_rate": 1e-3,
-           "net_arch": [32], **changes.pop("ppo", {})}
+    ppo = {"n_steps": 64, "batch_size": 32, "n_epochs": 2, **changes.pop("ppo", {})}
+    learner = {"learning_rate": 1e-3, "net_arch": [32], **changes.pop("learner", {})}
     return ExperimentConfig(name="tiny", condition=1, seed=3, total_steps=256,
-                            observation_scale=True, env=SHORT, ppo=ppo,
+                            observation_scale=True, env=SHORT, ppo=ppo, learner=learner,
                             validation={"every_episodes": 1000, "episodes": 1}, **changes)
 
 
@@ -57,7 +57,7 @@ def test_a_learned_std_trains_and_the_paper_std_does_not(venv):
 
 
 def test_normalisation_statistics_travel_with_the_model(venv, tmp_path):
-    config = _tiny(ppo={"normalize_observations": True})
+    config = _tiny(learner={"normalize_observations": True})
     learner = learner_of(config)
     model = learner.make(config, venv, None)
     model.learn(192, callback=ObservationStatistics())  # three rollouts, two merges
@@ -100,7 +100,7 @@ def _copy_without_statistics(source: Path, target: Path) -> None:
 
 
 def test_kl_limit_stops_epochs_early_and_the_rate_decays_to_zero(tmp_path):
-    config = _tiny(ppo={"n_epochs": 10, "target_kl": 1e-9, "lr_schedule": "linear"})
+    config = _tiny(ppo={"n_epochs": 10, "target_kl": 1e-9}, learner={"lr_schedule": "linear"})
     train(config, tmp_path / "run")
     updates = pd.read_parquet(tmp_path / "run" / "updates.parquet")
     assert list(updates["update"]) == [1, 2, 3, 4]  # 256 steps in rollouts of 64
@@ -119,7 +119,7 @@ def test_kl_limit_stops_epochs_early_and_the_rate_decays_to_zero(tmp_path):
 def test_normalised_rewards_train_but_the_tables_keep_the_envs_rewards(tmp_path):
     runs = {}
     for name, normalize in (("raw", False), ("scaled", True)):
-        train(_tiny(ppo={"normalize_rewards": normalize}), tmp_path / name)
+        train(_tiny(learner={"normalize_rewards": normalize}), tmp_path / name)
         runs[name] = pd.read_parquet(tmp_path / name / "train_episodes.parquet")
     # the same policy acts until the first update: its episodes are the same
     first = {name: rows[rows["timesteps"] <= 64] for name, rows in runs.items()}

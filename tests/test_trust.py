@@ -76,7 +76,9 @@ def test_a_half_cut_saved_config_is_damaged_not_another(finished, tmp_path):
     run, config = _copy(finished, tmp_path)
     saved = run / "config.yaml"
     text = saved.read_text()
-    saved.write_text(text[: len(text) // 2])
+    # halfway to the last experiment's reasons: a cut inside them would lose only prose,
+    # which a saved config may differ in
+    saved.write_text(text[: text.rindex("\n    reasons:") // 2])
     before = _snapshot(run)
     one_line(pudrive("study", str(config), timeout=120), str(saved), "damaged")
     assert _snapshot(run) == before
@@ -175,7 +177,7 @@ def test_train_into_a_running_studys_experiment_is_refused(tmp_path):
 
 
 @pytest.mark.parametrize(("sets", "key"), [
-    (["ppo.learning_rate=inf"], "ppo.learning_rate"),
+    (["learner.learning_rate=inf"], "learner.learning_rate"),
     (["test.episodes=1e12"], "test.episodes"),
     (["env.leaders.cruise_speed=.inf"], "env.leaders.cruise_speed"),
     (["test.cases=[a,"], "test.cases"),

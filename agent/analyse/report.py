@@ -354,11 +354,12 @@ def _deviation_table(experiments) -> str:
     for (key, paper, used, reason), names in grouped.items():
         who = "all" if len(names) == len(experiments) > 1 else ", ".join(names)
         lines.append(f"| {who} | `{key}` | {paper} | {used} | {reason} |")
-    p = experiments[0].ppo
-    lines += ["", f"SB3 settings the paper does not state: {experiments[0].n_envs} env(s) × "
+    first = experiments[0]
+    p = first.ppo
+    lines += ["", f"SB3 settings the paper does not state: {first.n_envs} env(s) × "
               f"n_steps {p.n_steps} per rollout, batch {p.batch_size}, {p.n_epochs} epochs, "
-              f"GAE λ {p.gae_lambda}, max grad norm {p.max_grad_norm}. Exploration std read "
-              f"as '{experiments[0].exploration.reading}'."]
+              f"GAE λ {p.gae_lambda}, max grad norm {first.learner.max_grad_norm}. "
+              f"Exploration std read as '{first.exploration.reading}'."]
     return "\n".join(lines)
 
 

@@ -258,6 +258,6 @@ def add_to(sub: argparse._SubParsersAction) -> None:
     sweep.set_defaults(func=cmd_sweep)
     for parser in (study, train, sweep):
         parser.add_argument("--set", action="append", metavar="KEY=VALUE",
-                            help="override one config key, e.g. ppo.learning_rate=3e-5")
+                            help="override one config key, e.g. learner.learning_rate=3e-5")
     study.set_defaults(func=cmd_study)
     train.set_defaults(func=cmd_train)

@@ -217,7 +217,7 @@ def model_class(config: ExperimentConfig) -> type[PPO]:
 
 def policy_kwargs(config: ExperimentConfig) -> dict[str, Any]:
     """The paper's actor and critic layers over the scaled observation, for any learner."""
-    p = config.ppo
+    p = config.learner
     return {
         "net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)},
         "activation_fn": {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[p.activation],
@@ -233,14 +233,17 @@ def policy_kwargs(config: ExperimentConfig) -> dict[str, Any]:
 
 
 def ppo_kwargs(config: ExperimentConfig) -> dict[str, Any]:
-    """PPO's hyperparameters as SB3 takes them, and the seed."""
-    p = config.ppo
-    rate = p.learning_rate
-    learning_rate = (lambda remaining: rate * remaining) if p.lr_schedule == "linear" else rate
-    return {"learning_rate": learning_rate, "n_steps": p.n_steps, "target_kl": p.target_kl,
-            "batch_size": p.batch_size, "n_epochs": p.n_epochs, "gamma": p.gamma,
+    """PPO's hyperparameters as SB3 takes them (the learner's and the update's), and the
+    seed."""
+    learner, p = config.learner, config.ppo
+    rate = learner.learning_rate
+    learning_rate = ((lambda remaining: rate * remaining) if learner.lr_schedule == "linear"
+                     else rate)
+    return {"learning_rate": learning_rate, "gamma": learner.gamma,
+            "max_grad_norm": learner.max_grad_norm, "n_steps": p.n_steps,
+            "target_kl": p.target_kl, "batch_size": p.batch_size, "n_epochs": p.n_epochs,
             "gae_lambda": p.gae_lambda, "clip_range": p.clip_range, "ent_coef": p.ent_coef,
-            "vf_coef": p.vf_coef, "max_grad_norm": p.max_grad_norm, "seed": config.seed}
+            "vf_coef": p.vf_coef, "seed": config.seed}
 
 
 def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -> PPO:

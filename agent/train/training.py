@@ -268,8 +268,8 @@ def save_model(learner: Learner, model: BaseAlgorithm, path: Path) -> None:
 
 def reward_scaling(config: ExperimentConfig, venv: VecEnv) -> VecEnv:
     """The training envs, their rewards normalised if the config says so
-    (``ppo.normalize_rewards``: SB3's ``VecNormalize`` on the rewards only)."""
-    p = config.ppo
+    (``learner.normalize_rewards``: SB3's ``VecNormalize`` on the rewards only)."""
+    p = config.learner
     if not p.normalize_rewards:
         return venv
     return VecNormalize(venv, training=True, norm_obs=False, norm_reward=True,
@@ -325,7 +325,7 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
             started = time.perf_counter()
             turns = installed()
             taking = TakeTurns(turns) if turns is not None else None
-            statistics = (ObservationStatistics() if config.ppo.normalize_observations
+            statistics = (ObservationStatistics() if config.learner.normalize_observations
                           else None)
             callbacks = [c for c in (taking, schedule, statistics, monitor) if c is not None]
             try:
