@@ -66,6 +66,30 @@ def test_a_model_file_names_its_learner_and_a_foreign_file_is_refused(models, tm
         learner_of_model(junk)
 
 
+@pytest.mark.parametrize(("algorithm", "policy"), [
+    ("ppo", "gaussian"), ("ppo", "gaussian_learned"), ("recurrent_ppo", "gaussian"),
+    ("recurrent_ppo", "gaussian_learned"), ("ppo", "beta")])
+def test_every_learner_starts_at_the_exploration_std(algorithm, policy):
+    """A fresh model's action std (a Beta's at the axis' centre) is the exploration
+    schedule's at step 0, whichever learner makes it."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from agent.learners.beta import centre_std
+
+    configure_torch()
+    config = _tiny(algorithm).model_copy(update={
+        "policy": policy, "env": {**_tiny(algorithm).env, "action": "signed"},
+        "exploration": _tiny(algorithm).exploration.model_copy(update={"initial": 0.3})})
+    venv = DummyVecEnv([EnvFactory(config.env_config())])
+    try:
+        policy_net = learner_of(config).make(config, venv, None).policy
+    finally:
+        venv.close()
+    std = (centre_std(float(policy_net.concentration)) if policy == "beta"
+           else float(policy_net.log_std.exp().mean()))
+    assert std == pytest.approx(0.3)
+
+
 def test_a_recurrent_policy_carries_its_memory_within_an_episode_and_forgets_it_at_reset(
         models):
     env = gym.make(sumo_scenario.ENV_ID, config=_tiny("recurrent_ppo").env_config())

@@ -216,8 +216,14 @@ def model_class(config: ExperimentConfig) -> type[PPO]:
 
 
 def policy_kwargs(config: ExperimentConfig) -> dict[str, Any]:
-    """The paper's actor and critic layers over the scaled observation, for any learner."""
+    """The paper's actor and critic layers over the scaled observation, for any learner,
+    and the action distribution's start: a Gaussian's log-std, or a Beta's concentration
+    (both from the exploration std at step 0)."""
     p = config.learner
+    initial_std = exploration_std(config.exploration, 0)
+    start = ({"log_std_init": math.log(initial_std)} if config.policy in GAUSSIAN else
+             {"learned_concentration": config.policy == "beta_learned",
+              "initial_std": initial_std})
     return {
         "net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)},
         "activation_fn": {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[p.activation],
@@ -229,6 +235,7 @@ def policy_kwargs(config: ExperimentConfig) -> dict[str, Any]:
                if p.normalize_observations else {})},
         "share_features_extractor": True,
         "optimizer_kwargs": {"fused": True} if p.fused_adam else {},
+        **start,
     }
 
 
@@ -250,16 +257,8 @@ def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -
     """A fresh PPO with the config's hyperparameters and policy: the paper's Gaussian
     with a fixed, untrained std, a Gaussian with a trained state-independent std, or a
     Beta on the signed axis (:mod:`agent.learners.beta`)."""
-    initial_std = exploration_std(config.exploration, 0)
-    kwargs = policy_kwargs(config)
-    if config.policy in GAUSSIAN:
-        policy_class: type = FixedStdPolicy
-        kwargs["log_std_init"] = math.log(initial_std)
-    else:
-        policy_class = BetaPolicy
-        kwargs.update(learned_concentration=config.policy == "beta_learned",
-                      initial_std=initial_std)
-    model = model_class(config)(policy_class, env, policy_kwargs=kwargs,
+    policy_class = FixedStdPolicy if config.policy in GAUSSIAN else BetaPolicy
+    model = model_class(config)(policy_class, env, policy_kwargs=policy_kwargs(config),
                                 tensorboard_log=tensorboard, device="cpu", verbose=0,
                                 **ppo_kwargs(config))
     freeze_std(model, config)

@@ -30,11 +30,9 @@ class RecurrentPpoLearner(Learner):
     name = "recurrent_ppo"
 
     def make(self, config, env, tensorboard):
-        from agent.learners.policies import exploration_std, freeze_std, policy_kwargs, ppo_kwargs
+        from agent.learners.policies import freeze_std, policy_kwargs, ppo_kwargs
 
-        kwargs = policy_kwargs(config)
-        kwargs["log_std_init"] = math.log(exploration_std(config.exploration, 0))
-        kwargs.update(config.recurrent.model_dump())
+        kwargs = {**policy_kwargs(config), **config.recurrent.model_dump()}
         model = RecurrentPPO(FixedStdRecurrentPolicy, env, policy_kwargs=kwargs,
                              tensorboard_log=tensorboard, device="cpu", verbose=0,
                              **ppo_kwargs(config))
