@@ -52,6 +52,7 @@ PAPER = {
     "total_steps": 2_000_000,
     "n_envs": 1,
     "validation.include_final": False,
+    "validation.selection_episodes": 0,  # candidates validated on the periodic episodes
     "env.action": "signed",  # the text's one value (the paper's code had two pedals)
     "evaluation": "deterministic",  # σ set to zero in validation and test
     "policy": "gaussian",  # a fixed, scheduled std
@@ -206,6 +207,22 @@ class ValidationConfig(StrictModel):
     include_final: StrictBool = False
     #: Episode seed of the first validation episode.
     seed: int = Field(100_000, ge=0)
+    #: Validate the selection's candidates on this many episodes of their own, from
+    #: ``selection_seed`` on, instead of the periodic validations' (the paper's rule, 0):
+    #: the candidates that are the best periodic validations won on those very episodes,
+    #: so there their score is partly the luck they were chosen for.
+    selection_episodes: int = Field(0, ge=0, le=10_000)
+    selection_seed: int = Field(150_000, ge=0)
+
+    @model_validator(mode="after")
+    def _apart(self) -> ValidationConfig:
+        periodic = range(self.seed, self.seed + self.episodes)
+        held_out = range(self.selection_seed, self.selection_seed + self.selection_episodes)
+        if held_out and (held_out.start < periodic.stop and periodic.start < held_out.stop):
+            raise ValueError(f"validation.selection_seed: the selection's episodes "
+                             f"{held_out.start}-{held_out.stop - 1} overlap the periodic "
+                             f"validations' {periodic.start}-{periodic.stop - 1}")
+        return self
 
 
 #: How validation and test episodes act (``ExperimentConfig.evaluation``).

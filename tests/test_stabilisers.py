@@ -29,7 +29,8 @@ def _tiny(**changes) -> ExperimentConfig:
     learner = {"learning_rate": 1e-3, "net_arch": [32], **changes.pop("learner", {})}
     return ExperimentConfig(name="tiny", condition=1, seed=3, total_steps=256,
                             observation_scale=True, env=SHORT, ppo=ppo, learner=learner,
-                            validation={"every_episodes": 1000, "episodes": 1}, **changes)
+                            validation={"every_episodes": 1000, "episodes": 1,
+                                        **changes.pop("validation", {})}, **changes)
 
 
 @pytest.fixture
@@ -126,3 +127,32 @@ def test_normalised_rewards_train_but_the_tables_keep_the_envs_rewards(tmp_path)
     assert len(first["raw"]) >= 1
     pd.testing.assert_frame_equal(first["raw"], first["scaled"], check_exact=True)
     assert not runs["raw"].equals(runs["scaled"])  # the updates differ
+
+
+def test_the_selection_validates_its_candidates_on_episodes_of_their_own(tmp_path):
+    """``validation.selection_episodes``: the candidates (here the final policy too) are
+    validated on held-out episodes, not on those the periodic validations chose by."""
+    from agent.config import ValidationConfig
+    from agent.evaluate.episodes import Validator
+    from agent.tables import read_json
+    from agent.train.selection import FINAL
+    from agent.train.training import selection_seeds, validation_seeds
+
+    plain = _tiny()
+    assert selection_seeds(plain) == validation_seeds(plain)  # the paper's rule
+    config = _tiny(validation={"include_final": True, "selection_episodes": 2})
+    assert selection_seeds(config) == [150_000, 150_001]
+    train(config, tmp_path / "run")
+    selection = read_json(tmp_path / "run" / "selection.json")
+    assert selection["seeds"] == [150_000, 2]
+    final = next(c for c in selection["candidates"] if c["episode"] == FINAL)
+    validator = Validator(config.env_config())
+    try:
+        final_model = learner_of(config).load(tmp_path / "run" / "final.zip")
+        again = validator.validate(final_model.policy, [150_000, 150_001], config.evaluation)
+    finally:
+        validator.close()
+    assert final["validation"] == again
+    with pytest.raises(ValueError, match="overlap"):
+        ValidationConfig(seed=150_000, episodes=5, selection_episodes=3)
+    ValidationConfig(seed=100_000, episodes=20, selection_episodes=60)

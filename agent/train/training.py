@@ -285,8 +285,17 @@ def reward_scaling_state(venv: VecEnv) -> dict[str, Any] | None:
 
 
 def validation_seeds(config: ExperimentConfig) -> list[int]:
-    """The same validation episodes at every validation (and for model selection)."""
+    """The same validation episodes at every periodic validation."""
     return [config.validation.seed + i for i in range(config.validation.episodes)]
+
+
+def selection_seeds(config: ExperimentConfig) -> list[int]:
+    """The episodes the selection validates its candidates on: their own
+    (``validation.selection_episodes``), or the periodic validations'."""
+    v = config.validation
+    if not v.selection_episodes:
+        return validation_seeds(config)
+    return [v.selection_seed + i for i in range(v.selection_episodes)]
 
 
 def _rate(rows: list[dict[str, Any]], outcome: str) -> float:
@@ -406,12 +415,12 @@ def _select(config: ExperimentConfig, paths: ExperimentFolder, model: BaseAlgori
     final = {k: v.clone() for k, v in model.policy.state_dict().items()}
     validated: dict[int, float] = {}
     results = {}
+    seeds = selection_seeds(config)
     for candidate in candidates:
         weights = (torch.load(paths.candidate_file(candidate.path), weights_only=True)
                    if candidate.path else final)
         model.policy.load_state_dict(weights)
-        results[candidate.episode] = validator.validate(model.policy, validation_seeds(config),
-                                                        config.evaluation)
+        results[candidate.episode] = validator.validate(model.policy, seeds, config.evaluation)
         validated[candidate.episode] = results[candidate.episode]["mean_return"]
     best = choose(validated, candidates)
     model.policy.load_state_dict(final)
@@ -421,6 +430,7 @@ def _select(config: ExperimentConfig, paths: ExperimentFolder, model: BaseAlgori
     save_model(learner_of(config), model, paths.model)
     write_json(paths.selection, {
         "chosen_episode": best.episode,
+        "seeds": [seeds[0], len(seeds)],  # the first episode seed and how many
         "candidates": [{**asdict(c), "validation": results[c.episode],
                         "train_return": c.train_return if math.isfinite(c.train_return) else None}
                        for c in candidates],
