@@ -19,6 +19,10 @@ points:
   # work, a third of the others' speed)
   - {seed: 1, ppo.ent_coef: 0.0, env.action: pedals}
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned}
+  # p001's E3 failed criterion 3(b) on its selection, not its training: the chosen
+  # checkpoint was the best of ten 20-episode validations, validated again on the same
+  # 20 episodes; its candidates validated on 100 episodes of their own instead
+  - {seed: 1, ppo.ent_coef: 0.0, validation.selection_episodes: 100}
   - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
   - {seed: 2, ppo.ent_coef: 0.0}
   - {seed: 2, ppo.ent_coef: 0.0, env.action: pedals}
