@@ -18,6 +18,10 @@ points:
   # (RecurrentPPO last of them: its trainings ran at about 60 steps/s each beside other
   # work, a third of the others' speed)
   - {seed: 1, ppo.ent_coef: 0.0, env.action: pedals}
+  # p001's E2 explained little of its return (explained variance 0.08-0.30) on the case
+  # it cannot see: one mask does not tell a hidden leader from an empty road; the past
+  # masks of Roach's offsets (0.8, 0.55, 0.3, 0.05 s back), each encoded to 16 features
+  - {seed: 1, ppo.ent_coef: 0.0, env.history: [16, 11, 6, 1], learner.past_mask_features: 16}
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned}
   # p001's E3 failed criterion 3(b) on its selection, not its training: the chosen
   # checkpoint was the best of ten 20-episode validations, validated again on the same
@@ -26,6 +30,7 @@ points:
   - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
   - {seed: 2, ppo.ent_coef: 0.0}
   - {seed: 2, ppo.ent_coef: 0.0, env.action: pedals}
+  - {seed: 2, ppo.ent_coef: 0.0, env.history: [16, 11, 6, 1], learner.past_mask_features: 16}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned}
   - {seed: 2, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
 executor: local
