@@ -27,6 +27,10 @@ points:
   # checkpoint was the best of ten 20-episode validations, validated again on the same
   # 20 episodes; its candidates validated on 100 episodes of their own instead
   - {seed: 1, ppo.ent_coef: 0.0, validation.selection_episodes: 100}
+  # E2 passed criterion 3(a) and (b) only with the past masks (p003), E3 only with the
+  # learned Beta (p004): the two together
+  - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, env.history: [16, 11, 6, 1],
+     learner.past_mask_features: 16}
   - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
   - {seed: 2, ppo.ent_coef: 0.0}
   - {seed: 2, ppo.ent_coef: 0.0, env.action: pedals}
