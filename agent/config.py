@@ -219,7 +219,7 @@ class ValidationConfig(StrictModel):
         periodic = range(self.seed, self.seed + self.episodes)
         held_out = range(self.selection_seed, self.selection_seed + self.selection_episodes)
         if held_out and (held_out.start < periodic.stop and periodic.start < held_out.stop):
-            raise ValueError(f"validation.selection_seed: the selection's episodes "
+            raise ValueError(f"selection_seed: the selection's episodes "
                              f"{held_out.start}-{held_out.stop - 1} overlap the periodic "
                              f"validations' {periodic.start}-{periodic.stop - 1}")
         return self
@@ -547,8 +547,9 @@ def load_study(path: str | Path, sets: dict[str, Any] | None = None,
                ) -> tuple[StudyConfig, list[ExperimentConfig]]:
     """Read a study file and its experiments.
 
-    ``sets`` keys that are experiment keys (``learner``, ``ppo``, ``total_steps``, …) apply to every
-    experiment; keys starting with an experiment's name to that one; others to the study.
+    ``sets`` keys that are experiment keys (``learner``, ``ppo``, ``total_steps``, …) apply
+    to every experiment; keys starting with an experiment's name to that one; others to
+    the study.
     """
     path = Path(path)
     sets = dict(sets or {})

@@ -14,13 +14,13 @@ points:
   # learned std on continuous control with none
   - {seed: 1, ppo.ent_coef: 0.0}
   # p001 came closer to criterion 3 than p000 on every experiment (docs/calibration.md):
-  # the other learners carry it too
-  # (RecurrentPPO last of them: its trainings ran at about 60 steps/s each beside other
-  # work, a third of the others' speed)
+  # the other learners carry it too (RecurrentPPO last of them, an order only: its
+  # trainings ran at about 60 steps/s each beside other work, a third of the others')
   - {seed: 1, ppo.ent_coef: 0.0, env.action: pedals}
-  # p001's E2 explained little of its return (explained variance 0.08-0.30) on the case
-  # it cannot see: one mask does not tell a hidden leader from an empty road; the past
-  # masks of Roach's offsets (0.8, 0.55, 0.3, 0.05 s back), each encoded to 16 features
+  # p001's E2 failed criterion 3(a) on MPC (68 % against blind_best's 92 %), its critic
+  # explaining little of its return (explained variance 0.08-0.30): one mask does not
+  # tell a hidden leader from an empty road; the past masks of Roach's offsets (0.8,
+  # 0.55, 0.3, 0.05 s back), each encoded to 16 features
   - {seed: 1, ppo.ent_coef: 0.0, env.history: [16, 11, 6, 1], learner.past_mask_features: 16}
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned}
   # p001's E3 failed criterion 3(b) on its selection, not its training: the chosen

@@ -153,6 +153,6 @@ def test_the_selection_validates_its_candidates_on_episodes_of_their_own(tmp_pat
     finally:
         validator.close()
     assert final["validation"] == again
-    with pytest.raises(ValueError, match="overlap"):
+    with pytest.raises(ValueError, match=r"selection_seed: .* overlap"):
         ValidationConfig(seed=150_000, episodes=5, selection_episodes=3)
     ValidationConfig(seed=100_000, episodes=20, selection_episodes=60)
