@@ -31,6 +31,12 @@ points:
   # learned Beta (p004): the two together
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, env.history: [16, 11, 6, 1],
      learner.past_mask_features: 16}
+  # p004's E3 and E2 failed criterion 3(c), and E2 3(a), acting with the Beta's mean:
+  # their last training episodes, drawn from the Beta, succeeded in 96 % and 82 %, the
+  # final policies acting with the mean in 82 % and 48 %, and the chosen E2 in 75 % with
+  # its mean but 95 % drawn (test/both_ways); the Beta acting as it trained (base.yaml's
+  # evaluation), its training p004's step for step
+  - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled}
   - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
   - {seed: 2, ppo.ent_coef: 0.0}
   - {seed: 2, ppo.ent_coef: 0.0, env.action: pedals}
