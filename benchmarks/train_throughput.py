@@ -18,6 +18,9 @@ The past masks' own cost, on identical episodes (the end-to-end history rows tra
 policies that drive other episodes): the real env keeping them while its policy is fed the
 current frame (the one-frame row's episodes, checked by their lengths and rewards), and
 the learner on the null env with their observation, fed whole and encoded.
+The stabilised learner (the learner keys of ``configs/study-priced-calibration.yaml``,
+its normalisations running as in training) on the real env, on the null env (its own
+cost on identical episodes, against the null row) and with the learned Beta.
 Every env's throughput is also given against the in-process ceiling (the bare loop with
 the real env's episodes), and the update's arithmetic rate [GFLOP/s] beside that of a
 one-thread matrix product of the update's size measured in the same run: how close to
@@ -36,14 +39,15 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from agent.config import load_experiment, load_study
 from agent.envs import EnvFactory, vectorize
-from agent.learners.policies import configure_torch, make_model
+from agent.learners.policies import ObservationStatistics, configure_torch, make_model
 from agent.lifetime import worker_context
 from agent.tables import read_table
+from agent.train.training import reward_scaling
 from benchmarks.bare_sumo import BareSumoLoop
 from benchmarks.machine import describe, print_header, print_table, write_json
 
@@ -181,23 +185,35 @@ def measure(config, factory, steps: int, worker: bool = False) -> dict[str, floa
     """Steps/s of ``steps`` training steps after one warm-up rollout and update, the
     time per step [µs] in rollouts and in updates, the mean steps per episode that
     ended and the sum of the rewards (``worker``: every env in a worker process, even a
-    single one)."""
+    single one). The observation and reward normalisations run as in training when the
+    config has them."""
     factories = [factory for _ in range(config.n_envs)]
     if worker:
         venv = SubprocVecEnv(factories, start_method=worker_context().get_start_method())
         venv.seed(config.seed)
     else:
         venv = vectorize(factories, config.seed)
+    venv = reward_scaling(config, venv)
     model = make_model(config, venv, None)
-    model.learn(config.ppo.n_steps * config.n_envs)  # warm-up: one rollout and update
+    model.learn(config.ppo.n_steps * config.n_envs,  # warm-up: one rollout and update
+                callback=observation_statistics(config))
     timer, counter = PhaseTimer(model), EpisodeCounter()
     start = time.perf_counter()
-    model.learn(steps, reset_num_timesteps=False, callback=counter)
+    model.learn(steps, reset_num_timesteps=False,
+                callback=CallbackList([counter, observation_statistics(config)]))
     elapsed = time.perf_counter() - start
     venv.close()
     return {"steps_per_s": steps / elapsed, "rollout_us": timer.rollout / steps * 1e6,
             "update_us": timer.update / steps * 1e6,
             "steps_per_episode": counter.mean_length(steps), "reward_sum": counter.reward_sum}
+
+
+def observation_statistics(config) -> BaseCallback:
+    """The trainer's running observation statistics when the config normalises them
+    (``agent.train.training``), else a callback that does nothing."""
+    if config.learner.normalize_observations:
+        return ObservationStatistics()
+    return CallbackList([])
 
 
 def over_null_with_one_update(figures: dict[str, dict[str, float]]
@@ -350,11 +366,15 @@ def main() -> None:
     beta = load_experiment(args.config, {"policy": "beta", "env": {"action": "signed"}})
     stabilised = load_experiment(args.config, stabilised_overrides())
     real_stabilised = EnvFactory(stabilised.env_config())
+    stabilised_null = SpacesFactory(NullEnv, *env_spaces(real_stabilised))
+    stabilised_beta = load_experiment(args.config,
+                                      {**stabilised_overrides(), "policy": "beta_learned"})
     real_beta = EnvFactory(beta.env_config())
     runs: dict[str, list[dict[str, float]]] = {"real": [], "null": [], "bare": [],
                                                "bare_episodes": [], "worker": [],
                                                "history": [], "encoded": [], "beta": [],
-                                               "stabilised": [],
+                                               "stabilised": [], "stabilised_null": [],
+                                               "stabilised_beta": [],
                                                "history_env": [], "history_null": [],
                                                "encoded_null": []}
     if whole is not None:
@@ -373,6 +393,8 @@ def main() -> None:
         runs["encoded"].append(measure(encoded, real_history, args.steps))
         runs["beta"].append(measure(beta, real_beta, args.steps))
         runs["stabilised"].append(measure(stabilised, real_stabilised, args.steps))
+        runs["stabilised_null"].append(measure(stabilised, stabilised_null, args.steps))
+        runs["stabilised_beta"].append(measure(stabilised_beta, real_stabilised, args.steps))
         runs["history_env"].append(measure(config, current_frame, args.steps))
         runs["history_null"].append(measure(history, history_null, args.steps))
         runs["encoded_null"].append(measure(encoded, history_null, args.steps))
@@ -393,13 +415,18 @@ def main() -> None:
     figures["beta_over_real"] = figures["beta"]["steps_per_s"] / figures["real"]["steps_per_s"]
     figures["stabilised_over_real"] = (figures["stabilised"]["steps_per_s"]
                                        / figures["real"]["steps_per_s"])
+    figures["stabilised_null_over_null"] = (figures["stabilised_null"]["steps_per_s"]
+                                            / figures["null"]["steps_per_s"])
+    figures["stabilised_beta_over_real"] = (figures["stabilised_beta"]["steps_per_s"]
+                                            / figures["real"]["steps_per_s"])
     figures["history_own_cost"] = history_own_cost(figures)
     if whole is not None:
         figures["study_steps_per_episode"] = whole
         figures["bare_training_over_null"] = (figures["bare_training"]["steps_per_s"]
                                               / figures["null"]["steps_per_s"])
     same_update = [env for env in runs if env not in ("history", "encoded", "beta",
-                                                      "stabilised", "history_null",
+                                                      "stabilised", "stabilised_null",
+                                                      "stabilised_beta", "history_null",
                                                       "encoded_null")]
     figures["one_update_us"], figures["over_null_one_update"] = over_null_with_one_update(
         {env: figures[env] for env in same_update})
@@ -424,8 +451,12 @@ def main() -> None:
              "history": f"the real env with past masks {list(HISTORY)} (env.history)",
              "encoded": f"the same, each past mask encoded to {PAST_FEATURES} features "
                         "(learner.past_mask_features)",
-             "beta": "the real env, signed axis, Beta policy (SB3's PPO loop)",
+             "beta": "the real env, signed axis, Beta policy",
              "stabilised": f"the real env, the stabilised learner of {STABILISED_STUDY}",
+             "stabilised_null": "the null env, the same learner (its own cost, on identical "
+                                "episodes)",
+             "stabilised_beta": "the real env, the same learner with the learned Beta "
+                                "(policy: beta_learned)",
              "history_env": "the real env keeping the past masks, the policy fed the current "
                             "frame only (the one-frame row's episodes)",
              "history_null": "the null env with the past masks' observation, fed whole",
@@ -451,6 +482,10 @@ def main() -> None:
     rows.append(("ratio Beta policy / real", f"{figures['beta_over_real']:.2f}"))
     rows.append(("ratio stabilised learner / real (aim >= 0.95)",
                  f"{figures['stabilised_over_real']:.2f}"))
+    rows.append(("ratio stabilised learner on the null env / null (the learner's own cost, "
+                 "aim >= 0.95)", f"{figures['stabilised_null_over_null']:.2f}"))
+    rows.append(("ratio stabilised learner with the learned Beta / real",
+                 f"{figures['stabilised_beta_over_real']:.2f}"))
     own = figures["history_own_cost"]
     rows.append(("the history's own cost on identical episodes: env [us per step]; learner's "
                  "ratio whole / encoded to one frame (null env); both together, whole / "

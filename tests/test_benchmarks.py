@@ -75,6 +75,13 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
     assert "ratio stabilised learner / real (aim >= 0.95)" in stdout
     assert figures["stabilised_over_real"] == (figures["stabilised"]["steps_per_s"]
                                                / figures["real"]["steps_per_s"])
+    # and on the null env (its own cost: the null row's episodes), and with the Beta
+    assert "ratio stabilised learner on the null env / null" in stdout
+    assert figures["stabilised_null"]["steps_per_episode"] == 800
+    assert figures["stabilised_null_over_null"] == (figures["stabilised_null"]["steps_per_s"]
+                                                    / figures["null"]["steps_per_s"])
+    assert "ratio stabilised learner with the learned Beta / real" in stdout
+    assert figures["stabilised_beta"]["steps_per_s"] > 0
     # the history's own cost: the env's row drives the one-frame row's very episodes
     own = figures["history_own_cost"]
     assert own["same_episodes"] is True

@@ -254,7 +254,7 @@ def _sb3_rollout(model, env, callback, buffer, n_rollout_steps) -> bool:
     ``FixedStdPolicy.forward``, one step at a time), then the critic's values."""
     from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
-    from agent.learners.gaussian import fill_values
+    from agent.learners.lean_rollout import fill_values
 
     complete = OnPolicyAlgorithm.collect_rollouts(model, env, callback, buffer, n_rollout_steps)
     fill_values(model.policy, buffer)
@@ -272,21 +272,27 @@ LEAN = ExperimentConfig(name="lean", condition=3, seed=7, total_steps=384,
                         ppo={"n_steps": 128, "batch_size": 64, "n_epochs": 2})
 
 
-def _train_lean(loop: str) -> dict[str, np.ndarray]:
-    """The last rollout buffer's arrays and the trained parameters after :data:`LEAN`'s
-    training with the rollout loop ``loop``: ``sb3`` (SB3's own), ``torch`` (the lean loop
-    acting through torch's layers) or ``numpy`` (the lean loop as it trains)."""
+def _train_lean(loop: str, config: ExperimentConfig = LEAN) -> dict[str, np.ndarray]:
+    """The last rollout buffer's arrays and the trained parameters after ``config``'s
+    training with the rollout loop ``loop``: ``sb3`` (SB3's own, the critic's values
+    filled in afterwards), ``sb3 whole`` (SB3's own as it is, values and log-probabilities
+    at every step), ``torch`` (the lean loop acting through torch's layers) or ``numpy``
+    (the lean loop as it trains)."""
     import types
+
+    from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
     from agent.learners.policies import ExplorationSchedule
 
     configure_torch()
-    venv = vectorize([_TimeLimitedFactory(LEAN.env_config(), 50)], LEAN.seed)
-    model = make_model(LEAN, venv, None)
+    venv = vectorize([_TimeLimitedFactory(config.env_config(), 50)], config.seed)
+    model = make_model(config, venv, None)
     if loop == "sb3":
         model.collect_rollouts = types.MethodType(_sb3_rollout, model)
+    if loop == "sb3 whole":
+        model.collect_rollouts = types.MethodType(OnPolicyAlgorithm.collect_rollouts, model)
     model.numpy_acting = loop == "numpy"
-    model.learn(384, callback=ExplorationSchedule(LEAN.exploration))
+    model.learn(config.total_steps, callback=ExplorationSchedule(config.exploration))
     buffer = model.rollout_buffer
     venv.close()
     return {
@@ -349,3 +355,56 @@ def test_the_numpy_actor_computes_the_actors_mean(overrides):
     assert got.dtype == np.float32 and got.shape == expected.shape
     np.testing.assert_allclose(got, expected, rtol=1e-5, atol=1e-6)
     assert not np.array_equal(got[0], got[1])
+
+
+#: :data:`LEAN`'s training with the Betas on the signed axis.
+BETAS = {policy: ExperimentConfig(**{**LEAN.model_dump(exclude={"env"}), "policy": policy,
+                                     "env": {"action": "signed"}})
+         for policy in ("beta", "beta_learned")}
+
+
+#: The rounding of a Beta's float32 log-density at the schedule's floor (concentration
+#: 1,599): it subtracts log-gamma values near 10⁴, whose float32 spacing is 2⁻¹⁰, and
+#: torch's batched and one-at-a-time log-gamma differ by that spacing.
+LOG_DENSITY_ULP = 2.0 ** -10
+
+
+@pytest.mark.parametrize("policy", sorted(BETAS))
+def test_the_beta_rolls_out_as_sb3s_loop_up_to_rounding(policy):
+    """The lean loop with a Beta (through torch's layers, and through numpy as it
+    trains) gives SB3's own loop's buffer and parameters up to float32 rounding: the same
+    draws, the same episodes, the same algorithm."""
+    config = BETAS[policy]
+    assert config.env_config().action == "signed" and config.ppo == LEAN.ppo
+    sb3 = _train_lean("sb3 whole", config)
+    assert sb3["episode_starts"].sum() >= 2  # episodes ended (truncated) in the last rollout
+    for loop in ("torch", "numpy"):
+        lean = _train_lean(loop, config)
+        assert np.array_equal(lean["episode_starts"], sb3["episode_starts"]), loop
+        for name in sb3:
+            np.testing.assert_allclose(lean[name], sb3[name], rtol=1e-4,
+                                       atol=LOG_DENSITY_ULP if name == "log_probs" else 1e-5,
+                                       err_msg=f"{loop}: {name}")
+
+
+@pytest.mark.parametrize("policy", sorted(BETAS))
+def test_the_beta_numpy_actor_gives_the_torch_actors_parameters(policy):
+    """``BetaPolicy.numpy_actor`` and ``output_parameters`` give the (α, β) of
+    ``observation_parameters`` up to float32 rounding."""
+    config = BETAS[policy]
+    venv = training_env(config.env_config(), 1, config.seed)
+    model = make_model(config, venv, None)
+    venv.close()
+    space = model.observation_space
+    rng = np.random.default_rng(1)
+    with torch.no_grad():
+        for parameter in model.policy.parameters():
+            parameter += 0.05 * torch.as_tensor(rng.standard_normal(parameter.shape),
+                                                dtype=torch.float32)
+        obs = rng.uniform(space.low, np.minimum(space.high, 255.0), (8, *space.shape)
+                          ).astype(np.float32)
+        expected = model.policy.observation_parameters(torch.as_tensor(obs))
+        got = model.policy.output_parameters(torch.from_numpy(model.policy.numpy_actor()(obs)))
+    for g, e in zip(got, expected, strict=True):
+        np.testing.assert_allclose(g.numpy(), e.numpy(), rtol=1e-5, atol=1e-6)
+    assert not np.array_equal(got[0][0], got[0][1])

@@ -27,10 +27,13 @@ from functools import partial
 import numpy as np
 import torch
 from gymnasium import spaces
+from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.distributions import Distribution
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import preprocess_obs
 from torch import nn
+
+from agent.learners.numpy_layers import NumpyForward, numpy_actor
 
 #: x is kept in [EDGE, 1 − EDGE] where its log-density is evaluated (a float32 sample
 #: can round to 0 or 1, where the density of α or β < 1 is infinite).
@@ -135,10 +138,13 @@ class BetaPolicy(ActorCriticPolicy):
 
     def beta_parameters(self, latent_pi: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(α, β) of x for the actor's latent code."""
-        out = self.action_net(latent_pi)
+        return self.output_parameters(self.action_net(latent_pi))
+
+    def output_parameters(self, out: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(α, β) of x for the actor's output layer ``out`` (module doc)."""
         if self.learned_concentration:
-            alpha, beta = out.chunk(2, dim=-1)
-            return 1.0 + nn.functional.softplus(alpha), 1.0 + nn.functional.softplus(beta)
+            alpha, beta = (1.0 + nn.functional.softplus(out)).chunk(2, dim=-1)
+            return alpha, beta
         mean = torch.sigmoid(out)
         return mean * self.concentration, (1.0 - mean) * self.concentration
 
@@ -156,8 +162,53 @@ class BetaPolicy(ActorCriticPolicy):
         alpha, beta = self.observation_parameters(obs)
         return 2.0 * alpha / (alpha + beta) - 1.0
 
+    def numpy_actor(self) -> NumpyForward:
+        """The actor's output layer on a float32 numpy batch of observations, through
+        numpy copies of the current parameters (:func:`agent.learners.numpy_layers.numpy_actor`)."""
+        return numpy_actor(self)
+
+    def rollout_record(self, steps: int, shape: tuple[int, ...]) -> BetaRecord:
+        """What a rollout of ``steps`` steps of actions of ``shape`` (envs, dims) draws
+        and keeps (``agent.learners.lean_rollout``)."""
+        return BetaRecord(self, steps, shape)
+
     def set_exploration_std(self, std: float) -> None:
         """Set the concentration whose centre std is ``std`` (no effect when learned)."""
         if not self.learned_concentration:
             with torch.no_grad():
                 self.concentration.fill_(concentration_for_std(std))
+
+
+class BetaRecord:
+    """Each rollout step's (α, β) and action, for the log-probabilities computed once the
+    rollout is complete (element-wise, as the step's own distribution computes them)."""
+
+    def __init__(self, policy: BetaPolicy, steps: int, shape: tuple[int, ...]):
+        self.policy = policy
+        self.alpha = np.empty((steps, *shape), np.float32)
+        self.beta = np.empty((steps, *shape), np.float32)
+        self.actions = np.empty((steps, *shape), np.float32)
+
+    def draw(self, step: int, obs: np.ndarray, actor: NumpyForward | None) -> np.ndarray:
+        """(α, β) from the actor's output (through ``actor`` if given) and the action
+        ``2x − 1`` with x drawn from Beta(α, β) as SB3's step draws it; all kept."""
+        policy = self.policy
+        with torch.no_grad():
+            if actor is None:
+                alpha, beta = policy.observation_parameters(torch.as_tensor(obs))
+            else:
+                alpha, beta = policy.output_parameters(torch.from_numpy(actor(obs)))
+            # Beta(α, β).rsample()'s own draw, without building the distribution
+            x = torch._sample_dirichlet(torch.stack([alpha, beta], dim=-1))[..., 0]
+        actions = (2.0 * x - 1.0).numpy()
+        self.alpha[step], self.beta[step] = alpha.numpy(), beta.numpy()
+        self.actions[step] = actions
+        return actions
+
+    def fill_log_probs(self, buffer: RolloutBuffer) -> None:
+        """The buffer's log-probabilities of the recorded actions, in place."""
+        distribution = SignedBetaDistribution(self.actions.shape[-1]).proba_distribution(
+            torch.from_numpy(self.alpha), torch.from_numpy(self.beta))
+        with torch.no_grad():
+            log_prob = distribution.log_prob(torch.from_numpy(self.actions))
+        buffer.log_probs[: len(self.actions)] = log_prob.numpy()

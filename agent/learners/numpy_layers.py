@@ -64,3 +64,16 @@ def _linear(module: torch.nn.Linear) -> Callable[[np.ndarray], np.ndarray]:
         return y
 
     return linear
+
+
+def numpy_actor(policy) -> NumpyForward:
+    """The actor's output layer of an SB3 actor-critic ``policy`` (its features
+    extractor, ``mlp_extractor.policy_net`` and ``action_net``) on a float32 numpy batch
+    of observations, through copies of the current parameters; the features extractor
+    needs a ``numpy_forward`` (``agent.learners.policies.ScaledObservation``)."""
+    extractor = getattr(policy.pi_features_extractor, "numpy_forward", None)
+    if extractor is None:
+        raise TypeError(f"{type(policy.pi_features_extractor).__name__} has no numpy form")
+    features = extractor()
+    layers = numpy_layers([*policy.mlp_extractor.policy_net, policy.action_net])
+    return lambda obs: layers(features(np.asarray(obs, dtype=np.float32)))

@@ -16,7 +16,8 @@ from threadpoolctl import threadpool_limits
 
 from agent.config import GAUSSIAN, ExperimentConfig, ExplorationConfig
 from agent.learners.beta import BetaPolicy
-from agent.learners.gaussian import DeferredValuePPO, FixedStdPolicy
+from agent.learners.gaussian import FixedStdPolicy
+from agent.learners.lean_rollout import DeferredValuePPO
 from agent.learners.numpy_layers import NumpyForward, numpy_layers
 from sumo_scenario.spaces import MASK_HIGH, ObservationLayout
 
@@ -210,11 +211,6 @@ class ExplorationSchedule(BaseCallback):
             self.logger.record("train/exploration_std", std)
 
 
-def model_class(config: ExperimentConfig) -> type[PPO]:
-    """The PPO class that trains and loads this experiment's policy."""
-    return DeferredValuePPO if config.policy in GAUSSIAN else PPO
-
-
 def policy_kwargs(config: ExperimentConfig) -> dict[str, Any]:
     """The paper's actor and critic layers over the scaled observation, for any learner,
     and the action distribution's start: a Gaussian's log-std, or a Beta's concentration
@@ -258,9 +254,9 @@ def make_model(config: ExperimentConfig, env: VecEnv, tensorboard: str | None) -
     with a fixed, untrained std, a Gaussian with a trained state-independent std, or a
     Beta on the signed axis (:mod:`agent.learners.beta`)."""
     policy_class = FixedStdPolicy if config.policy in GAUSSIAN else BetaPolicy
-    model = model_class(config)(policy_class, env, policy_kwargs=policy_kwargs(config),
-                                tensorboard_log=tensorboard, device="cpu", verbose=0,
-                                **ppo_kwargs(config))
+    model = DeferredValuePPO(policy_class, env, policy_kwargs=policy_kwargs(config),
+                             tensorboard_log=tensorboard, device="cpu", verbose=0,
+                             **ppo_kwargs(config))
     freeze_std(model, config)
     return model
 

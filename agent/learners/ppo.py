@@ -26,10 +26,11 @@ class PpoLearner(Learner):
         from stable_baselines3 import PPO
 
         from agent.learners import accept_former_modules, exact_parameters
-        from agent.learners.policies import freeze_std, model_class
+        from agent.learners.lean_rollout import DeferredValuePPO
+        from agent.learners.policies import freeze_std
 
         accept_former_modules()
-        algorithm = PPO if config is None else model_class(config)
+        algorithm = PPO if config is None else DeferredValuePPO
         with exact_parameters():
             model = algorithm.load(path, env=env, device="cpu", tensorboard_log=tensorboard)
         freeze_std(model, config)
