@@ -47,7 +47,7 @@ from agent.envs import EnvFactory, vectorize
 from agent.learners.policies import ObservationStatistics, configure_torch, make_model
 from agent.lifetime import worker_context
 from agent.tables import read_table
-from agent.train.training import reward_scaling
+from agent.train.rewards import reward_scaling
 from benchmarks.bare_sumo import BareSumoLoop
 from benchmarks.machine import describe, print_header, print_table, write_json
 

@@ -8,6 +8,7 @@ import math
 import zipfile
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pandas as pd
 import pytest
@@ -127,6 +128,60 @@ def test_normalised_rewards_train_but_the_tables_keep_the_envs_rewards(tmp_path)
     assert len(first["raw"]) >= 1
     pd.testing.assert_frame_equal(first["raw"], first["scaled"], check_exact=True)
     assert not runs["raw"].equals(runs["scaled"])  # the updates differ
+
+
+class _Replay(gym.Env):
+    """Replays a recorded stream of the real env's rewards and ends."""
+
+    observation_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+    def __init__(self, steps: list[tuple[float, bool]]):
+        self._steps, self._at = steps, 0
+
+    def reset(self, seed=None, options=None):
+        return np.zeros(1, np.float32), {}
+
+    def step(self, action):
+        reward, done = self._steps[self._at]
+        self._at += 1
+        return np.full(1, self._at, np.float32), reward, done, False, {}
+
+
+def test_the_reward_scaling_is_sb3s_vecnormalize_bit_for_bit():
+    """The lean reward scaling gives VecNormalize's rewards, original rewards, return
+    statistics and returns, bit for bit, on the real env's rewards (ends included)."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agent.envs import InProcessVecEnv, vectorize
+    from agent.train.rewards import RewardScaling
+
+    real = vectorize([EnvFactory(_tiny().env_config())], 4)
+    real.reset()
+    steps = []
+    shape = (150, 1, *real.action_space.shape)
+    for action in np.random.default_rng(0).uniform(-1, 1, shape).astype(np.float32):
+        _, reward, done, _ = real.step(action)
+        steps.append((float(reward[0]), bool(done[0])))
+    real.close()
+    sb3 = VecNormalize(InProcessVecEnv([lambda: _Replay(steps)]), norm_obs=False,
+                       norm_reward=True, clip_reward=1.0, gamma=0.99)
+    lean = RewardScaling(InProcessVecEnv([lambda: _Replay(steps)]), clip_reward=1.0, gamma=0.99)
+    for venv in (sb3, lean):
+        venv.reset()
+    clipped = 0
+    for _ in steps:
+        action = np.zeros((1, 1), np.float32)
+        (obs_a, rew_a, done_a, _), (obs_b, rew_b, done_b, _) = sb3.step(action), lean.step(action)
+        assert np.array_equal(obs_a, obs_b) and np.array_equal(done_a, done_b)
+        assert np.array_equal(rew_a, rew_b) and rew_a.dtype == rew_b.dtype
+        assert np.array_equal(sb3.get_original_reward(), lean.get_original_reward())
+        for name in ("mean", "var", "count"):
+            assert getattr(sb3.ret_rms, name) == getattr(lean.ret_rms, name), name
+        assert np.array_equal(sb3.returns, lean.returns)
+        clipped += int(abs(rew_a[0]) == 1.0)
+    assert sum(done for _, done in steps) >= 2 and clipped >= 1  # ends, and the clip bit
+    assert len({reward for reward, _ in steps}) > 10
 
 
 def test_the_selection_validates_its_candidates_on_episodes_of_their_own(tmp_path):

@@ -8,7 +8,6 @@ and, when done, the chosen ``model.zip`` with ``selection.json``.
 
 from __future__ import annotations
 
-import copy
 import logging
 import math
 import pickle
@@ -23,7 +22,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
-from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+from stable_baselines3.common.vec_env import VecNormalize
 from tqdm import tqdm
 
 from agent.config import ExperimentConfig
@@ -35,6 +34,7 @@ from agent.lifetime import portable_errors
 from agent.run_folder import ExperimentFolder, check_same_config
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
 from agent.train.diagnostics import UpdateLog
+from agent.train.rewards import reward_scaling, reward_scaling_state
 from agent.train.selection import FINAL, Candidate, choose, merge, update_top
 from agent.train.turns import Turns, installed
 from sumo_scenario.errors import UserError
@@ -264,24 +264,6 @@ def save_model(learner: Learner, model: BaseAlgorithm, path: Path) -> None:
             learner.save(model, handle)
 
     atomic_write(path, write)
-
-
-def reward_scaling(config: ExperimentConfig, venv: VecEnv) -> VecEnv:
-    """The training envs, their rewards normalised if the config says so
-    (``learner.normalize_rewards``: SB3's ``VecNormalize`` on the rewards only)."""
-    p = config.learner
-    if not p.normalize_rewards:
-        return venv
-    return VecNormalize(venv, training=True, norm_obs=False, norm_reward=True,
-                        clip_reward=p.reward_clip, gamma=p.gamma)
-
-
-def reward_scaling_state(venv: VecEnv) -> dict[str, Any] | None:
-    """What continues the reward normalisation exactly: the running statistics of the
-    discounted return and each env's return so far (None without normalisation)."""
-    if not isinstance(venv, VecNormalize):
-        return None
-    return {"ret_rms": copy.deepcopy(venv.ret_rms), "returns": venv.returns.copy()}
 
 
 def validation_seeds(config: ExperimentConfig) -> list[int]:
