@@ -277,6 +277,28 @@ def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path, local_s
     assert (out / "points" / "p001__seed-2" / "report.md").is_file()  # redone
 
 
+@LOCAL_SWEEP
+def test_a_finished_point_of_another_base_is_reported_not_reused(tmp_path, local_sweep):
+    """The finished sweep, moved, its base study since tested on more episodes: neither
+    finished point passes for done (their results answer the old base); each is reported
+    with the key that differs and left as it was, here and in ``--report-only``."""
+    folder = tmp_path / "sweep"
+    shutil.copytree(local_sweep, folder)
+    sweep = folder / "sweep.yaml"
+    sweep.write_text(sweep.read_text().replace(str(local_sweep), str(folder)))
+    study = folder / "study.yaml"
+    study.write_text(study.read_text().replace("test: {episodes: 1,", "test: {episodes: 2,"))
+    marker = folder / "out" / "points" / "p000__seed-1" / "report.md"
+    stamp = marker.stat().st_mtime_ns
+    for args in ((), ("--report-only",)):
+        done = pudrive("sweep", str(sweep), *args)
+        report = (folder / "out" / "report.md").read_text()
+        assert "finished with another config" in report and "test.episodes" in report, args
+        assert report.count("| failed |") == 2 and "| done |" not in report, args
+        assert done.returncode == 1 and "2 point(s) failed" in done.stderr, args
+    assert marker.stat().st_mtime_ns == stamp
+
+
 def test_the_value_of_perception_over_seeds_from_a_constructed_table(tmp_path):
     from agent.analyse.sweep_report import _perception_over_seeds
 

@@ -4,7 +4,8 @@ Two executors, one code path: ``local`` (a process pool of points sharing the ma
 cores, see :func:`local_share`) and ``ray`` (each point a Ray task needing one CPU on any
 node of a cluster, shipped as data and returned as a run folder, with Ray's scheduling
 and retries: :mod:`agent.run.ray_executor`). Finished
-points are skipped on a rerun; a failed point is retried and, if it fails again, reported
+points are skipped on a rerun (one whose saved study config is not what the sweep now
+resolves for it, its base changed since, is reported failed and left as it is); a failed point is retried and, if it fails again, reported
 with its error while the others complete. Results are gathered into one table and one
 comparison report.
 """
@@ -132,7 +133,7 @@ def run_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
 
     output = Path(sets["output"])
     if StudyFolder(output).finished:
-        return {"point": name, "status": "done", "error": None, "skipped": True}
+        return _finished(sets, name, base)
     try:
         run_study(Path(base), sets, ["pudrive", "sweep-point", name])
         return {"point": name, "status": "done", "error": None, "skipped": False}
@@ -142,12 +143,29 @@ def run_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
                 "traceback": traceback.format_exc(), "skipped": False}
 
 
-def _finished(sets: dict[str, Any], name: str) -> dict[str, Any]:
-    """A point's status without running it."""
-    output = Path(sets["output"])
-    done = StudyFolder(output).finished
-    return {"point": name, "status": "done" if done else "not run", "error": None,
-            "skipped": True}
+def _finished(sets: dict[str, Any], name: str, base: str | Path) -> dict[str, Any]:
+    """A point's status without running it: done, not run, or failed when its folder
+    holds a finished study of another config (the base study changed since it ran)."""
+    if not StudyFolder(Path(sets["output"])).finished:
+        return {"point": name, "status": "not run", "error": None, "skipped": True}
+    other = _another_config(base, sets)
+    if other is not None:
+        return {"point": name, "status": "failed", "skipped": True,
+                "error": f"finished with another config: {other}"}
+    return {"point": name, "status": "done", "error": None, "skipped": True}
+
+
+def _another_config(base: str | Path, sets: dict[str, Any]) -> str | None:
+    """How a finished point's saved study config differs from the one the sweep now
+    resolves for it (None if it does not)."""
+    from agent.config import load_study
+    from agent.run_folder import check_same_study
+
+    try:
+        check_same_study(Path(sets["output"]), resolved_study(*load_study(Path(base), sets)))
+    except UserError as exc:
+        return one_line(exc)
+    return None
 
 
 def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
@@ -186,7 +204,7 @@ def _sweep_locked(config: SweepConfig, points: list[dict[str, Any]], base: Path,
         overrides = deep_merge(nest(point), {"output": str(folder.point(name)), **resources})
         jobs.append((str(base), overrides, name, point))
     if report_only:
-        results = [_finished(sets, name) for _, sets, name, _ in jobs]
+        results = [_finished(sets, name, base) for base, sets, name, _ in jobs]
     elif config.executor == "ray":
         results = _run_ray(jobs, config, folder.root)
     else:
@@ -239,7 +257,7 @@ def _run_ray(jobs: list, config: SweepConfig, root: Path) -> list[dict[str, Any]
     """The points not finished yet as Ray tasks (``agent.run.ray_executor``)."""
     from agent.run.ray_executor import run_on_ray
 
-    results = {name: _finished(sets, name) for _, sets, name, _ in jobs}
+    results = {name: _finished(sets, name, base) for base, sets, name, _ in jobs}
     todo = [job for job in jobs if results[job[2]]["status"] != "done"]
     if todo:
         results.update(run_on_ray(todo, config.address, config.retries, config.ray, root))
