@@ -3,10 +3,11 @@
 Two executors, one code path: ``local`` (a process pool of points sharing the machine's
 cores, see :func:`local_share`) and ``ray`` (each point a Ray task needing one CPU on any
 node of a cluster, shipped as data and returned as a run folder, with Ray's scheduling
-and retries: :mod:`agent.run.ray_executor`). Finished
-points are skipped on a rerun (one whose saved study config is not what the sweep now
-resolves for it, its base changed since, is reported failed and left as it is); a failed point is retried and, if it fails again, reported
-with its error while the others complete. Results are gathered into one table and one
+and retries: :mod:`agent.run.ray_executor`). Finished points are skipped on a rerun
+(one whose saved study config is not what the sweep now resolves for it, its base
+changed since, is reported failed and left as it is); a failed point is retried and, if
+it fails again, reported with its error while the others complete. Results are gathered
+into one table and one
 comparison report.
 """
 
