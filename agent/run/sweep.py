@@ -7,8 +7,7 @@ and retries: :mod:`agent.run.ray_executor`). Finished points are skipped on a re
 (one whose saved study config is not what the sweep now resolves for it, its base
 changed since, is reported failed and left as it is); a failed point is retried and, if
 it fails again, reported with its error while the others complete. Results are gathered
-into one table and one
-comparison report.
+into one table and one comparison report.
 """
 
 from __future__ import annotations
