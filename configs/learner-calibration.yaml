@@ -1,7 +1,7 @@
 # The learner calibration on the priced task: the stabilised learner
 # (configs/study-priced-calibration.yaml) at 1e6 steps on two seeds, then the other
 # policies and learners with the same stabilisers. Seed 1 of every learner runs first
-# (about 70 min a point on two cores), then seed 2. Chosen by criterion 3 only (learned,
+# (about 70 min a point on two cores), then seed 2, RecurrentPPO last. Chosen by criterion 3 only (learned,
 # converged, final and chosen policies alike; agent/analyse/learning.py), never by
 # E3 - E2 or H1-H6.
 # Run: pudrive sweep configs/learner-calibration.yaml
@@ -37,11 +37,13 @@ points:
   # its mean but 95 % drawn (test/both_ways); the Beta acting as it trained (base.yaml's
   # evaluation), its training p004's step for step
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled}
-  - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
   - {seed: 2, ppo.ent_coef: 0.0}
   - {seed: 2, ppo.ent_coef: 0.0, env.action: pedals}
   - {seed: 2, ppo.ent_coef: 0.0, env.history: [16, 11, 6, 1], learner.past_mask_features: 16}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned}
+  # RecurrentPPO last of all (an order only): it trains at a fraction of the others'
+  # speed, and criterion 3 needs every seed of the others first
+  - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
   - {seed: 2, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
 executor: local
 workers: 1
