@@ -44,7 +44,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from agent.config import load_experiment, load_study
 from agent.envs import EnvFactory, vectorize
-from agent.learners.policies import ObservationStatistics, configure_torch, make_model
+from agent.learners.policies import configure_torch, make_model, observation_statistics
 from agent.lifetime import worker_context
 from agent.tables import read_table
 from agent.train.rewards import reward_scaling
@@ -196,11 +196,11 @@ def measure(config, factory, steps: int, worker: bool = False) -> dict[str, floa
     venv = reward_scaling(config, venv)
     model = make_model(config, venv, None)
     model.learn(config.ppo.n_steps * config.n_envs,  # warm-up: one rollout and update
-                callback=observation_statistics(config))
+                callback=_callbacks(observation_statistics(config)))
     timer, counter = PhaseTimer(model), EpisodeCounter()
     start = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False,
-                callback=CallbackList([counter, observation_statistics(config)]))
+                callback=_callbacks(counter, observation_statistics(config)))
     elapsed = time.perf_counter() - start
     venv.close()
     return {"steps_per_s": steps / elapsed, "rollout_us": timer.rollout / steps * 1e6,
@@ -208,12 +208,9 @@ def measure(config, factory, steps: int, worker: bool = False) -> dict[str, floa
             "steps_per_episode": counter.mean_length(steps), "reward_sum": counter.reward_sum}
 
 
-def observation_statistics(config) -> BaseCallback:
-    """The trainer's running observation statistics when the config normalises them
-    (``agent.train.training``), else a callback that does nothing."""
-    if config.learner.normalize_observations:
-        return ObservationStatistics()
-    return CallbackList([])
+def _callbacks(*callbacks: BaseCallback | None) -> CallbackList:
+    """The trainer's callbacks that are on (``None``: off)."""
+    return CallbackList([c for c in callbacks if c is not None])
 
 
 def over_null_with_one_update(figures: dict[str, dict[str, float]]

@@ -164,6 +164,12 @@ class ObservationStatistics(BaseCallback):
         self._clear()
 
 
+def observation_statistics(config: ExperimentConfig) -> ObservationStatistics | None:
+    """The callback that feeds the running observation statistics, when the config
+    normalises the observations (``learner.normalize_observations``)."""
+    return ObservationStatistics() if config.learner.normalize_observations else None
+
+
 def exploration_std(config: ExplorationConfig, steps: int) -> float:
     """The policy's standard deviation after ``steps`` training steps."""
     periods = steps // config.every if config.schedule == "steps" else steps / config.every

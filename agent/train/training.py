@@ -29,7 +29,7 @@ from agent.config import ExperimentConfig
 from agent.envs import LOST, training_env
 from agent.evaluate.episodes import Validator
 from agent.learners import Learner, learner_of
-from agent.learners.policies import ExplorationSchedule, ObservationStatistics, configure_torch
+from agent.learners.policies import ExplorationSchedule, configure_torch, observation_statistics
 from agent.lifetime import portable_errors
 from agent.run_folder import ExperimentFolder, check_same_config
 from agent.tables import atomic_write, read_json, write_json, write_table, write_text
@@ -316,8 +316,7 @@ def train(config: ExperimentConfig, root: Path, position: int = 0) -> Path:
             started = time.perf_counter()
             turns = installed()
             taking = TakeTurns(turns) if turns is not None else None
-            statistics = (ObservationStatistics() if config.learner.normalize_observations
-                          else None)
+            statistics = observation_statistics(config)
             callbacks = [c for c in (taking, schedule, statistics, monitor) if c is not None]
             try:
                 model.learn(remaining, callback=CallbackList(callbacks),
