@@ -12,7 +12,8 @@ command that writes or reads one (study, train, test, report, watch, export, swe
 - A run is **resumed or reused only with the same resolved config**: the config saved
   in the folder is compared with the new one before anything is skipped or written;
   the keys that only say how to run (workers, cores, output) and the prose reasons do
-  not count.
+  not count. A changed test protocol (``test``, ``redundancy``) keeps the trainings:
+  the study is tested again, each saved test chunk reused only under its own key.
 - Every command that writes into it holds the folder's lock; a study's experiment
   folder is locked through its study's.
 """
@@ -37,6 +38,9 @@ KINDS = ("study", "experiment", "sweep", "export")
 HARMLESS = {".lock"}
 #: Study keys that say how to run, not what: they may change between resumes.
 EXECUTION_KEYS = ("output", "workers", "cores", "test_workers")
+#: Study keys whose results are saved chunk by chunk under keys of their own (the test
+#: protocol and the redundancy diagnostic): a change tests the same trainings again.
+PROTOCOL_KEYS = ("test", "redundancy")
 
 
 class ExperimentFolder:
@@ -145,6 +149,18 @@ class StudyFolder:
                 self.yardsticks,
                 *(with_suffix(s, x) for s in tables for x in (".parquet", ".csv")),
                 *sorted(self.gallery.glob("*.npz"))]
+
+    def forget_tests(self) -> None:
+        """Delete what a test stage and the report derive from the test's saved chunks
+        (the report, the test and redundancy tables, the gallery's snapshots), keeping the
+        chunks: before a study is tested under another protocol, so that no table of the
+        former protocol outlives it and the folder is unfinished until the new report."""
+        tables = (self.episodes, self.traces, self.both_ways, self.final_policy,
+                  self.information_controls, self.blind_search, self.redundancy_table)
+        for path in (self.report, self.yardsticks, self.timings,
+                     *(with_suffix(s, x) for s in tables for x in (".parquet", ".csv")),
+                     *self.gallery.glob("*.npz")):
+            path.unlink(missing_ok=True)
 
     @property
     def finished(self) -> bool:
@@ -351,30 +367,57 @@ def _difference(key: str, saved: dict[str, Any], now: dict[str, Any]) -> str:
     return f"{key}: {saved.get(key)!r} there, {now.get(key)!r} now"
 
 
-def check_same_study(root: Path, resolved: dict[str, Any]) -> None:
-    """Refuse to resume or reuse a study run folder saved with another config (before
-    anything in it is skipped or written)."""
+def check_same_study(root: Path, resolved: dict[str, Any]) -> str | None:
+    """Refuse to resume or reuse a study run folder whose trainings had another config
+    (before anything in it is skipped or written); return how its test protocol (the
+    :data:`PROTOCOL_KEYS`) differs, or None: a changed protocol tests the trainings
+    again, reusing every saved chunk whose key is unchanged."""
+    saved = _saved_comparable(root)
+    if saved is None:
+        return None
+    now = _comparable_study(resolved)
+    trained_saved, trained_now = _trained(saved), _trained(now)
+    if trained_saved != trained_now:
+        raise UserError(f"this folder holds a study with another config "
+                        f"({_first_difference(trained_saved, trained_now)}); use another "
+                        "output folder or delete this one", root / "config.yaml",
+                        _first_key(trained_saved, trained_now))
+    return _first_difference(saved, now) if saved != now else None
+
+
+def _saved_comparable(root: Path) -> dict[str, Any] | None:
+    """A study run folder's saved config as :func:`_comparable_study` (None: none saved)."""
     path = root / "config.yaml"
     if not path.is_file():
-        return
+        return None
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except (yaml.YAMLError, UnicodeDecodeError):
         raise UserError("the saved config is damaged (not YAML); use another output folder "
                         "or delete this one", path) from None
     try:
-        saved = _comparable_study(resolved_study(*_saved_study(data, path)))
+        return _comparable_study(resolved_study(*_saved_study(data, path)))
     except UserError as exc:
         raise UserError(f"the saved config is damaged or not this version's: {exc.message}; "
                         "use another output folder or delete this one", path) from None
-    now = _comparable_study(resolved)
-    if saved != now:
-        flat_saved, flat_now = flatten(saved), flatten(now)
-        key = next((k for k in sorted(set(flat_saved) | set(flat_now))
-                    if flat_saved.get(k) != flat_now.get(k)), "?")
-        raise UserError(f"this folder holds a study with another config "
-                        f"({_difference(key, flat_saved, flat_now)}); use another output "
-                        "folder or delete this one", path, key)
+
+
+def _trained(comparable: dict[str, Any]) -> dict[str, Any]:
+    """A comparable study config without its test protocol: what its trainings read."""
+    return {"study": {k: v for k, v in comparable["study"].items() if k not in PROTOCOL_KEYS},
+            "experiments": comparable["experiments"]}
+
+
+def _first_key(saved: dict[str, Any], now: dict[str, Any]) -> str:
+    """The first dotted key whose value differs between two configs."""
+    flat_saved, flat_now = flatten(saved), flatten(now)
+    return next((k for k in sorted(set(flat_saved) | set(flat_now))
+                 if flat_saved.get(k) != flat_now.get(k)), "?")
+
+
+def _first_difference(saved: dict[str, Any], now: dict[str, Any]) -> str:
+    """``key: X there, Y now`` for the first key that differs."""
+    return _difference(_first_key(saved, now), flatten(saved), flatten(now))
 
 
 def require_study(root: Path) -> Path:

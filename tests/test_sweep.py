@@ -19,7 +19,8 @@ import pandas as pd
 import pytest
 
 from agent.run.sweep import SweepConfig, _trainings, expand, local_share, nest, point_name
-from agent.run_folder import SweepFolder
+from agent.run_folder import StudyFolder, SweepFolder
+from agent.tables import read_table
 from agent.yardsticks import NAMES
 from tests.runs import CONFIGS, pudrive
 
@@ -277,26 +278,68 @@ def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path, local_s
     assert (out / "points" / "p001__seed-2" / "report.md").is_file()  # redone
 
 
-@LOCAL_SWEEP
-def test_a_finished_point_of_another_base_is_reported_not_reused(tmp_path, local_sweep):
-    """The finished sweep, moved, its base study since tested on more episodes: neither
-    finished point passes for done (their results answer the old base); each is reported
-    with the key that differs and left as it was, here and in ``--report-only``."""
-    folder = tmp_path / "sweep"
+def _moved_sweep(local_sweep: Path, folder: Path) -> Path:
+    """A copy of the finished local sweep in ``folder``; its sweep file's path."""
     shutil.copytree(local_sweep, folder)
     sweep = folder / "sweep.yaml"
     sweep.write_text(sweep.read_text().replace(str(local_sweep), str(folder)))
+    return sweep
+
+
+@LOCAL_SWEEP
+def test_a_finished_point_of_another_base_is_reported_not_reused(tmp_path, local_sweep):
+    """The finished sweep, moved, its base study since training longer: neither finished
+    point passes for done (their trainings answer the old base); each is reported with
+    the key that differs and left as it was, here and in ``--report-only``."""
+    folder = tmp_path / "sweep"
+    sweep = _moved_sweep(local_sweep, folder)
     study = folder / "study.yaml"
-    study.write_text(study.read_text().replace("test: {episodes: 1,", "test: {episodes: 2,"))
+    study.write_text(study.read_text().replace("total_steps: 256", "total_steps: 384"))
     marker = folder / "out" / "points" / "p000__seed-1" / "report.md"
     stamp = marker.stat().st_mtime_ns
     for args in ((), ("--report-only",)):
         done = pudrive("sweep", str(sweep), *args)
         report = (folder / "out" / "report.md").read_text()
-        assert "finished with another config" in report and "test.episodes" in report, args
+        assert "finished with another config" in report, args
+        assert "experiments.exp1.total_steps: 256 there, 384 now" in report, args
         assert report.count("| failed |") == 2 and "| done |" not in report, args
         assert done.returncode == 1 and "2 point(s) failed" in done.stderr, args
     assert marker.stat().st_mtime_ns == stamp
+
+
+@LOCAL_SWEEP
+def test_a_finished_point_under_another_test_protocol_is_tested_again(tmp_path, local_sweep):
+    """The base study since tested on one more case and without the redundancy
+    diagnostic: ``--report-only`` names the points to test again; a run tests the same
+    trainings (models untouched), reusing every saved chunk of the cases tested before
+    (their rows equal, their files not rewritten), and no table of the former protocol
+    outlives it."""
+    folder = tmp_path / "sweep"
+    sweep = _moved_sweep(local_sweep, folder)
+    study = folder / "study.yaml"
+    study.write_text(study.read_text().replace("cases: [a, e, blind]", "cases: [a, e, blind, d]")
+                     .replace("redundancy: {episodes: 2}", "redundancy: {episodes: 0}"))
+    point = StudyFolder(folder / "out" / "points" / "p000__seed-1")
+    before = read_table(point.episodes)
+    chunks = {p: p.stat().st_mtime_ns for p in point.test_parts.glob("*.parquet")}
+    model = point.experiment("exp1").model.read_bytes()
+    assert point.redundancy_table.with_suffix(".parquet").is_file()
+    listed = pudrive("sweep", str(sweep), "--report-only")
+    assert listed.returncode == 0, listed.stderr[-2000:]
+    report = (folder / "out" / "report.md").read_text()
+    assert report.count("| to test again |") == 2 and "| done |" not in report
+    assert "(study.redundancy.episodes: 2 there, 0 now)" in report  # the first that differs
+    done = pudrive("sweep", str(sweep))
+    assert done.returncode == 0, done.stderr[-3000:]
+    report = (folder / "out" / "report.md").read_text()
+    assert report.count("| done |") == 2 and "to test again" not in report
+    after = read_table(point.episodes)
+    assert set(after["case"]) == {"a", "e", "blind", "d"}
+    pd.testing.assert_frame_equal(after[after["case"] != "d"].reset_index(drop=True), before)
+    assert {p: p.stat().st_mtime_ns for p in chunks} == chunks
+    assert point.experiment("exp1").model.read_bytes() == model
+    assert not point.redundancy_table.with_suffix(".parquet").exists()
+    assert point.finished
 
 
 def test_the_value_of_perception_over_seeds_from_a_constructed_table(tmp_path):

@@ -15,6 +15,8 @@ import pandas as pd
 import pytest
 import yaml
 
+from agent.run_folder import StudyFolder
+from agent.tables import read_table
 from sumo_scenario.errors import UserError
 from tests.runs import (
     CONFIGS,
@@ -52,7 +54,7 @@ def _snapshot(run: Path) -> dict[str, bytes]:
             if p.is_file() and p.name != ".lock"}
 
 
-@pytest.mark.parametrize("change", ["total_steps=4096", "test.episodes=1",
+@pytest.mark.parametrize("change", ["total_steps=4096", "exp3.validation.episodes=3",
                                     "exp3.ppo.n_epochs=3"])
 def test_a_changed_config_is_refused_before_anything_is_written(finished, tmp_path, change):
     run, config = _copy(finished, tmp_path)
@@ -61,6 +63,23 @@ def test_a_changed_config_is_refused_before_anything_is_written(finished, tmp_pa
     one_line(pudrive("study", str(config), "--set", change, timeout=120),
              "another config", key)
     assert _snapshot(run) == before
+
+
+def test_a_changed_test_protocol_tests_the_same_trainings_again(finished, tmp_path):
+    """Tested on fewer episodes: nothing of the training is rewritten, the episodes kept
+    are the ones tested before, value for value, and the folder records the new protocol."""
+    run, config = _copy(finished, tmp_path)
+    trained = {k: v for k, v in _snapshot(run).items() if k.startswith("exp3/")}
+    before = read_table(StudyFolder(run).episodes)
+    done = pudrive("study", str(config), "--set", "test.episodes=1", timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "tested before under another protocol (study.test.episodes: 2 there, 1 now)" \
+        in done.stderr
+    assert {k: v for k, v in _snapshot(run).items() if k.startswith("exp3/")} == trained
+    after = read_table(StudyFolder(run).episodes)
+    pd.testing.assert_frame_equal(
+        after, before[before["episode"] == 0].reset_index(drop=True))
+    assert yaml.safe_load((run / "config.yaml").read_text())["study"]["test"]["episodes"] == 1
 
 
 def test_a_changed_config_with_a_model_deleted_leaves_the_record(finished, tmp_path):

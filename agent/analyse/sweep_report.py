@@ -4,7 +4,8 @@ bounds per seed, the statistics over seeds, and metrics against a swept value.
 
 ``jobs`` are the sweep's points as :mod:`agent.run.sweep` runs them, ``(base config,
 overrides with the point's output folder, name, values)``; ``results`` their statuses
-(``status`` "done", "failed" or "not run", with ``error`` and ``attempts``).
+(``status`` "done", "failed", "not run" or "to test again" (finished under another
+test protocol; its results left out), with ``error`` and ``attempts``).
 """
 
 from __future__ import annotations

@@ -133,18 +133,25 @@ def run_resolved(study: StudyConfig, experiments: list[ExperimentConfig], argv: 
     Ray task does with a point shipped as data); returns the report's path."""
     root = study.output
     with claimed(root, "study", source):
-        check_resumable(root, study, experiments)
+        change = check_resumable(root, study, experiments)
+        if change is not None:
+            log.info("%s: tested before under another protocol (%s): testing the same "
+                     "trainings again, reusing the saved test chunks that are unchanged",
+                     root, change)
+            StudyFolder(root).forget_tests()
         return _run_locked(study, experiments, root, argv)
 
 
 def check_resumable(root: Path, study: StudyConfig, experiments: list[ExperimentConfig]
-                    ) -> None:
+                    ) -> str | None:
     """Refuse a folder holding a study, or any of its experiments, with another config:
-    checked before any stage skips or writes anything."""
-    check_same_study(root, resolved_study(study, experiments))
+    checked before any stage skips or writes anything. Returns how the test protocol
+    differs from the one the folder was tested under (None if it does not)."""
+    change = check_same_study(root, resolved_study(study, experiments))
     for exp in experiments:
         check_same_config(StudyFolder(root).experiment(exp.name).config,
                           exp.model_dump(mode="json"))
+    return change
 
 
 def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: Path,

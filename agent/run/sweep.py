@@ -4,8 +4,9 @@ Two executors, one code path: ``local`` (a process pool of points sharing the ma
 cores, see :func:`local_share`) and ``ray`` (each point a Ray task needing one CPU on any
 node of a cluster, shipped as data and returned as a run folder, with Ray's scheduling
 and retries: :mod:`agent.run.ray_executor`). Finished points are skipped on a rerun
-(one whose saved study config is not what the sweep now resolves for it, its base
-changed since, is reported failed and left as it is); a failed point is retried and, if
+(one whose trainings' saved config is not what the sweep now resolves for it, its base
+changed since, is reported failed and left as it is; one whose test protocol alone
+changed is tested again, its trainings reused); a failed point is retried and, if
 it fails again, reported with its error while the others complete. Results are gathered
 into one table and one comparison report.
 """
@@ -37,6 +38,8 @@ from sumo_scenario.config import StrictModel, read_yaml, validate
 from sumo_scenario.errors import UserError, one_line
 
 log = logging.getLogger("pudrive")
+#: The status of a finished point whose test protocol changed since it was tested.
+RETEST = "to test again"
 
 
 class SweepConfig(StrictModel):
@@ -128,12 +131,15 @@ def nest(point: dict[str, Any]) -> dict[str, Any]:
 
 
 def run_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
-    """Run one point's study (skipped when its report exists); never raises."""
+    """Run one point's study (skipped when finished under the same config; tested again
+    when only its test protocol changed); never raises."""
     from agent.run.study import run_study
 
     output = Path(sets["output"])
     if StudyFolder(output).finished:
-        return _finished(sets, name, base)
+        status = _finished(sets, name, base)
+        if status["status"] != RETEST:
+            return status
     try:
         run_study(Path(base), sets, ["pudrive", "sweep-point", name])
         return {"point": name, "status": "done", "error": None, "skipped": False}
@@ -144,28 +150,25 @@ def run_point(base: str, sets: dict[str, Any], name: str) -> dict[str, Any]:
 
 
 def _finished(sets: dict[str, Any], name: str, base: str | Path) -> dict[str, Any]:
-    """A point's status without running it: done, not run, or failed when its folder
-    holds a finished study of another config (the base study changed since it ran)."""
+    """A point's status without running it: done; not run; to be tested again
+    (:data:`RETEST`) when its folder was tested under another test protocol than the
+    base now gives; failed when its trainings had another config (the base changed
+    since it ran)."""
     if not StudyFolder(Path(sets["output"])).finished:
         return {"point": name, "status": "not run", "error": None, "skipped": True}
-    other = _another_config(base, sets)
-    if other is not None:
-        return {"point": name, "status": "failed", "skipped": True,
-                "error": f"finished with another config: {other}"}
-    return {"point": name, "status": "done", "error": None, "skipped": True}
-
-
-def _another_config(base: str | Path, sets: dict[str, Any]) -> str | None:
-    """How a finished point's saved study config differs from the one the sweep now
-    resolves for it (None if it does not)."""
     from agent.config import load_study
     from agent.run_folder import check_same_study
 
     try:
-        check_same_study(Path(sets["output"]), resolved_study(*load_study(Path(base), sets)))
+        change = check_same_study(Path(sets["output"]),
+                                  resolved_study(*load_study(Path(base), sets)))
     except UserError as exc:
-        return one_line(exc)
-    return None
+        return {"point": name, "status": "failed", "skipped": True,
+                "error": f"finished with another config: {one_line(exc)}"}
+    if change is not None:
+        return {"point": name, "status": RETEST, "skipped": True,
+                "error": f"tested under another protocol ({change}); a run tests it again"}
+    return {"point": name, "status": "done", "error": None, "skipped": True}
 
 
 def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
