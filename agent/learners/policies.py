@@ -60,6 +60,7 @@ class ScaledObservation(BaseFeaturesExtractor):
             scale[is_mask] = 1.0 / 255.0
             scale[cells + ObservationLayout.SPEED_KMH] = 1.0 / SPEED_SCALE
         self.register_buffer("scale", torch.as_tensor(scale))
+        self._scale64 = scale.astype(np.float64)  # a constant of the layout, as ``scale``
         self.normalize, self.clip = normalize, clip
         if normalize:
             self.register_buffer("obs_count", torch.zeros((), dtype=torch.float64))
@@ -98,7 +99,7 @@ class ScaledObservation(BaseFeaturesExtractor):
 
     def scaled(self, observations: np.ndarray) -> np.ndarray:
         """The observations as the statistics count them: flat and scaled (float64)."""
-        return observations.reshape(len(observations), -1) * self.scale.numpy().astype(np.float64)
+        return observations.reshape(len(observations), -1) * self._scale64
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
         scaled = torch.flatten(observations, start_dim=1) * self.scale
@@ -118,8 +119,9 @@ class ScaledObservation(BaseFeaturesExtractor):
                 np.float32(self.clip))
 
             def normalized(observations: np.ndarray) -> np.ndarray:
-                scaled = observations.reshape(len(observations), -1) * scale
-                return np.clip((scaled - shift) * inverse, -clip, clip)
+                scaled = (observations.reshape(len(observations), -1) * scale - shift) * inverse
+                np.maximum(scaled, -clip, out=scaled)  # np.clip's values, at less cost
+                return np.minimum(scaled, clip, out=scaled)
         else:
             def normalized(observations: np.ndarray) -> np.ndarray:
                 return observations.reshape(len(observations), -1) * scale
@@ -155,8 +157,11 @@ class ObservationStatistics(BaseCallback):
     def _on_step(self) -> bool:
         scaled = self._extractor.scaled(np.asarray(self.locals["new_obs"]))
         self._count += len(scaled)
-        self._sum += scaled.sum(axis=0)
-        self._squares += (scaled * scaled).sum(axis=0)
+        row = scaled[0] if len(scaled) == 1 else scaled.sum(axis=0)  # equal at one env
+        np.add(self._sum, row, out=self._sum)
+        squares = scaled * scaled
+        np.add(self._squares, squares[0] if len(scaled) == 1 else squares.sum(axis=0),
+               out=self._squares)
         return True
 
     def _on_rollout_start(self) -> None:

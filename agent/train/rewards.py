@@ -12,6 +12,7 @@ are ``VecNormalize``'s bit for bit (tests/test_stabilisers.py).
 from __future__ import annotations
 
 import copy
+import math
 from typing import Any
 
 import numpy as np
@@ -23,9 +24,11 @@ from agent.config import ExperimentConfig
 
 class RewardScaling(VecNormalize):
     """``VecNormalize(norm_obs=False, norm_reward=True)`` whose step, for one env, updates
-    the return's running mean and variance on floats (``RunningMeanStd.update`` with a
-    batch of one: its variance is 0) and passes the observations through uncopied (the
-    envs return fresh arrays); for more envs, SB3's own step."""
+    the return's running mean and variance and scales and clips the reward on floats
+    (``RunningMeanStd.update`` with a batch of one: its variance is 0;
+    ``normalize_reward``'s division by a float64 std, then float32) and passes the
+    observations through uncopied (the envs return fresh arrays); for more envs, SB3's
+    own step."""
 
     def __init__(self, venv: VecEnv, clip_reward: float, gamma: float):
         super().__init__(venv, training=True, norm_obs=False, norm_reward=True,
@@ -36,12 +39,16 @@ class RewardScaling(VecNormalize):
             return super().step_wait()
         obs, rewards, dones, infos = self.venv.step_wait()
         self.old_obs, self.old_reward = obs, rewards
+        reward = float(rewards[0])
         if self.training:
-            self.returns = self.returns * self.gamma + rewards
+            self.returns[0] = float(self.returns[0]) * self.gamma + reward
             self._update_one(float(self.returns[0]))
-        rewards = self.normalize_reward(rewards)
-        self.returns[dones] = 0
-        return obs, rewards, dones, infos
+        scaled = reward / math.sqrt(float(self.ret_rms.var) + self.epsilon)
+        normalized = np.array([min(max(scaled, -self.clip_reward), self.clip_reward)],
+                              dtype=np.float32)
+        if dones[0]:
+            self.returns[0] = 0.0
+        return obs, normalized, dones, infos
 
     def _update_one(self, value: float) -> None:
         """``RunningMeanStd.update_from_moments(value, 0.0, 1)``, operation for operation
