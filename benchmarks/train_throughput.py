@@ -26,8 +26,13 @@ the real env's episodes), and the update's arithmetic rate [GFLOP/s] beside that
 one-thread matrix product of the update's size measured in the same run: how close to
 this CPU's limit training runs.
 
+``--stabilised-pairs N`` measures only the stabilised learner's two ratios, each the
+median of N pairs measured back to back (default and stabilised learner, on the real env
+and on the null env): on a machine whose speed drifts within minutes a pair's ratio
+holds where the medians of separately timed rows do not.
+
 Usage: python -m benchmarks.train_throughput [--config configs/exp3.yaml] [--steps N]
-       [--repeats R] [--study FOLDER] [--json PATH]
+       [--repeats R] [--study FOLDER] [--json PATH] [--stabilised-pairs N]
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ import argparse
 import statistics
 import time
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -335,6 +341,41 @@ HISTORY = (16, 11, 6, 1)
 PAST_FEATURES = 16
 
 
+def stabilised_pairs(config_path: str, steps: int, pairs: int, json_path: str | None
+                     ) -> None:
+    """The stabilised learner against the default, on the real env and on the null env:
+    ``pairs`` pairs each, measured back to back; the medians of the pairs' ratios."""
+    info = describe()
+    print_header(info)
+    configure_torch()
+    config = load_experiment(config_path)
+    stabilised = load_experiment(config_path, stabilised_overrides())
+    envs = {"real": (EnvFactory(config.env_config()), EnvFactory(stabilised.env_config())),
+            "null": (SpacesFactory(NullEnv, *env_spaces(EnvFactory(config.env_config()))),
+                     SpacesFactory(NullEnv, *env_spaces(EnvFactory(stabilised.env_config()))))}
+    runs: dict[str, list[tuple[dict[str, float], dict[str, float]]]] = {e: [] for e in envs}
+    for _ in range(pairs):
+        for env, (default_env, stabilised_env) in envs.items():
+            runs[env].append((measure(config, default_env, steps),
+                              measure(stabilised, stabilised_env, steps)))
+    figures: dict[str, Any] = {"pairs": pairs}
+    rows = []
+    for env, measured in runs.items():
+        ratios = [b["steps_per_s"] / a["steps_per_s"] for a, b in measured]
+        extra = [b["rollout_us"] + b["update_us"] - a["rollout_us"] - a["update_us"]
+                 for a, b in measured]
+        figures[f"stabilised_over_{env}"] = statistics.median(ratios)
+        figures[f"stabilised_{env}_ratios"] = ratios
+        figures[f"stabilised_{env}_extra_us"] = statistics.median(extra)
+        rows.append((f"stabilised learner / default, {env} env, median of {pairs} pairs "
+                     f"(min-max) (aim >= 0.95)",
+                     f"{statistics.median(ratios):.2f} ({min(ratios):.2f}-{max(ratios):.2f}); "
+                     f"{statistics.median(extra):+.0f} us per step"))
+    print(f"config {config_path}; {steps} steps a measurement")
+    print_table(rows)
+    write_json(json_path, info, figures)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", default="configs/exp3.yaml")
@@ -344,7 +385,13 @@ def main() -> None:
                         help="a finished study whose trainings' mean episode length sets "
                              "the whole-training ceiling row (skipped if it has none)")
     parser.add_argument("--json", help="also write the figures to this JSON file")
+    parser.add_argument("--stabilised-pairs", type=int, metavar="N",
+                        help="only the stabilised learner's ratios, each the median of N "
+                             "back-to-back pairs")
     args = parser.parse_args()
+    if args.stabilised_pairs:
+        stabilised_pairs(args.config, args.steps, args.stabilised_pairs, args.json)
+        return
     whole = study_episode_steps(args.study)
     info = describe()
     print_header(info)

@@ -109,6 +109,21 @@ def test_training_benchmark_reports_every_env_and_phase(tmp_path):
         sum(e["length"].sum() for e in episodes) / sum(len(e) for e in episodes), rel=1e-12)
 
 
+def test_the_stabilised_pairs_give_each_pairs_ratio_and_their_median(tmp_path):
+    tiny = tmp_path / "tiny.yaml"
+    tiny.write_text(f"base: {ROOT / 'configs' / 'exp3.yaml'}\n"
+                    "ppo: {n_steps: 128, batch_size: 64, n_epochs: 1}\n")
+    stdout, data = _run("train_throughput", "--config", str(tiny), "--steps", "512",
+                        "--stabilised-pairs", "3", tmp_path=tmp_path)
+    figures = data["figures"]
+    for env in ("real", "null"):
+        ratios = figures[f"stabilised_{env}_ratios"]
+        assert len(ratios) == 3 and min(ratios) > 0
+        assert figures[f"stabilised_over_{env}"] == sorted(ratios)[1]
+        assert f"default, {env} env, median of 3 pairs" in stdout
+    assert "ratio real / null" not in stdout  # the pairs alone
+
+
 def test_whole_training_episodes_are_every_experiments_steps_over_its_episodes(tmp_path):
     from agent.tables import write_table
     from benchmarks.train_throughput import study_episode_steps
