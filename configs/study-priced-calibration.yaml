@@ -1,15 +1,16 @@
 # The learner calibration's study (configs/learner-calibration.yaml): the priced task of
 # configs/study-priced.yaml (the same scenario and reward) with the stabilised learner,
 # tested only on what criterion 3 reads (each experiment on its training case beside the
-# scripted yardsticks with the same information) and on the blind case, 40 paired
-# episodes each.
+# scripted yardsticks with the same information) and on the blind case, 200 paired
+# episodes each (at 40 a learner exactly at its driver's level fails criterion 3 by
+# chance in four tests of ten: docs/calibration.md).
 # Run: pudrive study configs/study-priced-calibration.yaml
 output: runs/study-priced-calibration
 experiments: [exp1.yaml, exp2.yaml, exp3.yaml]
 workers: 0
 cores: 0
 test:
-  episodes: 40
+  episodes: 200
   cases: [e, mpc, blind]
   condition4: false
   seed: 200000
