@@ -286,15 +286,17 @@ def claim(root: Path, kind: str, source: str | Path | None = None,
 
 @contextlib.contextmanager
 def claimed(root: Path, kind: str, source: str | Path | None = None,
-            key: str | None = "output") -> Iterator[None]:
-    """Check, create and lock ``root`` as a run folder of ``kind`` for the duration."""
+            key: str | None = "output", lock: bool = True) -> Iterator[None]:
+    """Check, create and lock ``root`` as a run folder of ``kind`` for the duration
+    (``lock`` False: not locked, for a reader that writes only files of its own, each
+    atomically, beside a run that holds the lock)."""
     check_owner(root, kind, source, key)
     try:
         root.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UserError(f"cannot create the output folder {root}: {exc.strerror}", source,
                         key) from None
-    with folder_lock(root):
+    with folder_lock(root) if lock else contextlib.nullcontext():
         claim(root, kind, source, key)
         yield
 

@@ -20,7 +20,7 @@ import pytest
 
 from agent.run.sweep import SweepConfig, _trainings, expand, local_share, nest, point_name
 from agent.run_folder import StudyFolder, SweepFolder
-from agent.tables import read_table
+from agent.tables import folder_lock, read_table
 from agent.yardsticks import NAMES
 from tests.runs import CONFIGS, pudrive
 
@@ -310,7 +310,8 @@ def test_a_finished_point_of_another_base_is_reported_not_reused(tmp_path, local
 @LOCAL_SWEEP
 def test_a_finished_point_under_another_test_protocol_is_tested_again(tmp_path, local_sweep):
     """The base study since tested on one more case and without the redundancy
-    diagnostic: ``--report-only`` names the points to test again; a run tests the same
+    diagnostic: ``--report-only`` names the points to test again (beside a sweep holding
+    the folder's lock); a run tests the same
     trainings (models untouched), reusing every saved chunk of the cases tested before
     (their rows equal, their files not rewritten), and no table of the former protocol
     outlives it."""
@@ -324,7 +325,8 @@ def test_a_finished_point_under_another_test_protocol_is_tested_again(tmp_path, 
     chunks = {p: p.stat().st_mtime_ns for p in point.test_parts.glob("*.parquet")}
     model = point.experiment("exp1").model.read_bytes()
     assert point.redundancy_table.with_suffix(".parquet").is_file()
-    listed = pudrive("sweep", str(sweep), "--report-only")
+    with folder_lock(folder / "out"):  # as a running sweep holds it: the report still reads
+        listed = pudrive("sweep", str(sweep), "--report-only")
     assert listed.returncode == 0, listed.stderr[-2000:]
     report = (folder / "out" / "report.md").read_text()
     assert report.count("| to test again |") == 2 and "| done |" not in report

@@ -254,7 +254,8 @@ def add_to(sub: argparse._SubParsersAction) -> None:
     sweep.add_argument("--executor", choices=["local", "ray"], help="override the config's")
     sweep.add_argument("--address", help="Ray cluster address, e.g. 10.0.0.5:6379")
     sweep.add_argument("--report-only", action="store_true",
-                       help="run nothing; rewrite the report from the finished points")
+                       help="run nothing; rewrite the report from the finished points "
+                            "(beside a running sweep too)")
     sweep.set_defaults(func=cmd_sweep)
     for parser in (study, train, sweep):
         parser.add_argument("--set", action="append", metavar="KEY=VALUE",

@@ -189,7 +189,9 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
     except UserError as exc:
         raise UserError(exc.message, path, exc.key) from None
     check_points(points, base, path)  # before the output folder is claimed
-    with claimed(config.output, "sweep", path):
+    # --report-only runs nothing and writes only the comparison report's files: beside a
+    # running sweep too (which rewrites them when it ends)
+    with claimed(config.output, "sweep", path, lock=not report_only):
         return _sweep_locked(config, points, base, SweepFolder(config.output), report_only)
 
 
