@@ -456,6 +456,11 @@ class StudyConfig(StrictModel):
     cores: int = Field(0, ge=0)
     #: Test worker processes (0: one per usable CPU core).
     test_workers: int = Field(0, ge=0)
+    #: A folder of the scripted drivers' test chunks shared between studies (a local
+    #: sweep's points): a chunk saved there under the key this study computes for it is
+    #: copied in instead of run, and each one this study runs is saved there too. Says
+    #: how to run, not what: the tables are the same (None: not shared).
+    driver_parts: Path | None = None
     test: TestConfig = TestConfig()
     redundancy: RedundancyConfig = RedundancyConfig()
     #: Keys applied to every experiment (e.g. ``total_steps`` for a short study).

@@ -37,7 +37,7 @@ KINDS = ("study", "experiment", "sweep", "export")
 #: Files a folder may hold before pudrive claims it (its own lock of an earlier try).
 HARMLESS = {".lock"}
 #: Study keys that say how to run, not what: they may change between resumes.
-EXECUTION_KEYS = ("output", "workers", "cores", "test_workers")
+EXECUTION_KEYS = ("output", "workers", "cores", "test_workers", "driver_parts")
 #: Study keys whose results are saved chunk by chunk under keys of their own (the test
 #: protocol and the redundancy diagnostic): a change tests the same trainings again.
 PROTOCOL_KEYS = ("test", "redundancy")
@@ -174,6 +174,9 @@ class SweepFolder:
 
     def __init__(self, root: Path):
         self.root = root
+        #: The scripted drivers' test chunks its local points share
+        #: (``StudyConfig.driver_parts``).
+        self.driver_parts = root / "driver_parts"
         self.points_file = root / "points.json"
         self.points = root / "points"
         self.report = root / "report.md"

@@ -344,6 +344,34 @@ def test_a_finished_point_under_another_test_protocol_is_tested_again(tmp_path, 
     assert point.finished
 
 
+def test_studies_share_the_scripted_drivers_chunks_through_their_folder(tmp_path):
+    """A driver's chunk saved in the shared folder under the key a study computes is
+    copied in, not run (a marked copy comes back marked); one under another key is run;
+    each chunk a study runs is saved there too."""
+    from agent.config import ExperimentConfig, TestConfig
+    from agent.evaluate.testing import driver_jobs, run_jobs
+
+    experiments = [ExperimentConfig(name="exp1", condition=1,
+                                    env={"limits": {"t_max": 60, "t_bound": 30}})]
+    jobs = driver_jobs(TestConfig(episodes=2, cases=("e",), reference_drivers=("idm_true",)),
+                       experiments)
+    shared = tmp_path / "shared"
+    first = StudyFolder(tmp_path / "first")
+    run_jobs(jobs, first, 1, "test", shared)
+    stem = jobs[0].stem
+    assert (shared / f"{stem}.key").read_text() == (first.test_parts / f"{stem}.key").read_text()
+    marked = read_table(shared / stem).assign(travelled=-1.0)
+    marked.to_parquet(shared / f"{stem}.parquet", index=False)
+    second = StudyFolder(tmp_path / "second")
+    run_jobs(jobs, second, 1, "test", shared)
+    assert (read_table(second.test_parts / stem)["travelled"] == -1.0).all()  # copied
+    other = driver_jobs(TestConfig(episodes=2, cases=("e",), reference_drivers=("idm_true",),
+                                   seed=7), experiments)
+    third = StudyFolder(tmp_path / "third")
+    run_jobs(other, third, 1, "test", shared)
+    assert (read_table(third.test_parts / other[0].stem)["travelled"] > 0).all()  # run
+
+
 def test_the_value_of_perception_over_seeds_from_a_constructed_table(tmp_path):
     from agent.analyse.sweep_report import _perception_over_seeds
 

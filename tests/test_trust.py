@@ -66,15 +66,19 @@ def test_a_changed_config_is_refused_before_anything_is_written(finished, tmp_pa
 
 
 def test_a_changed_test_protocol_tests_the_same_trainings_again(finished, tmp_path):
-    """Tested on fewer episodes: nothing of the training is rewritten, the episodes kept
-    are the ones tested before, value for value, and the folder records the new protocol."""
+    """Tested on fewer episodes and keeping no traces: nothing of the training is
+    rewritten, the episodes kept are the ones tested before, value for value, no trace of
+    the former protocol outlives it, and the folder records the new protocol."""
     run, config = _copy(finished, tmp_path)
     trained = {k: v for k, v in _snapshot(run).items() if k.startswith("exp3/")}
     before = read_table(StudyFolder(run).episodes)
-    done = pudrive("study", str(config), "--set", "test.episodes=1", timeout=300)
+    assert StudyFolder(run).traces.with_suffix(".parquet").is_file()
+    done = pudrive("study", str(config), "--set", "test.episodes=1", "--set", "test.traces=0",
+                   timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     assert "tested before under another protocol (study.test.episodes: 2 there, 1 now)" \
         in done.stderr
+    assert not StudyFolder(run).traces.with_suffix(".parquet").exists()
     assert {k: v for k, v in _snapshot(run).items() if k.startswith("exp3/")} == trained
     after = read_table(StudyFolder(run).episodes)
     pd.testing.assert_frame_equal(

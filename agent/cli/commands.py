@@ -75,7 +75,7 @@ def cmd_test(args: argparse.Namespace) -> int:
                         root)
     with folder_lock(root):
         episodes = run_test_stage(study.test, experiments, models, StudyFolder(root),
-                                  study.test_workers or usable_cores())
+                                  study.test_workers or usable_cores(), study.driver_parts)
     print(f"tested {len(episodes)} episodes: {StudyFolder(root).episodes}.parquet")
     return 0
 

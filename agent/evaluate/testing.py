@@ -242,13 +242,14 @@ def search_jobs(test: TestConfig, experiments: list[ExperimentConfig]) -> list[T
 
 
 def search_blind_speed(test: TestConfig, experiments: list[ExperimentConfig],
-                       folder: StudyFolder, workers: int) -> float | None:
+                       folder: StudyFolder, workers: int, shared: Path | None = None
+                       ) -> float | None:
     """Run (or reuse) ``blind_best``'s search, write its table (:func:`blind_search_table`)
     and return the chosen speed [m/s] (None when the protocol does not test it)."""
     if BLIND_BEST not in test.reference_drivers:
         return None
     jobs = search_jobs(test, experiments)
-    run_jobs(jobs, folder, workers, "blind search")
+    run_jobs(jobs, folder, workers, "blind search", shared)
     rows = pd.concat([read_table(folder.test_parts / j.stem) for j in jobs], ignore_index=True)
     table = blind_search_table(rows)
     write_table(table, folder.blind_search)
@@ -276,26 +277,31 @@ def chosen_speed(table: pd.DataFrame) -> float:
 
 
 def run_test_stage(test: TestConfig, experiments: list[ExperimentConfig],
-                   models: dict[str, Path] | None, folder: StudyFolder, workers: int
-                   ) -> pd.DataFrame:
+                   models: dict[str, Path] | None, folder: StudyFolder, workers: int,
+                   shared: Path | None = None) -> pd.DataFrame:
     """The whole test stage: ``blind_best``'s search, then the protocol (the scripted
     drivers alone when ``models`` is None: a scripted-only study); returns the
-    protocol's episodes."""
-    speed = search_blind_speed(test, experiments, folder, workers)
+    protocol's episodes. ``shared``: the drivers' chunks shared between studies
+    (``StudyConfig.driver_parts``)."""
+    speed = search_blind_speed(test, experiments, folder, workers, shared)
     jobs = (driver_jobs(test, experiments, speed) if models is None
             else plan(test, experiments, models, speed))
-    return run_test(jobs, folder, workers)
+    return run_test(jobs, folder, workers, shared)
 
 
-def run_test(jobs: list[TestJob], folder: StudyFolder, workers: int) -> pd.DataFrame:
+def run_test(jobs: list[TestJob], folder: StudyFolder, workers: int,
+             shared: Path | None = None) -> pd.DataFrame:
     """Run the jobs not yet saved in the study folder's test parts by what now produces
     them (see :func:`job_key`); gather all into its test tables."""
-    run_jobs(jobs, folder, workers, "test")
+    run_jobs(jobs, folder, workers, "test", shared)
     return gather(jobs, folder)
 
 
-def run_jobs(jobs: list[TestJob], folder: StudyFolder, workers: int, desc: str) -> None:
-    """Run the jobs not yet saved in the study folder's test parts under their keys."""
+def run_jobs(jobs: list[TestJob], folder: StudyFolder, workers: int, desc: str,
+             shared: Path | None = None) -> None:
+    """Run the jobs not yet saved in the study folder's test parts under their keys; a
+    scripted driver's chunk saved in ``shared`` under its key is copied in instead, and
+    each one run is saved there too."""
     parts = folder.test_parts
     digests = {m: file_digest(Path(m)) for m in {j.model for j in jobs}
                if not m.startswith(DRIVER) and Path(m).is_file()}
@@ -304,6 +310,11 @@ def run_jobs(jobs: list[TestJob], folder: StudyFolder, workers: int, desc: str) 
     if missing:
         raise UserError("no trained model; run `pudrive study` first", missing[0])
     keys = {j.stem: job_key(j, digests) for j in jobs}
+    if shared is not None:
+        for job in jobs:
+            if (job.model.startswith(DRIVER) and not _saved(parts, job, keys[job.stem])
+                    and _saved(shared, job, keys[job.stem])):
+                _copy_chunk(job.stem, shared, parts)
     todo = [j for j in jobs if not _saved(parts, j, keys[j.stem])]
     stale = [j for j in todo if (parts / f"{j.stem}.parquet").is_file()]
     if stale:
@@ -314,28 +325,62 @@ def run_jobs(jobs: list[TestJob], folder: StudyFolder, workers: int, desc: str) 
     bar = tqdm(total=total, initial=done, desc=desc, unit="episode", dynamic_ncols=True)
     try:
         if todo:
-            _run_jobs(todo, parts, keys, workers, bar)
+            _run_jobs(todo, parts, keys, workers, bar, shared)
     finally:
         bar.close()  # before any error line
 
 
 def _run_jobs(todo: list[TestJob], parts: Path, keys: dict[str, str], workers: int,
-              bar: tqdm) -> None:
-    """Run chunks in worker processes, saving each with its key as it finishes."""
+              bar: tqdm, shared: Path | None) -> None:
+    """Run chunks in worker processes, saving each with its key as it finishes (and a
+    scripted driver's into ``shared`` too, if given)."""
     context = worker_context(models=True)
     with cf.ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context,
                                 initializer=WorkerInit()) as pool:
         futures = {pool.submit(run_job, job): job for job in todo}
         for future in cf.as_completed(futures):
             job = futures[future]
-            rows, traces, frame = future.result()
-            if traces:
-                write_table(traces, parts / f"{job.stem}.traces")
-            if frame is not None:
-                save_frame(frame, parts / f"{job.stem}.frame.npz")
-            write_table(rows, parts / job.stem)
-            write_text(parts / f"{job.stem}.key", keys[job.stem] + "\n")
+            _save_chunk(job, *future.result(), parts, keys[job.stem])
+            if shared is not None and job.model.startswith(DRIVER):
+                _copy_chunk(job.stem, parts, shared)
             bar.update(len(job.seeds))
+
+
+#: The files of a saved chunk (``stem`` + each), its key last: a chunk counts as saved
+#: only once its key is there.
+CHUNK_FILES = (".parquet", ".csv", ".traces.parquet", ".traces.csv", ".frame.npz", ".key")
+
+
+def _save_chunk(job: TestJob, rows: list[dict[str, Any]], traces: list[dict[str, Any]],
+                frame: Any, parts: Path, key: str) -> None:
+    """Write a chunk's rows, traces and snapshot and then its key; a traces or snapshot
+    file of an earlier run of the same chunk that this run does not keep is deleted."""
+    marker = parts / f"{job.stem}.key"
+    marker.unlink(missing_ok=True)
+    if traces:
+        write_table(traces, parts / f"{job.stem}.traces")
+    else:
+        for suffix in (".traces.parquet", ".traces.csv"):
+            (parts / f"{job.stem}{suffix}").unlink(missing_ok=True)
+    if frame is not None:
+        save_frame(frame, parts / f"{job.stem}.frame.npz")
+    else:
+        (parts / f"{job.stem}.frame.npz").unlink(missing_ok=True)
+    write_table(rows, parts / job.stem)
+    write_text(marker, key + "\n")
+
+
+def _copy_chunk(stem: str, source: Path, target: Path) -> None:
+    """Copy a saved chunk's files from one parts folder to another, its key last (the
+    target's files of the chunk that the source lacks are deleted first)."""
+    (target / f"{stem}.key").unlink(missing_ok=True)
+    for suffix in CHUNK_FILES:
+        origin, copy = source / f"{stem}{suffix}", target / f"{stem}{suffix}"
+        if origin.is_file():
+            data = origin.read_bytes()
+            atomic_write(copy, lambda tmp, data=data: tmp.write_bytes(data))
+        else:
+            copy.unlink(missing_ok=True)
 
 
 def gather(jobs: list[TestJob], folder: StudyFolder) -> pd.DataFrame:

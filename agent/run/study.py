@@ -170,7 +170,7 @@ def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: P
     timings["train_s"] = round(time.perf_counter() - started, 1)
     started = time.perf_counter()
     episodes = run_test_stage(study.test, experiments, models, folder,
-                              study.test_workers or usable_cores())
+                              study.test_workers or usable_cores(), study.driver_parts)
     timings["test_s"] = round(time.perf_counter() - started, 1)
     if study.redundancy.episodes:
         started = time.perf_counter()
@@ -192,7 +192,7 @@ def _run_scripted(study: StudyConfig, experiments: list[ExperimentConfig], root:
     folder = StudyFolder(root)
     started = time.perf_counter()
     episodes = run_test_stage(study.test, experiments, None, folder,
-                              study.test_workers or usable_cores())
+                              study.test_workers or usable_cores(), study.driver_parts)
     report = write_scripted_report(root)
     write_json(folder.timings, {"test_s": round(time.perf_counter() - started, 1)})
     print(summary(root, episodes, report))

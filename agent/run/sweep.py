@@ -202,7 +202,8 @@ def _sweep_locked(config: SweepConfig, points: list[dict[str, Any]], base: Path,
     else:
         at_once, share = local_share(config.workers, usable_cores(),
                                      max(_trainings(base, point) for point in points))
-        resources = {"cores": share, "test_workers": share}
+        resources = {"cores": share, "test_workers": share,
+                     "driver_parts": str(folder.driver_parts)}
     jobs = []
     for i, point in enumerate(points):
         name = point_name(i, point)
