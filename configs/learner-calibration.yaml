@@ -45,6 +45,10 @@ points:
   # speed, and criterion 3 needs every seed of the others first
   - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
   - {seed: 2, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
+  # p007 (the learned Beta acting as it trained) came closest on seed 1 (E1 and E2's
+  # (a) passing, E3's (b) and (c)); its seed 2, after the list above so that the
+  # points keep their numbers
+  - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled}
 executor: local
 workers: 1
 retries: 1

@@ -253,7 +253,8 @@ def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lo
 def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path, local_sweep):
     """The finished sweep, moved, and grown by a point that fails when it runs (a
     missing route file, valid as a config): the finished points are skipped, the new
-    one is tried twice and reported; a deleted point is run again."""
+    one is tried twice and reported; a deleted point is run again, but not while
+    ``--points`` leaves it out."""
     folder = tmp_path / "sweep"
     shutil.copytree(local_sweep, folder)
     out = folder / "out"
@@ -269,6 +270,13 @@ def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path, local_s
     marker = out / "points" / "p000__seed-1" / "report.md"
     stamp = marker.stat().st_mtime_ns
     shutil.rmtree(out / "points" / "p001__seed-2")
+    chosen = pudrive("sweep", str(sweep), "--points", "p000,p002")
+    assert chosen.returncode == 1 and "1 point(s) failed" in chosen.stderr
+    assert "| p001__seed-2 | seed=2 | not run |" in (out / "report.md").read_text()
+    assert not (out / "points" / "p001__seed-2").exists()  # not chosen: not run
+    unknown = pudrive("sweep", str(sweep), "--points", "p009")
+    assert unknown.returncode == 2 and "Traceback" not in unknown.stderr
+    assert f"{sweep}: --points: the sweep has no point 'p009'" in unknown.stderr
     again = pudrive("sweep", str(sweep))
     assert again.returncode == 1  # the failing point fails again
     assert marker.stat().st_mtime_ns == stamp  # finished point skipped

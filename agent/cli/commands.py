@@ -98,8 +98,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from agent.run.sweep import failed_points, run_sweep
 
     _setup_logging()
+    only = [n for part in args.points for n in part.split(",") if n] if args.points else None
     report = run_sweep(Path(args.config), _sets(args), args.executor, args.address,
-                       args.report_only)
+                       args.report_only, only)
     print(f"sweep report: {report}")
     failed = failed_points(report.parent)
     if failed:
@@ -256,6 +257,9 @@ def add_to(sub: argparse._SubParsersAction) -> None:
     sweep.add_argument("--report-only", action="store_true",
                        help="run nothing; rewrite the report from the finished points "
                             "(beside a running sweep too)")
+    sweep.add_argument("--points", action="append", metavar="NAMES",
+                       help="run only these points (names or indexes, e.g. p007,p014); "
+                            "the others are reported as they stand")
     sweep.set_defaults(func=cmd_sweep)
     for parser in (study, train, sweep):
         parser.add_argument("--set", action="append", metavar="KEY=VALUE",

@@ -172,9 +172,11 @@ def _finished(sets: dict[str, Any], name: str, base: str | Path) -> dict[str, An
 
 
 def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
-              address: str | None = None, report_only: bool = False) -> Path:
+              address: str | None = None, report_only: bool = False,
+              only: list[str] | None = None) -> Path:
     """Run (or resume) a sweep; returns the comparison report's path. ``report_only``
-    runs nothing: the report of the points finished so far."""
+    runs nothing: the report of the points finished so far. ``only`` runs just those
+    points (names or their ``pNNN`` index), the others reported as they stand."""
     data = deep_merge(read_yaml(path), sets)
     if executor:
         data["executor"] = executor
@@ -189,14 +191,32 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
     except UserError as exc:
         raise UserError(exc.message, path, exc.key) from None
     check_points(points, base, path)  # before the output folder is claimed
+    chosen = chosen_points([point_name(i, p) for i, p in enumerate(points)], only, path)
     # --report-only runs nothing and writes only the comparison report's files: beside a
     # running sweep too (which rewrites them when it ends)
     with claimed(config.output, "sweep", path, lock=not report_only):
-        return _sweep_locked(config, points, base, SweepFolder(config.output), report_only)
+        return _sweep_locked(config, points, base, SweepFolder(config.output),
+                             set() if report_only else chosen)
+
+
+def chosen_points(names: list[str], only: list[str] | None, path: Path) -> set[str]:
+    """The point names ``only`` picks, each given whole or by its ``pNNN`` index (all of
+    them when None); a name that picks none is a user error naming the sweep file."""
+    if only is None:
+        return set(names)
+    picked: set[str] = set()
+    for want in only:
+        match = {n for n in names if want in (n, n.split("__")[0])}
+        if not match:
+            raise UserError(f"--points: the sweep has no point {want!r} (its points: "
+                            f"p000-p{len(names) - 1:03d})", path)
+        picked |= match
+    return picked
 
 
 def _sweep_locked(config: SweepConfig, points: list[dict[str, Any]], base: Path,
-                  folder: SweepFolder, report_only: bool) -> Path:
+                  folder: SweepFolder, chosen: set[str]) -> Path:
+    """Run the ``chosen`` points (none: a report only) and report every point."""
     if config.executor == "ray":  # each point a one-CPU task
         at_once, resources = 0, {"workers": 1, "test_workers": 1}
     else:
@@ -209,12 +229,16 @@ def _sweep_locked(config: SweepConfig, points: list[dict[str, Any]], base: Path,
         name = point_name(i, point)
         overrides = deep_merge(nest(point), {"output": str(folder.point(name)), **resources})
         jobs.append((str(base), overrides, name, point))
-    if report_only:
-        results = [_finished(sets, name, base) for base, sets, name, _ in jobs]
+    todo = [job for job in jobs if job[2] in chosen]
+    if not todo:
+        ran = []
     elif config.executor == "ray":
-        results = _run_ray(jobs, config, folder.root)
+        ran = _run_ray(todo, config, folder.root)
     else:
-        results = _run_local(jobs, config, at_once)
+        ran = _run_local(todo, config, at_once)
+    by_name = {r["point"]: r for r in ran}
+    results = [by_name.get(name) or _finished(sets, name, base)
+               for base, sets, name, _ in jobs]
     write_json(folder.points_file, [{**r, "values": p}
                                     for r, (*_, p) in zip(results, jobs, strict=True)])
     from agent.analyse.sweep_report import write_sweep_report
