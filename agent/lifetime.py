@@ -8,17 +8,20 @@ waits on a Linux pidfd of the owner, which becomes readable when the owner exits
 then ends the worker at once. When the main process is killed (SIGKILL leaves it no
 chance to clean up) its workers go, then theirs, then the forkservers; none keeps
 training beside a rerun. What a worker wrote is whole (every file is written
-atomically), so a rerun resumes.
+atomically), so a rerun resumes. A worker also logs as its owner does (the same level
+and format on standard error), so that its progress lines reach the same log.
 """
 
 from __future__ import annotations
 
 import functools
+import logging
 import multiprocessing
 import os
 import pickle
 import select
 import signal
+import sys
 import threading
 from collections.abc import Callable
 from typing import Any, TypeVar
@@ -100,13 +103,25 @@ class WorkerInit:
 
     def __init__(self, then: Callable[..., None] | None = None, *args: Any):
         self.owner = os.getpid()
+        root = logging.getLogger()
+        #: The owner's log level when it logs (None: Python's default, warnings only).
+        self.log_level = root.level if root.handlers else None
         self.then = then
         self.args = args
 
     def __call__(self) -> None:
         die_with(self.owner)
+        if self.log_level is not None:
+            configure_logging(self.log_level)
         if self.then is not None:
             self.then(*self.args)
+
+
+def configure_logging(level: int = logging.INFO) -> None:
+    """Log lines of ``level`` and above to standard error as ``HH:MM:SS message``: the
+    command line's, and its workers' (:class:`WorkerInit`)."""
+    logging.basicConfig(level=level, format="%(asctime)s %(message)s", datefmt="%H:%M:%S",
+                        stream=sys.stderr)
 
 
 class WorkerError(Exception):

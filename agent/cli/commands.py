@@ -4,7 +4,6 @@ export."""
 from __future__ import annotations
 
 import argparse
-import logging
 import sys
 from pathlib import Path
 
@@ -15,8 +14,9 @@ DEFAULT_STUDY = Path("configs/study.yaml")
 
 
 def _setup_logging() -> None:
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s",
-                        datefmt="%H:%M:%S", stream=sys.stderr)
+    from agent.lifetime import configure_logging
+
+    configure_logging()
 
 
 def _sets(args: argparse.Namespace) -> dict:
