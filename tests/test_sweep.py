@@ -18,7 +18,16 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from agent.run.sweep import SweepConfig, _trainings, expand, local_share, nest, point_name
+from agent.config import deep_merge, load_study
+from agent.run.sweep import (
+    SweepConfig,
+    _trainings,
+    expand,
+    local_share,
+    nest,
+    point_name,
+    point_reasons,
+)
 from agent.run_folder import StudyFolder, SweepFolder
 from agent.tables import folder_lock, read_table
 from agent.yardsticks import NAMES
@@ -69,6 +78,24 @@ def test_points_expand_and_name():
                       {"seed": 9}]
     assert point_name(0, points[0]) == "p000__seed-1__ppo.n_epochs-3"
     assert nest(points[0]) == {"seed": 1, "ppo": {"n_epochs": 3}}
+
+
+def test_a_swept_value_is_a_deviation_for_the_sweeps_reason_not_the_bases(tmp_path):
+    """The base study gives a reason for its own ``ppo.ent_coef``; a point that sets
+    another value is listed with the sweep point as its reason, the base's other
+    reasons kept, and its study key (the seed) given none."""
+    study = tmp_path / "study.yaml"
+    study.write_text(f"experiments: [{CONFIGS / 'exp1.yaml'}]\n"
+                     "overrides:\n  ppo: {ent_coef: 0.0}\n"
+                     "  learner: {gamma: 0.99}\n"
+                     "  reasons: {ppo.ent_coef: the base's why, learner.gamma: why gamma}\n")
+    point = {"seed": 2, "ppo.ent_coef": 0.05}
+    reasons = point_reasons(point, "p000__seed-2__ppo.ent_coef-0.05", Path("s.yaml"))
+    assert reasons == {"ppo.ent_coef": "The value of point p000__seed-2__ppo.ent_coef-0.05 "
+                                       "of the sweep s.yaml (its comments say why)."}
+    _, (exp,) = load_study(study, deep_merge(nest(point), {"reasons": reasons}))
+    assert exp.ppo.ent_coef == 0.05 and exp.reasons["ppo.ent_coef"] == reasons["ppo.ent_coef"]
+    assert exp.reasons["learner.gamma"] == "why gamma"
 
 
 def free_port() -> int:

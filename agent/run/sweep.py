@@ -25,7 +25,7 @@ from typing import Any, Literal
 from pydantic import Field
 
 from agent.analyse.calibration import CriterionConfig
-from agent.config import deep_merge
+from agent.config import EXPERIMENT_KEYS, deep_merge
 from agent.lifetime import WorkerInit, worker_context
 from agent.run.ray_executor import RayConfig
 from agent.run_folder import StudyFolder, SweepFolder, claimed, resolved_study, value_text
@@ -118,6 +118,14 @@ def point_name(index: int, point: dict[str, Any]) -> str:
     return re.sub(r"[^A-Za-z0-9_.=-]+", "_", "__".join(parts))[:180]
 
 
+def point_reasons(point: dict[str, Any], name: str, sweep: Path) -> dict[str, str]:
+    """The reason the deviations table gives for each experiment key the point sets: the
+    point itself (a reason in the base study was written for the base's value)."""
+    keys = EXPERIMENT_KEYS - {"seed", "reasons"}
+    return {key: f"The value of point {name} of the sweep {sweep} (its comments say why)."
+            for key in point if key.split(".")[0] in keys}
+
+
 def nest(point: dict[str, Any]) -> dict[str, Any]:
     """Dotted keys → the nested overrides ``--set`` would give."""
     out: dict[str, Any] = {}
@@ -196,7 +204,7 @@ def run_sweep(path: Path, sets: dict[str, Any], executor: str | None = None,
     # running sweep too (which rewrites them when it ends)
     with claimed(config.output, "sweep", path, lock=not report_only):
         return _sweep_locked(config, points, base, SweepFolder(config.output),
-                             set() if report_only else chosen)
+                             set() if report_only else chosen, path)
 
 
 def chosen_points(names: list[str], only: list[str] | None, path: Path) -> set[str]:
@@ -215,7 +223,7 @@ def chosen_points(names: list[str], only: list[str] | None, path: Path) -> set[s
 
 
 def _sweep_locked(config: SweepConfig, points: list[dict[str, Any]], base: Path,
-                  folder: SweepFolder, chosen: set[str]) -> Path:
+                  folder: SweepFolder, chosen: set[str], path: Path) -> Path:
     """Run the ``chosen`` points (none: a report only) and report every point."""
     if config.executor == "ray":  # each point a one-CPU task
         at_once, resources = 0, {"workers": 1, "test_workers": 1}
@@ -227,7 +235,8 @@ def _sweep_locked(config: SweepConfig, points: list[dict[str, Any]], base: Path,
     jobs = []
     for i, point in enumerate(points):
         name = point_name(i, point)
-        overrides = deep_merge(nest(point), {"output": str(folder.point(name)), **resources})
+        overrides = deep_merge(nest(point), {"output": str(folder.point(name)), **resources,
+                                             "reasons": point_reasons(point, name, path)})
         jobs.append((str(base), overrides, name, point))
     todo = [job for job in jobs if job[2] in chosen]
     if not todo:

@@ -1,0 +1,18 @@
+# The learner calibration on the paper's scene (configs/study-paper-calibration.yaml):
+# criterion 3 there too, with the learners of the priced task's calibration
+# (configs/learner-calibration.yaml), the one that came closest there first. Chosen by
+# criterion 3 only, never by E3 - E2 or H1-H6.
+# Run: pudrive sweep configs/learner-calibration-paper.yaml
+output: runs/learner-calibration-paper
+base: study-paper-calibration.yaml
+points:
+  # the learned Beta acting as it trained: the smallest worst miss on the priced task's
+  # seed 1 (docs/calibration.md)
+  - {seed: 1, policy: beta_learned, evaluation: sampled}
+  - {seed: 2, policy: beta_learned, evaluation: sampled}
+  # the stabilised Gaussian acting by its mean
+  - {seed: 1}
+  - {seed: 2}
+executor: local
+workers: 1
+retries: 1
