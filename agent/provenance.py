@@ -31,6 +31,16 @@ def checkout() -> Path | None:
     return root if (root / "pyproject.toml").is_file() else None
 
 
+def without_local_paths(text: str) -> str:
+    """``text`` with every ``<working directory>/`` and ``<checkout>/`` removed, the
+    longer first: what an export writes, and how a run folder's config is compared with
+    an exported one."""
+    roots = {Path.cwd().resolve(), checkout()} - {None}
+    for prefix in sorted((f"{root}/" for root in roots), key=len, reverse=True):
+        text = text.replace(prefix, "")
+    return text
+
+
 def commit() -> str:
     """The short commit of the checkout this package runs from, ``+changes`` if tracked
     files differ from it; ``unknown`` outside a git checkout."""

@@ -29,6 +29,7 @@ from typing import Any
 import yaml
 
 from agent.config import ExperimentConfig, StudyConfig, flatten
+from agent.provenance import without_local_paths
 from agent.tables import folder_lock, with_suffix, write_text
 from sumo_scenario.errors import UserError
 
@@ -332,7 +333,20 @@ def _comparable_study(data: dict[str, Any]) -> dict[str, Any]:
         with contextlib.suppress(ValueError, TypeError):
             exp = ExperimentConfig.model_validate(exp).model_dump(mode="json")
         experiments[name] = {k: v for k, v in exp.items() if k != "reasons"}
-    return {"study": study, "experiments": experiments}
+    return _without_local_paths({"study": study, "experiments": experiments})
+
+
+def _without_local_paths(value: Any) -> Any:
+    """``value`` with the working directory and checkout cut from its strings, as an
+    export cuts them (:func:`agent.provenance.without_local_paths`): an exported folder
+    copied back compares equal to the run it came from."""
+    if isinstance(value, str):
+        return without_local_paths(value)
+    if isinstance(value, dict):
+        return {k: _without_local_paths(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_without_local_paths(v) for v in value]
+    return value
 
 
 def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
@@ -352,8 +366,9 @@ def check_same_config(path: Path, resolved: dict[str, Any]) -> None:
         raise UserError(f"the saved config is damaged or not this version's "
                         f"({type(exc).__name__}); use another output folder or delete this "
                         "one", path) from None
-    saved = {k: v for k, v in (saved or {}).items() if k != "reasons"}  # prose, not results
-    resolved = {k: v for k, v in resolved.items() if k != "reasons"}
+    saved = _without_local_paths({k: v for k, v in (saved or {}).items()
+                                  if k != "reasons"})  # prose, not results
+    resolved = _without_local_paths({k: v for k, v in resolved.items() if k != "reasons"})
     if saved != resolved:
         flat_saved, flat_now = flatten(saved or {}), flatten(resolved)
         key = next((k for k in sorted(set(flat_saved) | set(flat_now))

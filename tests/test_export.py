@@ -89,3 +89,25 @@ def test_an_export_names_no_absolute_path_of_the_working_directory_or_checkout(
     assert str(base) in (run / "config.yaml").read_text() and str(base) not in config
     assert "  output: runs/smoke\n" in config
     assert (run / "report.md").read_text() == f"Video: `{watch}`\n"  # the run is untouched
+
+
+def test_an_exported_study_copied_back_is_the_same_study(tmp_path, monkeypatch):
+    """A study naming its experiment by an absolute path in the checkout: exported (the
+    path cut to a relative one), the export is the same study to resume or test again,
+    while a changed training value still makes it another."""
+    from agent.config import load_study
+    from agent.run_folder import check_same_study, resolved_study, save_config
+    from sumo_scenario.errors import UserError
+
+    monkeypatch.chdir(tmp_path)
+    study = tmp_path / "study.yaml"
+    study.write_text(f"experiments: [{CONFIGS / 'exp1.yaml'}]\n")
+    run = tmp_path / "run"
+    make(run, ["report.md"])
+    save_config(run, resolved_study(*load_study(study)))
+    export_run(run, tmp_path / "out")
+    assert str(CONFIGS) not in (tmp_path / "out" / "config.yaml").read_text()
+    assert check_same_study(tmp_path / "out", resolved_study(*load_study(study))) is None
+    with pytest.raises(UserError, match="total_steps"):
+        check_same_study(tmp_path / "out",
+                         resolved_study(*load_study(study, {"total_steps": 5})))

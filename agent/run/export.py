@@ -15,7 +15,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from agent.provenance import checkout
+from agent.provenance import without_local_paths
 from agent.run_folder import ExperimentFolder, StudyFolder, SweepFolder, claim, load_resolved
 from sumo_scenario.errors import UserError
 
@@ -79,15 +79,12 @@ def _copy(files: list[Path], source: Path, dest: Path) -> list[Path]:
 
 
 def _relative_paths(path: Path) -> None:
-    """Rewrite ``path`` with every ``<working directory>/`` and ``<checkout>/`` removed,
-    the longer first (a no-op when the file names neither)."""
-    roots = {Path.cwd().resolve(), checkout()} - {None}
-    prefixes = sorted((f"{root}/" for root in roots), key=len, reverse=True)
-    text = original = path.read_text(encoding="utf-8")
-    for prefix in prefixes:
-        text = text.replace(prefix, "")
-    if text != original:
-        path.write_text(text, encoding="utf-8")
+    """Rewrite ``path`` without the absolute paths of the working directory and of the
+    checkout (a no-op when the file names neither)."""
+    text = path.read_text(encoding="utf-8")
+    relative = without_local_paths(text)
+    if relative != text:
+        path.write_text(relative, encoding="utf-8")
 
 
 def _copy_pngs(source: Path, dest: Path) -> list[Path]:
