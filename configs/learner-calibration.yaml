@@ -49,6 +49,13 @@ points:
   # (a) passing, E3's (b) and (c)); its seed 2, after the list above so that the
   # points keep their numbers
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled}
+  # p014's E2 and E3 trained to 78 % and 87 % success in their last tenth (seed 2),
+  # collisions rising after the first half, on rollouts of 2,048 steps: about two
+  # episodes of some 900 steps per update, so one update sees a collision or none. Four
+  # times the rollout (ppo.n_steps 8192, about nine episodes; the same minibatches and
+  # epochs, so the same gradient steps per sample), p007's learner otherwise
+  - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.n_steps: 8192}
+  - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.n_steps: 8192}
 executor: local
 workers: 1
 retries: 1
