@@ -56,6 +56,13 @@ points:
   # epochs, so the same gradient steps per sample), p007's learner otherwise
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.n_steps: 8192}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.n_steps: 8192}
+  # p015's MPC trainings did no better on the longer rollouts (E2 68 %, E3 90 % in the
+  # last quarter; the critics' explained variance 0.07-0.41 after the first fifth): a
+  # collision's cost reaches the speed chosen seconds before it only through a critic
+  # that does not predict it, GAE's lambda 0.95 looking some 20 steps (1 s) ahead; lambda
+  # 0.99 some 90 steps (4.5 s; 1 / (1 - gamma lambda)), the returns themselves carrying more
+  - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99}
+  - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99}
 executor: local
 workers: 1
 retries: 1
