@@ -93,3 +93,9 @@ def test_a_setting_fails_when_one_seed_fails_one_condition(failing):
     assert not row[failing] and sum(not row[c] for c in ("learned", "converged", "final")) == 1
     text = "\n".join(learning.sweep_section(table))
     assert "| policy=beta | 1, 2 | **✗** |" in text and "| (base) | 1, 2 | **✓** |" in text
+    training = text[text.index("## How training went, by seed"):]
+    assert ("| p0 | 1 | exp1 | 0% / 50% / 50% (10) | 100% / 0% / 0% (10) | "
+            "100% / 0% / 0% (20) | 100% / 0% / 0% (20) | no |") in training
+    stuck_late = "| p3 | 2 | exp1 | 0% / 50% / 50% (10) |" in training
+    assert stuck_late and ("100% / 0% / 0% (20) | 0% / 0% / 100% (20) | **yes** |"
+                           in training) == (failing == "converged")

@@ -93,6 +93,9 @@ class Criterion3:
     last_success: float  # the last LAST_SHARE of the training episodes
     stuck: float  # the largest second-half quarter's stuck share
     final_success: float
+    #: Each quarter's (success, collision, stuck) shares and episodes (:func:`quarter_shares`).
+    quarters: tuple[tuple[float, float, float, int], ...] = ()
+    collapsed: bool = False
 
     @property
     def learned(self) -> bool:
@@ -125,10 +128,21 @@ def criterion3(name: str, condition: int, train: pd.DataFrame, total_steps: int,
     last = train.sort_values("episode").tail(max(1, math.ceil(LAST_SHARE * len(train))))
     final_rows = (final[(final["experiment"] == name) & (final["policy"] == "final")]
                   if final is not None else pd.DataFrame(columns=["outcome"]))
+    quarters = quarter_shares(train, total_steps)
     return Criterion3(
         name, case, driver, _mean(own, "return"), _mean(scripted, "return"),
-        _success(own), _success(scripted), _success(last),
-        second_half_stuck(quarter_shares(train, total_steps)), _success(final_rows))
+        _success(own), _success(scripted), _success(last), second_half_stuck(quarters),
+        _success(final_rows), _quarter_figures(quarters), collapsed(quarters))
+
+
+def _quarter_figures(quarters: pd.DataFrame) -> tuple[tuple[float, float, float, int], ...]:
+    return tuple((q.success, q.collision, q.stuck, int(q.episodes))
+                 for q in quarters.itertuples())
+
+
+def quarter_cell(success: float, collision: float, stuck: float, episodes: int) -> str:
+    """``success / collision / stuck (episodes)`` of one quarter of a training."""
+    return f"{_share(success)} / {_share(collision)} / {_share(stuck)} ({episodes})"
 
 
 def _rows(episodes: pd.DataFrame, who: str, case: str) -> pd.DataFrame:
@@ -161,7 +175,9 @@ def study_criterion3(root: Path, experiments, episodes: pd.DataFrame, step_lengt
 def criterion_rows(results: list[Criterion3]) -> list[dict[str, Any]]:
     """Criterion 3 as table rows (the sweep report's per-seed columns)."""
     return [{"experiment": r.experiment, "learned": r.learned, "converged": r.converged,
-             "final": r.final, "passes": r.passes} for r in results]
+             "final": r.final, "passes": r.passes, "collapsed": r.collapsed,
+             **{f"quarter {q + 1}": quarter_cell(*figures)
+                for q, figures in enumerate(r.quarters)}} for r in results]
 
 
 def validation_curves(root: Path, experiments, episodes_per_validation: int,
@@ -211,8 +227,7 @@ def section(root: Path, experiments, episodes: pd.DataFrame, step_length: float
     for exp in trained:
         quarters = quarter_shares(read_table(ExperimentFolder(root / exp.name).train_episodes),
                                   exp.total_steps)
-        cells = [f"{_share(q.success)} / {_share(q.collision)} / {_share(q.stuck)} "
-                 f"({q.episodes})" for q in quarters.itertuples()]
+        cells = [quarter_cell(*figures) for figures in _quarter_figures(quarters)]
         lines.append(f"| {exp.name} | " + " | ".join(cells)
                      + f" | {'**yes**' if collapsed(quarters) else 'no'} |")
     figure = validation_curves(root, trained, trained[0].validation.episodes,
@@ -294,4 +309,21 @@ def sweep_section(table: pd.DataFrame) -> list[str]:
     for setting, ok in passing_settings(table).items():
         seeds = sorted(set(table.loc[table["setting"] == setting, "seed"]), key=str)
         lines.append(f"| {setting} | {', '.join(map(str, seeds))} | **{_mark(ok)}** |")
+    return [*lines, "", *_training_by_seed(table)]
+
+
+def _training_by_seed(table: pd.DataFrame) -> list[str]:
+    """Markdown: each point's trainings by quarter, with the collapse flag."""
+    columns = [f"quarter {q + 1}" for q in range(QUARTERS)]
+    lines = ["## How training went, by seed", "",
+             "Outcome shares of each training's episodes in each quarter of its budget "
+             "(success / collision / stuck, and how many episodes); *collapsed*: a quarter "
+             f"of the second half with ≥ {COLLAPSE_STUCK:.0%} `stuck`.", "",
+             "| point | seed | experiment | " + " | ".join(columns) + " | collapsed |",
+             "|---|---|---|" + "---|" * (QUARTERS + 1)]
+    for row in table.to_dict("records"):
+        cells = [row.get(c) if isinstance(row.get(c), str) else "–" for c in columns]
+        lines.append(f"| {row['point']} | {row['seed']} | {row['experiment']} | "
+                     + " | ".join(cells)
+                     + f" | {'**yes**' if row['collapsed'] else 'no'} |")
     return [*lines, ""]
