@@ -328,6 +328,8 @@ def _comparable_study(data: dict[str, Any]) -> dict[str, Any]:
         study = {k: v for k, v in StudyConfig.model_validate(
             {**data.get("study", {}), "experiments": data["study"]["experiments"]})
             .model_dump(mode="json").items() if k not in EXECUTION_KEYS}
+    if isinstance(study.get("overrides"), dict):  # the reasons of deviations are prose
+        study["overrides"] = {k: v for k, v in study["overrides"].items() if k != "reasons"}
     experiments = {}
     for name, exp in (data.get("experiments") or {}).items():
         with contextlib.suppress(ValueError, TypeError):

@@ -24,6 +24,12 @@ overrides:
   learner: {normalize_observations: true, normalize_rewards: true, lr_schedule: linear}
   ppo: {target_kl: 0.02, ent_coef: 0.0}
   reasons:
+    total_steps: >-
+      The learner calibration narrows its points at 1e6 steps on two seeds
+      (docs/calibration.md); the chosen point then trains at the paper's 2e6.
+    exploration.initial: >-
+      The learned log-std's starting value, -1 (std 0.37): the probe of a stabilised
+      learner on the priced task that converged started there.
     env.action: >-
       The signed axis of the stabilised learner (configs/study-priced-calibration.yaml),
       whose calibration on the priced task this one repeats on the paper's scene.

@@ -29,6 +29,12 @@ overrides:
   learner: {normalize_observations: true, normalize_rewards: true, lr_schedule: linear}
   ppo: {target_kl: 0.02}
   reasons:
+    total_steps: >-
+      The learner calibration narrows its points at 1e6 steps on two seeds
+      (docs/calibration.md); the chosen point then trains at the paper's 2e6.
+    exploration.initial: >-
+      The learned log-std's starting value, -1 (std 0.37): the probe of a stabilised
+      learner on the priced task that converged started there.
     env.traffic: The priced task (configs/study-priced.yaml).
     env.limits.t_max: The priced task (configs/study-priced.yaml).
     env.reward.beta_tilde: The priced task (configs/study-priced.yaml).

@@ -94,7 +94,8 @@ def test_an_export_names_no_absolute_path_of_the_working_directory_or_checkout(
 def test_an_exported_study_copied_back_is_the_same_study(tmp_path, monkeypatch):
     """A study naming its experiment by an absolute path in the checkout: exported (the
     path cut to a relative one), the export is the same study to resume or test again,
-    while a changed training value still makes it another."""
+    as it is with its overrides' reasons edited, while a changed training value still
+    makes it another."""
     from agent.config import load_study
     from agent.run_folder import check_same_study, resolved_study, save_config
     from sumo_scenario.errors import UserError
@@ -111,3 +112,6 @@ def test_an_exported_study_copied_back_is_the_same_study(tmp_path, monkeypatch):
     with pytest.raises(UserError, match="total_steps"):
         check_same_study(tmp_path / "out",
                          resolved_study(*load_study(study, {"total_steps": 5})))
+    # the study's own reasons for its overrides are prose: edited, the study is the same
+    study.write_text(study.read_text() + "overrides: {reasons: {total_steps: why}}\n")
+    assert check_same_study(tmp_path / "out", resolved_study(*load_study(study))) is None
