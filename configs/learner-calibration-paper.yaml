@@ -1,6 +1,6 @@
 # The learner calibration on the paper's scene (configs/study-paper-calibration.yaml):
 # criterion 3 there too, with the learners of the priced task's calibration
-# (configs/learner-calibration.yaml), the one that came closest there first. Chosen by
+# (configs/learner-calibration.yaml), the one that came closest there to criterion 3 first. Chosen by
 # criterion 3 only, never by E3 - E2 or H1-H6.
 # Run: pudrive sweep configs/learner-calibration-paper.yaml
 output: runs/learner-calibration-paper

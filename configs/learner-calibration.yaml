@@ -45,18 +45,18 @@ points:
   # speed, and criterion 3 needs every seed of the others first
   - {seed: 1, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
   - {seed: 2, ppo.ent_coef: 0.0, algorithm: recurrent_ppo}
-  # p007 (the learned Beta acting as it trained) came closest on seed 1 (E1 and E2's
-  # (a) passing, E3's (b) and (c)); its seed 2, after the list above so that the
+  # p007 (the learned Beta acting as it trained) came closest to criterion 3 on seed 1
+  # (the smallest worst miss: E1 and E2's (a) passing, E3's (b) and (c)); its seed 2, after the list above so that the
   # points keep their numbers
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled}
-  # p014's E2 and E3 trained to 78 % and 87 % success in their last tenth (seed 2),
+  # p014 failed criterion 3 (E2's (b), E3's (a)); its E2 and E3 trained to 78 % and 87 % success in their last tenth (seed 2),
   # collisions rising after the first half, on rollouts of 2,048 steps: about two
   # episodes of some 900 steps per update, so one update sees a collision or none. Four
   # times the rollout (ppo.n_steps 8192, about nine episodes; the same minibatches and
   # epochs, so the same gradient steps per sample), p007's learner otherwise
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.n_steps: 8192}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.n_steps: 8192}
-  # p015's MPC trainings did no better on the longer rollouts (E2 68 %, E3 90 % in the
+  # p015 failed criterion 3 (E2's and E3's (a)); its MPC trainings did no better on the longer rollouts (E2 68 %, E3 90 % in the
   # last quarter; the critics' explained variance 0.07-0.41 after the first fifth): a
   # collision's cost reaches the speed chosen seconds before it only through a critic
   # that does not predict it, GAE's lambda 0.95 looking some 20 steps (1 s) ahead; lambda

@@ -95,7 +95,11 @@ class Criterion3:
     final_success: float
     #: Each quarter's (success, collision, stuck) shares and episodes (:func:`quarter_shares`).
     quarters: tuple[tuple[float, float, float, int], ...] = ()
-    collapsed: bool = False
+
+    @property
+    def collapsed(self) -> bool:
+        """The report's collapse flag: a second-half quarter at least ``COLLAPSE_STUCK`` stuck."""
+        return self.stuck >= COLLAPSE_STUCK
 
     @property
     def learned(self) -> bool:
@@ -132,7 +136,7 @@ def criterion3(name: str, condition: int, train: pd.DataFrame, total_steps: int,
     return Criterion3(
         name, case, driver, _mean(own, "return"), _mean(scripted, "return"),
         _success(own), _success(scripted), _success(last), second_half_stuck(quarters),
-        _success(final_rows), _quarter_figures(quarters), collapsed(quarters))
+        _success(final_rows), _quarter_figures(quarters))
 
 
 def _quarter_figures(quarters: pd.DataFrame) -> tuple[tuple[float, float, float, int], ...]:
