@@ -63,6 +63,14 @@ points:
   # 0.99 some 90 steps (4.5 s; 1 / (1 - gamma lambda)), the returns themselves carrying more
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99}
+  # p017 failed criterion 3 on E3 alone ((a): 84 % against idm_informed's 98.5 %; (b): 14 %
+  # stuck in its third quarter), its training still learning at 1e6 steps (success 18, 46,
+  # 77, 87 % and stuck 66, 37, 14, 9 % by quarter; docs/calibration.md): the same learner
+  # at the paper's budget of 2e6 steps (the learning rate's linear decay stretched over it)
+  - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
+     total_steps: 2000000}
+  - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
+     total_steps: 2000000}
 executor: local
 workers: 1
 retries: 1
