@@ -6,8 +6,12 @@
 output: runs/learner-calibration-paper
 base: study-paper-calibration.yaml
 points:
+  # the learned Beta acting as it trained with GAE's lambda 0.99: the first learner to pass
+  # criterion 3 on E1 and E2 on the priced task (its p017; docs/calibration.md)
+  - {seed: 1, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99}
+  - {seed: 2, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99}
   # the learned Beta acting as it trained: the smallest worst miss on the priced task's
-  # seed 1 (docs/calibration.md)
+  # seed 1 before it (its p007)
   - {seed: 1, policy: beta_learned, evaluation: sampled}
   - {seed: 2, policy: beta_learned, evaluation: sampled}
   # the stabilised Gaussian acting by its mean
