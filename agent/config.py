@@ -57,6 +57,7 @@ PAPER = {
     "evaluation": "deterministic",  # σ set to zero in validation and test
     "policy": "gaussian",  # a fixed, scheduled std
     "env.history": [],  # one frame: the current mask only
+    "env.critic_state": False,  # the critic reads what the actor reads
     "learner.past_mask_features": 0,  # the paper's MLP reads its input whole
     "algorithm": "ppo",  # a feed-forward policy
     **{f"env.reward.{k}": v for k, v in RewardConfig().model_dump().items()},
@@ -338,6 +339,9 @@ class ExperimentConfig(StrictModel):
             raise ValueError(f"{exc.key}: {exc.message}") from None
         if self.learner.past_mask_features and not env.history:
             raise ValueError("learner.past_mask_features encodes past masks: set env.history")
+        if env.critic_state and self.algorithm != "ppo":
+            raise ValueError(f"env.critic_state gives a feed-forward critic its own values; "
+                             f"algorithm {self.algorithm} has none: set algorithm: ppo")
         trains = LEARNERS[self.algorithm]
         if self.policy not in trains.policies:
             raise ValueError(f"algorithm {self.algorithm} has {trains.kind} policy, not "

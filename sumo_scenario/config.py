@@ -288,6 +288,13 @@ class EnvConfig(StrictModel):
     #: after the uncertainty information, oldest first; a step before the episode's
     #: first shows the first step's mask.
     history: tuple[int, ...] = ()
+    #: Append, last of all, the episode's progress (``travelled / limits.route_length``)
+    #: and time (``t / limits.t_max``), both in [0, 1], for a learner's critic only: the
+    #: return still to come depends on both (the distance left, the time bonus's weight
+    #: and the time limit) and the rest of the observation shows neither. A policy's
+    #: actor never reads them (asymmetric actor-critic, Pinto et al. 2018; time in a
+    #: time-limited task's values, Pardo et al. 2018); the scripted drivers ignore them.
+    critic_state: StrictBool = False
     #: Each start gap (bumper to bumper) is shifted by U(−j, j) per episode [m].
     start_gap_jitter: float = Field(2.0, ge=0)
     sumo: SumoConfig = SumoConfig()

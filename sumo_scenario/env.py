@@ -353,6 +353,10 @@ class UncertainPerceptionEnv(gym.Env):
             obs[self._information] = self.estimator.vector(ep.reported)
         if self._history_steps.size:
             self._add_history(ep.t, obs)
+        if layout.critic:
+            critic = layout.critic_values.start
+            obs[critic + layout.PROGRESS] = min(ep.travelled / cfg.limits.route_length, 1.0)
+            obs[critic + layout.TIME] = ep.t / cfg.limits.t_max
         return obs.copy()
 
     def _add_history(self, t: int, obs: np.ndarray) -> None:

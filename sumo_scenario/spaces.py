@@ -116,22 +116,28 @@ class ObservationLayout:
     (row-major, class values 0–255), the non-visual values (throttle and brake in
     [0, 1], speed [km/h], speed / ``observation.speed_scale``, heading and lateral
     offset over their scales), the uncertainty information (one value per informed
-    case, if ``uncertainty_info``), then the past masks (``history``, oldest first)."""
+    case, if ``uncertainty_info``), the past masks (``history``, oldest first), then the
+    critic's values (progress and time, if ``critic_state``)."""
 
     rows: int
     cols: int
     informed: int
     history: int
+    critic: int = 0
 
     #: The non-visual values' offsets after the mask, and how many there are.
     THROTTLE, BRAKE, SPEED_KMH, SPEED_SCALED, HEADING, LATERAL = range(6)
     NON_VISUAL = 6
+    #: The critic's values' offsets in :attr:`critic_values`, and how many there are.
+    PROGRESS, TIME = range(2)
+    CRITIC_VALUES = 2
 
     @classmethod
     def of(cls, config: EnvConfig) -> ObservationLayout:
         """The layout of an env config's observation."""
         informed = len(config.informed_cases) if config.uncertainty_info else 0
-        return cls(config.bev.rows, config.bev.cols, informed, len(config.history))
+        critic = cls.CRITIC_VALUES if config.critic_state else 0
+        return cls(config.bev.rows, config.bev.cols, informed, len(config.history), critic)
 
     @property
     def cells(self) -> int:
@@ -139,7 +145,7 @@ class ObservationLayout:
 
     @property
     def size(self) -> int:
-        return self.cells * (1 + self.history) + self.NON_VISUAL + self.informed
+        return self.cells * (1 + self.history) + self.NON_VISUAL + self.informed + self.critic
 
     def at(self, value: int) -> int:
         """The index of a non-visual value (``THROTTLE``, ``SPEED_KMH``, ...)."""
@@ -152,7 +158,18 @@ class ObservationLayout:
 
     @property
     def past(self) -> slice:
-        return slice(self.size - self.cells * self.history, self.size)
+        end = self.size - self.critic
+        return slice(end - self.cells * self.history, end)
+
+    @property
+    def critic_values(self) -> slice:
+        """The values for the critic only (empty without ``critic_state``)."""
+        return slice(self.size - self.critic, self.size)
+
+    @property
+    def actor_size(self) -> int:
+        """The observation's values a policy's actor reads: all but the critic's."""
+        return self.size - self.critic
 
     def mask(self, obs: np.ndarray) -> np.ndarray:
         """The current mask of an observation, (rows, cols)."""
@@ -169,4 +186,5 @@ class ObservationLayout:
             1.0, 1.0, kmh, kmh / scales.speed_scale, 180.0 / scales.heading_scale,
             10.0 / scales.lateral_scale)
         high[self.information] = 1.0
+        high[self.critic_values] = 1.0
         return gym.spaces.Box(low, high, dtype=np.float32)

@@ -61,8 +61,8 @@ def test_the_information_entries_are_dropped_from_the_observation():
     obs = np.arange(110, dtype=np.float32)
     kept = uninformed(obs, ObservationLayout(4, 25, informed=4, history=0))
     assert len(kept) == 106 and 106 not in kept and 105 in kept
-    history = np.arange(510, dtype=np.float32)  # with one past mask after the information
-    kept = uninformed(history, ObservationLayout(4, 25, informed=4, history=1))
+    history = np.arange(510, dtype=np.float32)  # with four past masks after the information
+    kept = uninformed(history, ObservationLayout(4, 25, informed=4, history=4))
     assert len(kept) == 506 and 109 not in kept and 110 in kept
     assert len(uninformed(obs[:106], ObservationLayout(4, 25, informed=0, history=0))) == 106
 

@@ -24,11 +24,13 @@ def drawn_per_episode(env: EnvConfig) -> tuple[str, ...]:
 
 
 def scenario_values(env: EnvConfig) -> dict[str, Any]:
-    """The action mode, the past masks, the reward constants, the time limits and the
-    leaders' braking values ``env`` uses (a value the leaders do not share is listed as
-    their sorted list; one that a traffic draw sets per episode, as its range)."""
+    """The action mode, the past masks, the critic's own values, the reward constants,
+    the time limits and the leaders' braking values ``env`` uses (a value the leaders do
+    not share is listed as their sorted list; one that a traffic draw sets per episode,
+    as its range)."""
     profiles = list(leader_profiles(env).values())
     out: dict[str, Any] = {"env.action": env.action, "env.history": list(env.history),
+                           "env.critic_state": env.critic_state,
                            **{f"env.reward.{k}": v for k, v in env.reward.model_dump().items()},
                            "env.limits.t_max": env.limits.t_max,
                            "env.limits.t_bound": env.limits.t_bound}

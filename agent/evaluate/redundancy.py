@@ -49,17 +49,20 @@ class Samples:
 
 
 def uninformed(obs: np.ndarray, layout: ObservationLayout) -> np.ndarray:
-    """The observation without its uncertainty entries (``layout.information``)."""
+    """What the actor reads of the observation, without its uncertainty entries
+    (``layout.information``; the critic's values, ``layout.critic_values``, are no
+    perception either)."""
     where = layout.information
+    seen = obs[:layout.actor_size]
     if where.start == where.stop:
-        return obs
-    return np.concatenate([obs[:where.start], obs[where.stop:]])
+        return seen
+    return np.concatenate([seen[:where.start], seen[where.stop:]])
 
 
 def feature_columns(layout: ObservationLayout, features: str) -> np.ndarray:
     """The columns of the uninformed observation (:func:`uninformed`) that ``features``
     names: all of them, or the current and past masks' cells."""
-    size = layout.size - layout.informed
+    size = layout.actor_size - layout.informed
     if features == "observation":
         return np.arange(size)
     after = layout.cells + layout.NON_VISUAL  # the past masks follow the non-visual values

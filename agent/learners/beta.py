@@ -33,6 +33,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import preprocess_obs
 from torch import nn
 
+from agent.learners.critic_state import build_mlp_extractor
 from agent.learners.numpy_layers import NumpyForward, numpy_actor
 
 #: x is kept in [EDGE, 1 − EDGE] where its log-density is evaluated (a float32 sample
@@ -135,6 +136,9 @@ class BetaPolicy(ActorCriticPolicy):
                 module.apply(partial(self.init_weights, gain=gain))
         self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1),
                                               **self.optimizer_kwargs)
+
+    def _build_mlp_extractor(self) -> None:
+        build_mlp_extractor(self)
 
     def beta_parameters(self, latent_pi: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(α, β) of x for the actor's latent code."""

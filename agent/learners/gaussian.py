@@ -19,6 +19,7 @@ from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import preprocess_obs
 
+from agent.learners.critic_state import build_mlp_extractor, critic_only
 from agent.learners.numpy_layers import NumpyForward, numpy_actor
 
 LOG_SQRT_2PI = math.log(math.sqrt(2.0 * math.pi))
@@ -37,6 +38,9 @@ class FixedStdPolicy(ActorCriticPolicy):
 
     _std_of: torch.Tensor | None = None  # the log_std the cached terms are of
     _std_terms: tuple[torch.Tensor, torch.Tensor] | None = None
+
+    def _build_mlp_extractor(self) -> None:
+        build_mlp_extractor(self)
 
     def forward(self, obs: torch.Tensor, deterministic: bool = False
                 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -59,6 +63,8 @@ class FixedStdPolicy(ActorCriticPolicy):
         and ``action_net`` compute, operation for operation."""
         x = self.pi_features_extractor.forward(
             preprocess_obs(obs, self.observation_space, normalize_images=self.normalize_images))
+        if drop := critic_only(self):
+            x = x[..., :-drop]
         for layer in self.mlp_extractor.policy_net:
             x = layer.forward(x)
         return self.action_net.forward(x)

@@ -15,6 +15,8 @@ from collections.abc import Callable, Iterable
 import numpy as np
 import torch
 
+from agent.learners.critic_state import critic_only
+
 #: ``x -> y`` on float32 arrays of shape (batch, features).
 NumpyForward = Callable[[np.ndarray], np.ndarray]
 
@@ -70,10 +72,15 @@ def numpy_actor(policy) -> NumpyForward:
     """The actor's output layer of an SB3 actor-critic ``policy`` (its features
     extractor, ``mlp_extractor.policy_net`` and ``action_net``) on a float32 numpy batch
     of observations, through copies of the current parameters; the features extractor
-    needs a ``numpy_forward`` (``agent.learners.policies.ScaledObservation``)."""
+    needs a ``numpy_forward`` (``agent.learners.policies.ScaledObservation``). Features
+    for the critic only are dropped, as the actor's network drops them
+    (:mod:`agent.learners.critic_state`)."""
     extractor = getattr(policy.pi_features_extractor, "numpy_forward", None)
     if extractor is None:
         raise TypeError(f"{type(policy.pi_features_extractor).__name__} has no numpy form")
     features = extractor()
     layers = numpy_layers([*policy.mlp_extractor.policy_net, policy.action_net])
+    drop = critic_only(policy)
+    if drop:
+        return lambda obs: layers(features(np.asarray(obs, dtype=np.float32))[:, :-drop])
     return lambda obs: layers(features(np.asarray(obs, dtype=np.float32)))

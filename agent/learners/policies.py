@@ -44,17 +44,23 @@ class ScaledObservation(BaseFeaturesExtractor):
     ``(x − mean)/√(var + 1e-8)`` clipped to ±``clip``, as SB3's ``VecNormalize``. They
     start at mean 0, variance 1 and change only through :meth:`add_statistics`.
 
-    With ``past_features`` > 0 each past mask (the trailing masks of the layout) goes
-    through one linear layer and tanh, the same for all of them, to that many features;
-    the rest of the observation passes as it is."""
+    With ``past_features`` > 0 each past mask (the masks after the uncertainty
+    information) goes through one linear layer and tanh, the same for all of them, to
+    that many features; the rest of the observation passes as it is.
+
+    The last ``critic_only`` values of the observation (the env's ``critic_state``) are
+    the last features, scaled and normalised as the rest; the policy's actor drops them
+    (:class:`agent.learners.critic_state.CriticStateMlp`)."""
 
     def __init__(self, observation_space: gym.spaces.Box, enabled: bool = True,
-                 past_features: int = 0, normalize: bool = False, clip: float = 10.0):
+                 past_features: int = 0, normalize: bool = False, clip: float = 10.0,
+                 critic_only: int = 0):
         size = int(np.prod(observation_space.shape))
         is_mask = np.asarray(observation_space.high).reshape(-1) == MASK_HIGH
         cells = int(np.argmin(is_mask))  # the current mask: the leading cells
         past = int(is_mask.sum()) // cells - 1 if past_features else 0
         super().__init__(observation_space, size - past * (cells - past_features))
+        self.critic_only = critic_only
         scale = np.ones(size, dtype=np.float32)
         if enabled:
             scale[is_mask] = 1.0 / 255.0
@@ -68,7 +74,7 @@ class ScaledObservation(BaseFeaturesExtractor):
             self.register_buffer("obs_var", torch.ones(size, dtype=torch.float64))
             self.register_buffer("shift", torch.zeros(size))
             self.register_buffer("inverse_std", torch.ones(size))
-        self._whole, self._past, self._cells = size - past * cells, past, cells
+        self._whole, self._past, self._cells = size - past * cells - critic_only, past, cells
         if past:
             self.encoder = torch.nn.Sequential(torch.nn.Linear(cells, past_features),
                                                torch.nn.Tanh())
@@ -107,9 +113,10 @@ class ScaledObservation(BaseFeaturesExtractor):
             scaled = torch.clamp((scaled - self.shift) * self.inverse_std, -self.clip, self.clip)
         if not self._past:
             return scaled
-        masks = scaled[:, self._whole:].reshape(-1, self._past, self._cells)
-        return torch.cat([scaled[:, :self._whole],
-                          torch.flatten(self.encoder(masks), start_dim=1)], dim=1)
+        whole, end = self._whole, self._whole + self._past * self._cells
+        masks = scaled[:, whole:end].reshape(-1, self._past, self._cells)
+        return torch.cat([scaled[:, :whole], torch.flatten(self.encoder(masks), start_dim=1),
+                          scaled[:, end:]], dim=1)
 
     def numpy_forward(self) -> NumpyForward:
         """:meth:`forward` on numpy arrays, with a copy of the current parameters."""
@@ -129,12 +136,13 @@ class ScaledObservation(BaseFeaturesExtractor):
             return normalized
         encoder = numpy_layers(self.encoder)
         whole, past, cells = self._whole, self._past, self._cells
+        end = whole + past * cells
 
         def forward(observations: np.ndarray) -> np.ndarray:
             scaled = normalized(observations)
-            masks = encoder(scaled[:, whole:].reshape(-1, cells))
-            return np.concatenate([scaled[:, :whole], masks.reshape(-1, past * masks.shape[1])],
-                                  axis=1)
+            masks = encoder(scaled[:, whole:end].reshape(-1, cells))
+            return np.concatenate([scaled[:, :whole], masks.reshape(-1, past * masks.shape[1]),
+                                   scaled[:, end:]], axis=1)
 
         return forward
 
@@ -239,7 +247,9 @@ def policy_kwargs(config: ExperimentConfig) -> dict[str, Any]:
             "enabled": config.observation_scale,
             **({"past_features": p.past_mask_features} if p.past_mask_features else {}),
             **({"normalize": True, "clip": p.observation_clip}
-               if p.normalize_observations else {})},
+               if p.normalize_observations else {}),
+            **({"critic_only": ObservationLayout.CRITIC_VALUES}
+               if config.env_config().critic_state else {})},
         "share_features_extractor": True,
         "optimizer_kwargs": {"fused": True} if p.fused_adam else {},
         **start,
