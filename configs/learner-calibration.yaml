@@ -71,6 +71,16 @@ points:
      total_steps: 2000000}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
      total_steps: 2000000}
+  # p017 and p018 failed criterion 3 on E3 alone ((a) on both seeds: 84 % and 78 % against
+  # idm_informed's 98.5 %), their critics explaining almost none of the return (explained
+  # variance -0.17 to 0.07 by fifth of p018's E3 training, -0.11 to 0.32 of its E2's): the
+  # return still to come depends on the distance left and the time bonus's remaining
+  # weight, which the observation does not show. The critic reads both
+  # (env.critic_state), the actor what it read before
+  - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
+     env.critic_state: true}
+  - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
+     env.critic_state: true}
 executor: local
 workers: 1
 retries: 1
