@@ -29,15 +29,17 @@ this CPU's limit training runs.
 ``--stabilised-pairs N`` measures only the stabilised learner's two ratios, each the
 median of N pairs measured back to back (default and stabilised learner, on the real env
 and on the null env): on a machine whose speed drifts within minutes a pair's ratio
-holds where the medians of separately timed rows do not.
+holds where the medians of separately timed rows do not. ``--set KEY=VALUE`` (repeated)
+gives the stabilised learner more values, e.g. a calibration point's.
 
 Usage: python -m benchmarks.train_throughput [--config configs/exp3.yaml] [--steps N]
-       [--repeats R] [--study FOLDER] [--json PATH] [--stabilised-pairs N]
+       [--repeats R] [--study FOLDER] [--json PATH] [--stabilised-pairs N [--set K=V ...]]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import time
 from pathlib import Path
@@ -48,7 +50,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
-from agent.config import load_experiment, load_study
+from agent.config import deep_merge, flatten, load_experiment, load_study, parse_sets
 from agent.envs import EnvFactory, vectorize
 from agent.learners.policies import configure_torch, make_model, observation_statistics
 from agent.lifetime import worker_context
@@ -341,15 +343,16 @@ HISTORY = (16, 11, 6, 1)
 PAST_FEATURES = 16
 
 
-def stabilised_pairs(config_path: str, steps: int, pairs: int, json_path: str | None
-                     ) -> None:
-    """The stabilised learner against the default, on the real env and on the null env:
+def stabilised_pairs(config_path: str, steps: int, pairs: int, json_path: str | None,
+                     sets: dict[str, Any] | None = None) -> None:
+    """The stabilised learner (with ``sets``, nested overrides such as a calibration
+    point's values, on top) against the default, on the real env and on the null env:
     ``pairs`` pairs each, measured back to back; the medians of the pairs' ratios."""
     info = describe()
     print_header(info)
     configure_torch()
     config = load_experiment(config_path)
-    stabilised = load_experiment(config_path, stabilised_overrides())
+    stabilised = load_experiment(config_path, deep_merge(stabilised_overrides(), sets or {}))
     envs = {"real": (EnvFactory(config.env_config()), EnvFactory(stabilised.env_config())),
             "null": (SpacesFactory(NullEnv, *env_spaces(EnvFactory(config.env_config()))),
                      SpacesFactory(NullEnv, *env_spaces(EnvFactory(stabilised.env_config()))))}
@@ -371,7 +374,12 @@ def stabilised_pairs(config_path: str, steps: int, pairs: int, json_path: str | 
                      f"(min-max) (aim >= 0.95)",
                      f"{statistics.median(ratios):.2f} ({min(ratios):.2f}-{max(ratios):.2f}); "
                      f"{statistics.median(extra):+.0f} us per step"))
-    print(f"config {config_path}; {steps} steps a measurement")
+    print(f"config {config_path}; {steps} steps a measurement; the stabilised learner "
+          f"with {json.dumps(sets or {}, sort_keys=True)}")
+    figures["sets"] = sets or {}
+    figures["stabilised_config"] = {  # what the stabilised rows trained, resolved
+        k: v for k, v in flatten(stabilised.model_dump(mode="json")).items()
+        if k.split(".")[0] in LEARNER_KEYS or k.startswith("env.")}
     print_table(rows)
     write_json(json_path, info, figures)
 
@@ -388,9 +396,13 @@ def main() -> None:
     parser.add_argument("--stabilised-pairs", type=int, metavar="N",
                         help="only the stabilised learner's ratios, each the median of N "
                              "back-to-back pairs")
+    parser.add_argument("--set", action="append", metavar="KEY=VALUE",
+                        help="with --stabilised-pairs: one more value of the stabilised "
+                             "learner, e.g. ppo.gae_lambda=0.99 (a calibration point's)")
     args = parser.parse_args()
     if args.stabilised_pairs:
-        stabilised_pairs(args.config, args.steps, args.stabilised_pairs, args.json)
+        stabilised_pairs(args.config, args.steps, args.stabilised_pairs, args.json,
+                         parse_sets(args.set))
         return
     whole = study_episode_steps(args.study)
     info = describe()

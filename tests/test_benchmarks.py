@@ -114,8 +114,14 @@ def test_the_stabilised_pairs_give_each_pairs_ratio_and_their_median(tmp_path):
     tiny.write_text(f"base: {ROOT / 'configs' / 'exp3.yaml'}\n"
                     "ppo: {n_steps: 128, batch_size: 64, n_epochs: 1}\n")
     stdout, data = _run("train_throughput", "--config", str(tiny), "--steps", "512",
-                        "--stabilised-pairs", "3", tmp_path=tmp_path)
+                        "--stabilised-pairs", "3", "--set", "ppo.gae_lambda=0.99",
+                        "--set", "env.critic_state=true", tmp_path=tmp_path)
     figures = data["figures"]
+    # a calibration point's values on top of the stabilised learner, as trained
+    assert figures["sets"] == {"ppo": {"gae_lambda": 0.99}, "env": {"critic_state": True}}
+    trained = figures["stabilised_config"]
+    assert trained["ppo.gae_lambda"] == 0.99 and trained["env.critic_state"] is True
+    assert trained["learner.normalize_observations"] is True
     for env in ("real", "null"):
         ratios = figures[f"stabilised_{env}_ratios"]
         assert len(ratios) == 3 and min(ratios) > 0
