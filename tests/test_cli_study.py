@@ -61,6 +61,8 @@ def test_smoke_study_end_to_end(tmp_path):
         assert f"| {name} | {case} | `{driver}` | " in training
         assert (out / name / "final.zip").is_file() and (out / name / "updates.csv").is_file()
     assert "final policy's success" in training and "| collapsed |" in training
+    critic = training[training.index("How much of the returns the critic explains"):]
+    assert all(f"\n| {name} | " in critic for name in ("exp1", "exp2", "exp3"))
     final = pd.read_parquet(out / "test" / "final_policy.parquet")
     assert set(final.groupby(["experiment", "case", "policy"]).size().index) == {
         (name, case, policy) for name, case in (("exp1", "e"), ("exp2", "mpc"), ("exp3", "mpc"))

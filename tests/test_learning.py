@@ -51,6 +51,14 @@ def test_quarters_and_the_collapse_flag():
     assert not learning.collapsed(learning.quarter_shares(_train(early), TOTAL))
 
 
+def test_the_critics_explained_variance_is_the_median_of_each_quarters_updates():
+    updates = pd.DataFrame({"timesteps": [100, 200, 250, 600, 700, 800, 1000],
+                            "explained_variance": [0.1, 0.5, -0.2, 0.3, 0.1, 0.6, 0.9]})
+    medians = learning.critic_by_quarter(updates, TOTAL)
+    assert medians[0] == 0.1 and medians[2] == pytest.approx(0.2) and medians[3] == 0.75
+    assert medians[1] != medians[1]  # no update ended in the second quarter: NaN
+
+
 def test_criterion3_passes_and_each_condition_fails_alone():
     assert _e1().passes
     low = _e1(ret=899.0)  # below 90 % of idm_mask's 1000

@@ -6,6 +6,8 @@ test tables; nothing here reads H1–H6 or the value of information.
 - **Quarters**: the outcome shares of the training episodes in each quarter of the
   training budget (by the step an episode ended at). A training *collapses* when a
   quarter of its second half has at least ``COLLAPSE_STUCK`` of its episodes ``stuck``.
+- **The critic**: the median explained variance of the updates in each quarter
+  (``updates``, one row per PPO update): how much of the returns the critic predicts.
 - **Criterion 3**, per experiment on its own training case (E1 on e, E2 and E3 on MPC):
 
   (a) *learned*: mean test return ≥ ``RETURN_SHARE`` of the scripted driver with the same
@@ -55,6 +57,14 @@ def quarter_shares(episodes: pd.DataFrame, total_steps: int) -> pd.DataFrame:
                   for o in OUTCOMES}
         rows.append({"quarter": q + 1, **shares, "episodes": len(part)})
     return pd.DataFrame(rows)
+
+
+def critic_by_quarter(updates: pd.DataFrame, total_steps: int) -> list[float]:
+    """The median explained variance of the critic over the updates in each quarter of
+    the budget (an update counted in the quarter of its last step; NaN: none there)."""
+    quarter = np.minimum((updates["timesteps"] - 1) * QUARTERS // total_steps, QUARTERS - 1)
+    return [float(updates.loc[quarter == q, "explained_variance"].median())
+            if (quarter == q).any() else math.nan for q in range(QUARTERS)]
 
 
 def second_half_stuck(quarters: pd.DataFrame) -> float:
@@ -234,12 +244,32 @@ def section(root: Path, experiments, episodes: pd.DataFrame, step_length: float
         cells = [quarter_cell(*figures) for figures in _quarter_figures(quarters)]
         lines.append(f"| {exp.name} | " + " | ".join(cells)
                      + f" | {'**yes**' if collapsed(quarters) else 'no'} |")
+    lines += _critic_lines(root, trained)
     figure = validation_curves(root, trained, trained[0].validation.episodes,
                                StudyFolder(root).figures / "validation_curves.png")
     if figure is not None:
         lines += ["", "![validation success](figures/validation_curves.png)"]
     lines += ["", *criterion3_lines(study_criterion3(root, trained, episodes, step_length))]
     return lines
+
+
+def _critic_lines(root: Path, experiments) -> list[str]:
+    """Markdown: each training's critic, its explained variance by quarter (none without
+    the updates tables)."""
+    rows = []
+    for exp in experiments:
+        updates = ExperimentFolder(root / exp.name).updates
+        if with_suffix(updates, ".parquet").is_file():
+            medians = critic_by_quarter(read_table(updates), exp.total_steps)
+            rows.append(f"| {exp.name} | " + " | ".join(
+                "–" if math.isnan(m) else f"{m:.2f}" for m in medians) + " |")
+    if not rows:
+        return []
+    return ["", "How much of the returns the critic explains: the median explained "
+            "variance of the updates in each quarter (1: all of it; 0: no better than "
+            "their mean).", "",
+            "| experiment | " + " | ".join(f"quarter {q + 1}" for q in range(QUARTERS)) + " |",
+            "|---|" + "---|" * QUARTERS, *rows]
 
 
 def criterion3_lines(results: list[Criterion3]) -> list[str]:
