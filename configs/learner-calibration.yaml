@@ -76,7 +76,8 @@ points:
   # variance -0.17 to 0.07 by fifth of p018's E3 training, -0.11 to 0.32 of its E2's): the
   # return still to come depends on the distance left and the time bonus's remaining
   # weight, which the observation does not show. The critic reads both
-  # (env.critic_state), the actor what it read before
+  # (env.critic_state), the actor what it read before. p021 failed criterion 3 on all
+  # three experiments (docs/calibration.md), so p022 was not run
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
      env.critic_state: true}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
