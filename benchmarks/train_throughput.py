@@ -370,6 +370,9 @@ def stabilised_pairs(config_path: str, steps: int, pairs: int, json_path: str | 
         figures[f"stabilised_over_{env}"] = statistics.median(ratios)
         figures[f"stabilised_{env}_ratios"] = ratios
         figures[f"stabilised_{env}_extra_us"] = statistics.median(extra)
+        for phase in ("rollout", "update"):  # where the extra time goes
+            figures[f"stabilised_{env}_extra_{phase}_us"] = statistics.median(
+                b[f"{phase}_us"] - a[f"{phase}_us"] for a, b in measured)
         rows.append((f"stabilised learner / default, {env} env, median of {pairs} pairs "
                      f"(min-max) (aim >= 0.95)",
                      f"{statistics.median(ratios):.2f} ({min(ratios):.2f}-{max(ratios):.2f}); "

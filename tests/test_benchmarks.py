@@ -4,6 +4,7 @@ as JSON (timings are measured by the scripts, never asserted here)."""
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -126,6 +127,8 @@ def test_the_stabilised_pairs_give_each_pairs_ratio_and_their_median(tmp_path):
         ratios = figures[f"stabilised_{env}_ratios"]
         assert len(ratios) == 3 and min(ratios) > 0
         assert figures[f"stabilised_over_{env}"] == sorted(ratios)[1]
+        for phase in ("rollout", "update"):
+            assert math.isfinite(figures[f"stabilised_{env}_extra_{phase}_us"])
         assert f"default, {env} env, median of 3 pairs" in stdout
     assert "ratio real / null" not in stdout  # the pairs alone
 
