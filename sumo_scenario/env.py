@@ -122,6 +122,8 @@ class UncertainPerceptionEnv(gym.Env):
         self._history_steps = np.array(sorted(cfg.history, reverse=True), dtype=np.int64)
         self._past = np.zeros((max(cfg.history, default=0), self._cells), np.float32)
         self._past_slice = self.layout.past
+        #: Where the critic's progress value sits (None without ``critic_state``).
+        self._critic_at = self.layout.critic_values.start if self.layout.critic else None
         self._episode: EpisodeState | None = None
         self._roles = {v.id: v.role for v in self.scenario.vehicles}
         self._renderer = None
@@ -353,8 +355,7 @@ class UncertainPerceptionEnv(gym.Env):
             obs[self._information] = self.estimator.vector(ep.reported)
         if self._history_steps.size:
             self._add_history(ep.t, obs)
-        if layout.critic:
-            critic = layout.critic_values.start
+        if (critic := self._critic_at) is not None:
             obs[critic + layout.PROGRESS] = min(ep.travelled / cfg.limits.route_length, 1.0)
             obs[critic + layout.TIME] = ep.t / cfg.limits.t_max
         return obs.copy()

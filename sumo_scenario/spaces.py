@@ -158,13 +158,12 @@ class ObservationLayout:
 
     @property
     def past(self) -> slice:
-        end = self.size - self.critic
-        return slice(end - self.cells * self.history, end)
+        return slice(self.actor_size - self.cells * self.history, self.actor_size)
 
     @property
     def critic_values(self) -> slice:
         """The values for the critic only (empty without ``critic_state``)."""
-        return slice(self.size - self.critic, self.size)
+        return slice(self.actor_size, self.size)
 
     @property
     def actor_size(self) -> int:
