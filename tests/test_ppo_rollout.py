@@ -408,3 +408,55 @@ def test_the_beta_numpy_actor_gives_the_torch_actors_parameters(policy):
     for g, e in zip(got, expected, strict=True):
         np.testing.assert_allclose(g.numpy(), e.numpy(), rtol=1e-5, atol=1e-6)
     assert not np.array_equal(got[0][0], got[0][1])
+
+
+@pytest.mark.parametrize("policy", sorted(BETAS))
+def test_the_beta_rollouts_numpy_concentrations_are_torchs_bit_for_bit(policy):
+    """``BetaPolicy.numpy_concentrations`` (a rollout step's (α, β), torch's activation
+    and numpy's arithmetic) equals ``output_parameters`` stacked (α, β) last, exactly."""
+    config = BETAS[policy]
+    venv = training_env(config.env_config(), 1, config.seed)
+    model = make_model(config, venv, None)
+    venv.close()
+    rng = np.random.default_rng(2)
+    out = rng.normal(0.0, 3.0, (64, model.policy.action_net.out_features)).astype(np.float32)
+    with torch.no_grad():
+        expected = torch.stack(model.policy.output_parameters(torch.from_numpy(out)), dim=-1)
+    got = model.policy.numpy_concentrations(out)
+    assert got.dtype == np.float32 and got.flags.c_contiguous
+    assert np.array_equal(got, expected.numpy())
+
+
+def _train_entropy_gradient(monkeypatch, ent_coef: float, forced: bool | None
+                            ) -> dict[str, np.ndarray]:
+    """:func:`_train_lean` of the learned Beta with ``ent_coef``; ``forced``: the entropy
+    differentiated (True) or not (False) whatever the coefficient (None: as it trains)."""
+    from agent.learners.beta import BetaPolicy
+
+    if forced is not None:
+        original = BetaPolicy.set_entropy_gradient
+        monkeypatch.setattr(BetaPolicy, "set_entropy_gradient",
+                            lambda self, on: original(self, forced))
+    config = BETAS["beta_learned"]
+    config = config.model_copy(update={"ppo": config.ppo.model_copy(
+        update={"ent_coef": ent_coef})})
+    try:
+        return _train_lean("numpy", config)
+    finally:
+        monkeypatch.undo()
+
+
+def test_an_entropy_of_weight_zero_is_not_differentiated_and_trains_the_same(monkeypatch):
+    """With ``ent_coef`` 0 the Beta's update leaves the entropy out of the gradient and
+    trains exactly as differentiating it (its gradient is zeros); with a weight it is
+    differentiated, and leaving it out would train differently."""
+    assert all(np.array_equal(a, b) for a, b in zip(
+        _train_entropy_gradient(monkeypatch, 0.0, None).values(),
+        _train_entropy_gradient(monkeypatch, 0.0, True).values(), strict=True))
+    weighted = _train_entropy_gradient(monkeypatch, 0.01, None)
+    assert all(np.array_equal(a, b) for a, b in zip(
+        weighted.values(), _train_entropy_gradient(monkeypatch, 0.01, True).values(),
+        strict=True))
+    without = _train_entropy_gradient(monkeypatch, 0.01, False)
+    assert not all(np.array_equal(weighted[k], without[k]) for k in weighted
+                   if k.startswith("param"))

@@ -63,6 +63,10 @@ class SignedBetaDistribution(Distribution):
         super().__init__()
         self.action_dim = action_dim
         self.distribution: torch.distributions.Beta | None = None
+        #: Differentiate the entropy. Off, :meth:`entropy` gives the same values without
+        #: a gradient: what PPO does when the entropy's weight in its loss is 0, where
+        #: the gradient it would add is zeros (``DeferredValuePPO.train``).
+        self.entropy_gradient = True
 
     def proba_distribution_net(self, latent_dim: int, outputs: int = 1) -> nn.Module:
         """The actor's output layer: ``outputs`` values per action dimension."""
@@ -70,7 +74,9 @@ class SignedBetaDistribution(Distribution):
 
     def proba_distribution(self, alpha: torch.Tensor, beta: torch.Tensor
                            ) -> SignedBetaDistribution:
-        self.distribution = torch.distributions.Beta(alpha, beta)
+        # validate_args off: (α, β) ≥ 1 by construction, and the checks cost a dozen
+        # operations an update's minibatch
+        self.distribution = torch.distributions.Beta(alpha, beta, validate_args=False)
         return self
 
     def log_prob(self, actions: torch.Tensor) -> torch.Tensor:
@@ -78,7 +84,8 @@ class SignedBetaDistribution(Distribution):
         return (self.distribution.log_prob(x) - LOG_2).sum(dim=-1)
 
     def entropy(self) -> torch.Tensor:
-        return (self.distribution.entropy() + LOG_2).sum(dim=-1)
+        with torch.set_grad_enabled(self.entropy_gradient and torch.is_grad_enabled()):
+            return (self.distribution.entropy() + LOG_2).sum(dim=-1)
 
     def sample(self) -> torch.Tensor:
         return 2.0 * self.distribution.rsample() - 1.0
@@ -152,6 +159,30 @@ class BetaPolicy(ActorCriticPolicy):
         mean = torch.sigmoid(out)
         return mean * self.concentration, (1.0 - mean) * self.concentration
 
+    def numpy_concentrations(self, out: np.ndarray) -> np.ndarray:
+        """:meth:`output_parameters` on a float32 numpy array, bit for bit, stacked as
+        Beta's Dirichlet holds them: shape (…, dims, 2), α then β. Torch's activation, then
+        the same float32 arithmetic in numpy (at a rollout step's batch of 1, torch's fixed
+        cost per operation is more than the arithmetic)."""
+        *batch, outputs = out.shape
+        if self.learned_concentration:
+            parameters = nn.functional.softplus(torch.from_numpy(out)).numpy()
+            parameters += 1.0
+            dims = outputs // 2  # α of every dimension, then β of every dimension
+            return np.ascontiguousarray(
+                parameters.reshape(*batch, 2, dims).swapaxes(-1, -2))
+        mean = torch.sigmoid(torch.from_numpy(out)).numpy()
+        concentration = self.concentration.numpy()
+        stacked = np.empty((*batch, outputs, 2), np.float32)
+        np.multiply(mean, concentration, out=stacked[..., 0])
+        np.multiply(1.0 - mean, concentration, out=stacked[..., 1])
+        return stacked
+
+    def set_entropy_gradient(self, on: bool) -> None:
+        """Differentiate the entropy in updates, or only report it (off: for a loss in
+        which its weight is 0)."""
+        self.action_dist.entropy_gradient = on
+
     def _get_action_dist_from_latent(self, latent_pi: torch.Tensor) -> SignedBetaDistribution:
         return self.action_dist.proba_distribution(*self.beta_parameters(latent_pi))
 
@@ -189,30 +220,29 @@ class BetaRecord:
 
     def __init__(self, policy: BetaPolicy, steps: int, shape: tuple[int, ...]):
         self.policy = policy
-        self.alpha = np.empty((steps, *shape), np.float32)
-        self.beta = np.empty((steps, *shape), np.float32)
+        self.concentrations = np.empty((steps, *shape, 2), np.float32)  # (α, β) last
         self.actions = np.empty((steps, *shape), np.float32)
 
     def draw(self, step: int, obs: np.ndarray, actor: NumpyForward | None) -> np.ndarray:
         """(α, β) from the actor's output (through ``actor`` if given) and the action
         ``2x − 1`` with x drawn from Beta(α, β) as SB3's step draws it; all kept."""
-        policy = self.policy
-        with torch.no_grad():
-            if actor is None:
-                alpha, beta = policy.observation_parameters(torch.as_tensor(obs))
-            else:
-                alpha, beta = policy.output_parameters(torch.from_numpy(actor(obs)))
-            # Beta(α, β).rsample()'s own draw, without building the distribution
-            x = torch._sample_dirichlet(torch.stack([alpha, beta], dim=-1))[..., 0]
-        actions = (2.0 * x - 1.0).numpy()
-        self.alpha[step], self.beta[step] = alpha.numpy(), beta.numpy()
+        if actor is None:
+            with torch.no_grad():
+                alpha, beta = self.policy.observation_parameters(torch.as_tensor(obs))
+            concentrations = torch.stack([alpha, beta], dim=-1).numpy()
+        else:
+            concentrations = self.policy.numpy_concentrations(actor(obs))
+        # Beta(α, β).rsample()'s own draw (torch's generator), without the distribution
+        x = torch._sample_dirichlet(torch.from_numpy(concentrations)).numpy()[..., 0]
+        actions = 2.0 * x - 1.0
+        self.concentrations[step] = concentrations
         self.actions[step] = actions
         return actions
 
     def fill_log_probs(self, buffer: RolloutBuffer) -> None:
         """The buffer's log-probabilities of the recorded actions, in place."""
         distribution = SignedBetaDistribution(self.actions.shape[-1]).proba_distribution(
-            torch.from_numpy(self.alpha), torch.from_numpy(self.beta))
+            *torch.from_numpy(self.concentrations).unbind(dim=-1))
         with torch.no_grad():
             log_prob = distribution.log_prob(torch.from_numpy(self.actions))
         buffer.log_probs[: len(self.actions)] = log_prob.numpy()

@@ -92,6 +92,14 @@ class DeferredValuePPO(PPO):
         callback.on_rollout_end()
         return True
 
+    def train(self) -> None:
+        """SB3's update; with an entropy coefficient of 0 the policy reports its entropy
+        without differentiating it, where the gradient it would add is zeros."""
+        set_entropy_gradient = getattr(self.policy, "set_entropy_gradient", None)
+        if set_entropy_gradient is not None:
+            set_entropy_gradient(self.ent_coef != 0)
+        super().train()
+
     def _rollout_step(self, env: VecEnv, callback: BaseCallback, buffer: RolloutBuffer,
                       record: RolloutRecord, step: int, actor: NumpyForward | None) -> bool:
         """Draw (through ``actor`` if given), step the envs, call back and write row
