@@ -425,8 +425,11 @@ def _saved_comparable(root: Path) -> dict[str, Any] | None:
 
 
 def _trained(comparable: dict[str, Any]) -> dict[str, Any]:
-    """A comparable study config without its test protocol: what its trainings read."""
-    return {"study": {k: v for k, v in comparable["study"].items() if k not in PROTOCOL_KEYS},
+    """A comparable study config without its test protocol: what its trainings read. The
+    overrides count through the experiments they resolve to: a sweep point's values and
+    a study's overrides that give the same experiments give the same trainings."""
+    return {"study": {k: v for k, v in comparable["study"].items()
+                      if k not in (*PROTOCOL_KEYS, "overrides")},
             "experiments": comparable["experiments"]}
 
 

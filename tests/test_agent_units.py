@@ -516,3 +516,26 @@ def test_every_worker_starts_with_torch_sb3_and_libsumo_loaded():
     assert found["worker_context(models=True)"] == "[True, True, True, True, True]"
     assert found["multiprocessing.get_context(START_METHOD)"] == \
         "[False, False, False, False, False]"
+
+
+def test_a_study_whose_overrides_resolve_to_the_same_experiments_reuses_their_trainings(
+        tmp_path):
+    """A folder trained under one study's overrides (a sweep point's values on a base)
+    holds the trainings of another study whose overrides resolve to the same experiments:
+    it is tested again, not refused; an experiment that resolves otherwise is refused."""
+    from agent.config import StudyConfig
+    from agent.run_folder import check_same_study, resolved_study, save_config
+    from sumo_scenario.errors import UserError
+
+    trained = ExperimentConfig(name="x", condition=1, total_steps=5, ppo={"gae_lambda": 0.99})
+    point = StudyConfig(experiments=["e.yaml"], overrides={"total_steps": 5})
+    save_config(tmp_path, resolved_study(point, [trained]))
+    study = StudyConfig(experiments=["e.yaml"],
+                        overrides={"total_steps": 5, "ppo": {"gae_lambda": 0.99}},
+                        test={"episodes": 7})
+    change = check_same_study(tmp_path, resolved_study(study, [trained]))
+    assert change is not None and "overrides" in change  # tested again, the same trainings
+    other = trained.model_copy(update={"ppo": trained.ppo.model_copy(
+        update={"gae_lambda": 0.95})})
+    with pytest.raises(UserError, match="gae_lambda"):
+        check_same_study(tmp_path, resolved_study(study, [other]))
