@@ -4,10 +4,10 @@
 # results/task-calibration-fine): of the settings that meet the four criteria of a task
 # in which seeing pays, the one closest to the paper's reward (the smallest β̃, then α).
 # The paper's reward stays the reproduction's default (configs/study.yaml). The learner is
-# the learner calibration's closest point to criterion 3 (docs/calibration.md: p019-p020,
-# the learned Beta acting as it trained, lambda 0.99, at the paper's 2e6 steps), chosen by
-# criterion 3 only, never by E3 - E2 or H1-H6; tested on 200 paired episodes a case, as
-# the calibration tested criterion 3.
+# the learner calibration's closest setting to criterion 3 (docs/calibration.md, "The
+# shipped learner": the learned Beta acting as it trained, lambda 0.99; p017-p018 at 1e6,
+# p019-p020 at this, the paper's 2e6 steps), chosen by criterion 3 only, never by E3 - E2
+# or H1-H6; tested on 200 paired episodes a case, as the calibration tested criterion 3.
 # Run: pudrive study configs/study-priced.yaml (5 seeds: configs/study-priced-seeds.yaml)
 output: runs/study-priced
 experiments: [exp1.yaml, exp2.yaml, exp3.yaml]
