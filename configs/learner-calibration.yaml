@@ -82,6 +82,16 @@ points:
      env.critic_state: true}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
      env.critic_state: true}
+  # With lambda 0.99 the MPC experiments fail criterion 3(a) (E3 on both seeds at 1e6,
+  # E2 and E3 on seed 2 at 2e6), each driving faster than its scripted driver and
+  # colliding more. The scripted driver told that f1 is hidden brakes for f1 where it was
+  # last seen; one mask has no "last seen". The past masks of Roach's offsets (each
+  # encoded to 16 features) give the agent that memory: with them E3's training was the
+  # best of any point (p006: 100 % in its last tenth)
+  - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
+     env.history: [16, 11, 6, 1], learner.past_mask_features: 16}
+  - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
+     env.history: [16, 11, 6, 1], learner.past_mask_features: 16}
 executor: local
 workers: 1
 retries: 1
