@@ -391,9 +391,10 @@ def _difference(key: str, saved: dict[str, Any], now: dict[str, Any]) -> str:
 
 def check_same_study(root: Path, resolved: dict[str, Any]) -> str | None:
     """Refuse to resume or reuse a study run folder whose trainings had another config
-    (before anything in it is skipped or written); return how its test protocol (the
-    :data:`PROTOCOL_KEYS`) differs, or None: a changed protocol tests the trainings
-    again, reusing every saved chunk whose key is unchanged."""
+    (before anything in it is skipped or written); return how the study differs beyond
+    its trainings (its test protocol, the :data:`PROTOCOL_KEYS`, or overrides that
+    resolve to the same experiments), or None: such a change tests the trainings again,
+    reusing every saved chunk whose key is unchanged."""
     saved = _saved_comparable(root)
     if saved is None:
         return None

@@ -368,7 +368,8 @@ def test_a_finished_point_under_another_test_protocol_is_tested_again(tmp_path, 
     assert "(study.redundancy.episodes: 2 there, 0 now)" in report  # the first that differs
     done = pudrive("sweep", str(sweep))
     assert done.returncode == 0, done.stderr[-3000:]
-    assert done.stderr.count("tested before under another protocol") == 2  # the points log
+    # the points log
+    assert done.stderr.count("tested before under another protocol or study config") == 2
     report = (folder / "out" / "report.md").read_text()
     assert report.count("| done |") == 2 and "to test again" not in report
     after = read_table(point.episodes)

@@ -76,8 +76,8 @@ def test_a_changed_test_protocol_tests_the_same_trainings_again(finished, tmp_pa
     done = pudrive("study", str(config), "--set", "test.episodes=1", "--set", "test.traces=0",
                    timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert "tested before under another protocol (study.test.episodes: 2 there, 1 now)" \
-        in done.stderr
+    assert ("tested before under another protocol or study config (study.test.episodes: 2 "
+            "there, 1 now)") in done.stderr
     assert not StudyFolder(run).traces.with_suffix(".parquet").exists()
     assert {k: v for k, v in _snapshot(run).items() if k.startswith("exp3/")} == trained
     after = read_table(StudyFolder(run).episodes)

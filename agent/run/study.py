@@ -135,8 +135,9 @@ def run_resolved(study: StudyConfig, experiments: list[ExperimentConfig], argv: 
     with claimed(root, "study", source):
         change = check_resumable(root, study, experiments)
         if change is not None:
-            log.info("%s: tested before under another protocol (%s): testing the same "
-                     "trainings again, reusing the saved test chunks that are unchanged",
+            log.info("%s: tested before under another protocol or study config (%s): "
+                     "testing the same trainings again, reusing the saved test chunks that "
+                     "are unchanged",
                      root, change)
             StudyFolder(root).forget_tests()
         return _run_locked(study, experiments, root, argv)

@@ -175,7 +175,8 @@ def _finished(sets: dict[str, Any], name: str, base: str | Path) -> dict[str, An
                 "error": f"finished with another config: {one_line(exc)}"}
     if change is not None:
         return {"point": name, "status": RETEST, "skipped": True,
-                "error": f"tested under another protocol ({change}); a run tests it again"}
+                "error": f"tested under another protocol or study config ({change}); a run "
+                         "tests it again"}
     return {"point": name, "status": "done", "error": None, "skipped": True}
 
 
