@@ -87,7 +87,8 @@ points:
   # colliding more. The scripted driver told that f1 is hidden brakes for f1 where it was
   # last seen; one mask has no "last seen". The past masks of Roach's offsets (each
   # encoded to 16 features) give the agent that memory: with them E3's training was the
-  # best of any point (p006: 100 % in its last tenth)
+  # best of any point (p006: 100 % in its last tenth). p023 failed criterion 3 on E3 ((a):
+  # 80 % against 98.5 %; docs/calibration.md), so p024 was stopped in its first minute
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
      env.history: [16, 11, 6, 1], learner.past_mask_features: 16}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
