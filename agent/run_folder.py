@@ -30,7 +30,7 @@ import yaml
 
 from agent.config import ExperimentConfig, StudyConfig, flatten
 from agent.provenance import without_local_paths
-from agent.tables import folder_lock, with_suffix, write_text
+from agent.tables import folder_lock, read_json, with_suffix, write_json, write_text
 from sumo_scenario.errors import UserError
 
 MARKER = ".pudrive"
@@ -158,10 +158,18 @@ class StudyFolder:
         former protocol outlives it and the folder is unfinished until the new report."""
         tables = (self.episodes, self.traces, self.both_ways, self.final_policy,
                   self.information_controls, self.blind_search, self.redundancy_table)
-        for path in (self.report, self.yardsticks, self.timings,
+        for path in (self.report, self.yardsticks,
                      *(with_suffix(s, x) for s in tables for x in (".parquet", ".csv")),
                      *self.gallery.glob("*.npz")):
             path.unlink(missing_ok=True)
+        self._forget_test_times()
+
+    def _forget_test_times(self) -> None:
+        """Drop the test and redundancy stages' wall times, keeping the training's."""
+        if not self.timings.is_file():
+            return
+        kept = {k: v for k, v in read_json(self.timings).items() if k == "train_s"}
+        write_json(self.timings, kept)
 
     @property
     def finished(self) -> bool:

@@ -539,3 +539,23 @@ def test_a_study_whose_overrides_resolve_to_the_same_experiments_reuses_their_tr
         update={"gae_lambda": 0.95})})
     with pytest.raises(UserError, match="gae_lambda"):
         check_same_study(tmp_path, resolved_study(study, [other]))
+
+
+def test_a_study_folders_wall_times_add_up_over_its_runs_and_a_retest_keeps_the_training(
+        tmp_path):
+    """A resumed study's timings count its earlier runs' work; testing again under
+    another protocol drops the test stages' times and keeps the training's."""
+    import time
+
+    from agent.run.study import add_time
+    from agent.run_folder import StudyFolder
+    from agent.tables import read_json
+
+    folder = StudyFolder(tmp_path)
+    add_time(folder, "train_s", time.perf_counter() - 2.0)
+    add_time(folder, "train_s", time.perf_counter() - 3.0)  # the resumed run's
+    add_time(folder, "test_s", time.perf_counter() - 1.0)
+    timings = read_json(folder.timings)
+    assert 5.0 <= timings["train_s"] < 5.5 and 1.0 <= timings["test_s"] < 1.5
+    folder.forget_tests()
+    assert read_json(folder.timings) == {"train_s": timings["train_s"]}

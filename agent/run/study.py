@@ -165,23 +165,31 @@ def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: P
     save_run_info(root, study, experiments, argv)
     if study.scripted_only:
         return _run_scripted(study, experiments, root)
-    timings = {}
     started = time.perf_counter()
     models = train_all(study, experiments, root)
-    timings["train_s"] = round(time.perf_counter() - started, 1)
+    add_time(folder, "train_s", started)
     started = time.perf_counter()
     episodes = run_test_stage(study.test, experiments, models, folder,
                               study.test_workers or usable_cores(), study.driver_parts)
-    timings["test_s"] = round(time.perf_counter() - started, 1)
+    add_time(folder, "test_s", started)
     if study.redundancy.episodes:
         started = time.perf_counter()
         redundancy.run(study.redundancy, experiments, models, folder,
                        study.test_workers or usable_cores())
-        timings["redundancy_s"] = round(time.perf_counter() - started, 1)
+        add_time(folder, "redundancy_s", started)
     report = write_report(root)
-    write_json(folder.timings, timings)
     print(summary(root, episodes, report))
     return report
+
+
+def add_time(folder: StudyFolder, stage: str, started: float) -> None:
+    """Add the wall time since ``started`` [s, ``time.perf_counter``] to ``stage``'s in
+    the folder's timings: each stage's figure is summed over the invocations that ran it,
+    so a resumed study counts its earlier runs' work too (trainings copied in from
+    another folder count there, not here)."""
+    timings = read_json(folder.timings) if folder.timings.is_file() else {}
+    timings[stage] = round(timings.get(stage, 0.0) + time.perf_counter() - started, 1)
+    write_json(folder.timings, timings)
 
 
 def _run_scripted(study: StudyConfig, experiments: list[ExperimentConfig], root: Path
@@ -194,8 +202,8 @@ def _run_scripted(study: StudyConfig, experiments: list[ExperimentConfig], root:
     started = time.perf_counter()
     episodes = run_test_stage(study.test, experiments, None, folder,
                               study.test_workers or usable_cores(), study.driver_parts)
+    add_time(folder, "test_s", started)
     report = write_scripted_report(root)
-    write_json(folder.timings, {"test_s": round(time.perf_counter() - started, 1)})
     print(summary(root, episodes, report))
     return report
 
