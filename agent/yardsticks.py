@@ -28,7 +28,10 @@ DRIVERS: tuple[DriverRow, ...] = (
     DriverRow("idm_true", "IDM on the true gap"),
     DriverRow("idm_mask", "IDM on the gap it sees in the perceived mask"),
     DriverRow("idm_informed", "IDM on the mask that reads the uncertainty one-hot: told a "
-              "case that hides f1, it follows a worst-case phantom of f1", informed=True),
+              "case that hides f1, it follows a worst-case phantom of f1, which starts at "
+              "its own bumper while f1 has not been seen, so told such a case for a whole "
+              "episode (a, c, d) it creeps and never arrives: its yardstick is the MPC",
+              informed=True),
     DriverRow("blind_best", "blind: holds the constant speed of the best mean return on "
               "the validation seeds", searched=True),
 )
@@ -36,3 +39,8 @@ BY_NAME: dict[str, DriverRow] = {row.name: row for row in DRIVERS}
 NAMES: tuple[str, ...] = tuple(BY_NAME)
 #: The blind yardstick and the informed one (the worth section's arithmetic).
 BLIND_BEST, IDM_INFORMED, IDM_MASK, IDM_TRUE = "blind_best", "idm_informed", "idm_mask", "idm_true"
+
+
+def described(names: tuple[str, ...] | list[str]) -> str:
+    """The drivers ``names`` with what each reads and does, for a report's sentence."""
+    return "; ".join(f"`{name}` ({BY_NAME[name].text})" for name in names)

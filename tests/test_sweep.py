@@ -277,6 +277,15 @@ def test_a_cluster_without_shared_files_gives_the_local_tables_and_survives_a_lo
 
 
 @LOCAL_SWEEP
+def test_a_sweep_report_says_what_its_scripted_drivers_read_and_do(local_sweep):
+    """Beside the success table, each scripted driver's rule (``idm_informed``'s whole-
+    episode cases, where it never arrives, included)."""
+    report = (local_sweep / "out" / "report.md").read_text()
+    drivers = report[report.index("Scripted drivers beside the agents: "):].split("\n")[0]
+    assert all(f"`{name}` (" in drivers for name in NAMES), drivers
+    assert "for a whole episode (a, c, d) it creeps" in drivers
+
+
 def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path, local_sweep):
     """The finished sweep, moved, and grown by a point that fails when it runs (a
     missing route file, valid as a config): the finished points are skipped, the new

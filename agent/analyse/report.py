@@ -18,7 +18,7 @@ from agent.evaluate.metrics import shown_in
 from agent.run_folder import ExperimentFolder, StudyFolder, load_resolved
 from agent.tables import read_json, read_table, with_suffix, write_text
 from agent.train.selection import FINAL
-from agent.yardsticks import BY_NAME
+from agent.yardsticks import described
 from sumo_scenario.cases import label as case_label
 from sumo_scenario.cases import ordered
 
@@ -206,7 +206,7 @@ def write_report(root: Path) -> Path:
            "for the informed agent."
            if study.test.condition4 else ".")
         + (" Scripted drivers on the same episodes: "
-           + "; ".join(f"`{d}` ({BY_NAME[d].text})" for d in study.test.reference_drivers)
+           + described(study.test.reference_drivers)
            + "."
            if study.test.reference_drivers else ""),
         "",

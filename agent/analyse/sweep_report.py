@@ -31,7 +31,7 @@ from agent.analyse.seed_stats import (
 )
 from agent.run_folder import StudyFolder, SweepFolder, load_resolved, value_text
 from agent.tables import read_table, with_suffix, write_table, write_text
-from agent.yardsticks import NAMES
+from agent.yardsticks import NAMES, described
 
 
 def gather(folder: SweepFolder, jobs: list, results: list[dict[str, Any]]) -> pd.DataFrame:
@@ -133,6 +133,13 @@ def _both_ways_section(folder: SweepFolder, jobs: list, results: list[dict[str, 
     return [*lines, ""]
 
 
+def _drivers_line(table: pd.DataFrame) -> list[str]:
+    """What the scripted drivers among the table's rows read and do (a line and a blank),
+    or nothing if it has none."""
+    drivers = [name for name in NAMES if name in set(table["experiment"])]
+    return [f"Scripted drivers beside the agents: {described(drivers)}.", ""] if drivers else []
+
+
 def _attempts(result: dict[str, Any]) -> str:
     """The report's attempts cell: this run's tries at the point, or that it had
     finished in an earlier run (skipped now)."""
@@ -164,7 +171,8 @@ def write_sweep_report(folder: SweepFolder, jobs: list, results: list[dict[str, 
         lines += ["", "## Success rate by point, experiment and case", "",
                   rates.to_markdown(floatfmt=".0%") if _has_tabulate() else
                   "```\n" + rates.to_string(float_format=lambda v: f"{v:.0%}") + "\n```",
-                  "", "![success rates](figures/success_by_point.png)", "",
+                  "", *_drivers_line(table),
+                  "![success rates](figures/success_by_point.png)", "",
                   "![brake frequency](figures/brake_by_point.png)", ""]
         figures.by_point(table, "outcome", folder.figures / "success_by_point.png")
         figures.by_point(table, "brake_frequency", folder.figures / "brake_by_point.png")

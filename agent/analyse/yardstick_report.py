@@ -14,7 +14,7 @@ from agent.analyse import information, worth
 from agent.analyse.report import blind_search_lines, metric_table, outcome_table
 from agent.run_folder import StudyFolder, load_resolved
 from agent.tables import read_table, write_json, write_text
-from agent.yardsticks import BY_NAME
+from agent.yardsticks import described
 
 
 def write_scripted_report(root: Path) -> Path:
@@ -27,7 +27,7 @@ def write_scripted_report(root: Path) -> Path:
              "A scripted-only study: no agent was trained. Scripted drivers on "
              f"{study.test.episodes} paired test episodes per case (seeds {study.test.seed}–"
              f"{study.test.seed + study.test.episodes - 1}): "
-             + "; ".join(f"`{d}` ({BY_NAME[d].text})" for d in study.test.reference_drivers)
+             + described(study.test.reference_drivers)
              + ".", "",
              *worth.section(episodes, {}, step), *blind_search_lines(root)]
     try:
