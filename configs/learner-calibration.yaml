@@ -93,6 +93,19 @@ points:
      env.history: [16, 11, 6, 1], learner.past_mask_features: 16}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
      env.history: [16, 11, 6, 1], learner.past_mask_features: 16}
+  # Every MPC training of lambda 0.99 failed criterion 3(a) with a critic that explains
+  # almost none of its return (median explained variance by quarter of p020's E2 -0.04
+  # to 0.05, E3 0.04 to 0.10; E1 0.09 to 0.27) and, on seed 2, E3's validations level at
+  # 60-63 % over the second million steps (a longer budget is not what it lacks). At
+  # gamma 0.999 the discounted return spans 1000 steps (50 s), the whole episode: it
+  # depends on the distance left and the time bonus's weight, which the observation does
+  # not show, and the critic reading them (p021) did worse. SB3's and RL Zoo's PPO default
+  # gamma 0.99 spans 100 steps (5 s, with lambda 0.99 an advantage of some 50 steps),
+  # enough to stop from the priced task's speeds: p017's learner at gamma 0.99
+  - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
+     learner.gamma: 0.99}
+  - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
+     learner.gamma: 0.99}
 executor: local
 workers: 1
 retries: 1
