@@ -286,6 +286,7 @@ def test_a_sweep_report_says_what_its_scripted_drivers_read_and_do(local_sweep):
     assert "for a whole episode (a, c, d) it creeps" in drivers
 
 
+@LOCAL_SWEEP
 def test_rerun_skips_finished_points_and_reports_a_failing_one(tmp_path, local_sweep):
     """The finished sweep, moved, and grown by a point that fails when it runs (a
     missing route file, valid as a config): the finished points are skipped, the new
