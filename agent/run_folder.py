@@ -42,6 +42,9 @@ EXECUTION_KEYS = ("output", "workers", "cores", "test_workers", "driver_parts")
 #: Study keys whose results are saved chunk by chunk under keys of their own (the test
 #: protocol and the redundancy diagnostic): a change tests the same trainings again.
 PROTOCOL_KEYS = ("test", "redundancy")
+#: Keys of a study's stages' wall times [s] in its timings.json; a retest forgets TEST_TIMES.
+TRAIN_TIME, TEST_TIME, REDUNDANCY_TIME = "train_s", "test_s", "redundancy_s"
+TEST_TIMES = (TEST_TIME, REDUNDANCY_TIME)
 
 
 class ExperimentFolder:
@@ -165,10 +168,10 @@ class StudyFolder:
         self._forget_test_times()
 
     def _forget_test_times(self) -> None:
-        """Drop the test and redundancy stages' wall times, keeping the training's."""
+        """Drop the test stages' wall times (:data:`TEST_TIMES`), keeping the others'."""
         if not self.timings.is_file():
             return
-        kept = {k: v for k, v in read_json(self.timings).items() if k == "train_s"}
+        kept = {k: v for k, v in read_json(self.timings).items() if k not in TEST_TIMES}
         write_json(self.timings, kept)
 
     @property

@@ -555,6 +555,7 @@ def test_a_study_folders_wall_times_add_up_over_its_runs_and_a_retest_keeps_the_
     add_time(folder, "train_s", time.perf_counter() - 2.0)
     add_time(folder, "train_s", time.perf_counter() - 3.0)  # the resumed run's
     add_time(folder, "test_s", time.perf_counter() - 1.0)
+    add_time(folder, "redundancy_s", time.perf_counter() - 1.0)
     timings = read_json(folder.timings)
     assert 5.0 <= timings["train_s"] < 5.5 and 1.0 <= timings["test_s"] < 1.5
     folder.forget_tests()

@@ -21,6 +21,9 @@ from agent.config import ExperimentConfig, StudyConfig, load_study
 from agent.lifetime import WorkerInit, worker_context
 from agent.provenance import commit, processor
 from agent.run_folder import (
+    REDUNDANCY_TIME,
+    TEST_TIME,
+    TRAIN_TIME,
     StudyFolder,
     check_same_config,
     check_same_study,
@@ -167,16 +170,16 @@ def _run_locked(study: StudyConfig, experiments: list[ExperimentConfig], root: P
         return _run_scripted(study, experiments, root)
     started = time.perf_counter()
     models = train_all(study, experiments, root)
-    add_time(folder, "train_s", started)
+    add_time(folder, TRAIN_TIME, started)
     started = time.perf_counter()
     episodes = run_test_stage(study.test, experiments, models, folder,
                               study.test_workers or usable_cores(), study.driver_parts)
-    add_time(folder, "test_s", started)
+    add_time(folder, TEST_TIME, started)
     if study.redundancy.episodes:
         started = time.perf_counter()
         redundancy.run(study.redundancy, experiments, models, folder,
                        study.test_workers or usable_cores())
-        add_time(folder, "redundancy_s", started)
+        add_time(folder, REDUNDANCY_TIME, started)
     report = write_report(root)
     print(summary(root, episodes, report))
     return report
@@ -202,7 +205,7 @@ def _run_scripted(study: StudyConfig, experiments: list[ExperimentConfig], root:
     started = time.perf_counter()
     episodes = run_test_stage(study.test, experiments, None, folder,
                               study.test_workers or usable_cores(), study.driver_parts)
-    add_time(folder, "test_s", started)
+    add_time(folder, TEST_TIME, started)
     report = write_scripted_report(root)
     print(summary(root, episodes, report))
     return report
