@@ -101,7 +101,8 @@ points:
   # depends on the distance left and the time bonus's weight, which the observation does
   # not show, and the critic reading them (p021) did worse. SB3's and RL Zoo's PPO default
   # gamma 0.99 spans 100 steps (5 s, with lambda 0.99 an advantage of some 50 steps),
-  # enough to stop from the priced task's speeds: p017's learner at gamma 0.99
+  # enough to stop from the priced task's speeds: p017's learner at gamma 0.99. p025
+  # failed criterion 3 on all three experiments (docs/calibration.md), so p026 was not run
   - {seed: 1, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
      learner.gamma: 0.99}
   - {seed: 2, ppo.ent_coef: 0.0, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99,
