@@ -11,7 +11,8 @@ points:
   - {seed: 1, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99}
   - {seed: 2, policy: beta_learned, evaluation: sampled, ppo.gae_lambda: 0.99}
   # the learned Beta acting as it trained: the smallest worst miss on the priced task's
-  # seed 1 before it (its p007)
+  # seed 1 before it (its p007). p002 failed criterion 3(a) on E2, where p000 passes it, so
+  # its learner cannot come closer than p000's: p003 was not run
   - {seed: 1, policy: beta_learned, evaluation: sampled}
   - {seed: 2, policy: beta_learned, evaluation: sampled}
   # the stabilised Gaussian acting by its mean
