@@ -15,7 +15,8 @@ points:
   # its learner cannot come closer than p000's: p003 was not run
   - {seed: 1, policy: beta_learned, evaluation: sampled}
   - {seed: 2, policy: beta_learned, evaluation: sampled}
-  # the stabilised Gaussian acting by its mean
+  # the stabilised Gaussian acting by its mean. p004 failed criterion 3 on E2 and E3, so its
+  # learner cannot come closer than p000's: p005 was not run
   - {seed: 1}
   - {seed: 2}
 executor: local
